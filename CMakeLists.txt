@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.25)
+project(qrl VERSION 0.1.0 LANGUAGES CXX)
+
+# qrl: effective elastic stiffness of quasi-random lattices and periodic spring networks.
+# The library is built as one static library per pipeline stage (geometry -> network ->
+# mechanics -> solvers; elasticity and io beside them) and exported as the single target qrl::qrl.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(QRL_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Ceres REQUIRED)
+
+# CHOLMOD has no CMake package on Debian 12: find it directly.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+add_library(qrl_cholmod INTERFACE)
+target_include_directories(qrl_cholmod INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(qrl_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+
+# One static library per stage; sources are globbed so a new unit is a new file, nothing more.
+function(qrl_stage name)
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
+  if(NOT sources)
+    message(WARNING "stage ${name} has no sources yet")
+    return()
+  endif()
+  add_library(qrl_${name} STATIC ${sources})
+  target_include_directories(qrl_${name}
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+    PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(qrl_${name} PUBLIC Eigen3::Eigen ${ARGN})
+endfunction()
+
+qrl_stage(geometry)
+qrl_stage(network qrl_geometry)
+qrl_stage(mechanics qrl_network)
+qrl_stage(elasticity)
+qrl_stage(solvers qrl_mechanics qrl_elasticity Threads::Threads)
+if(TARGET qrl_solvers)
+  target_link_libraries(qrl_solvers PRIVATE qrl_cholmod Ceres::ceres)
+endif()
+qrl_stage(io qrl_solvers fmt::fmt)
+if(TARGET qrl_io)
+  target_link_libraries(qrl_io PRIVATE nlohmann_json::nlohmann_json)
+endif()
+
+add_library(qrl INTERFACE)
+target_link_libraries(qrl INTERFACE qrl_geometry qrl_network qrl_mechanics qrl_elasticity qrl_solvers qrl_io)
+add_library(qrl::qrl ALIAS qrl)
+
+# Command-line tools: tools/<name>.cpp -> executable <name> (underscores become dashes).
+file(GLOB tool_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
+foreach(src ${tool_sources})
+  get_filename_component(base ${src} NAME_WE)
+  string(REPLACE "_" "-" exe ${base})
+  add_executable(${exe} ${src})
+  target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${exe} PRIVATE qrl::qrl CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+endforeach()
+
+if(QRL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

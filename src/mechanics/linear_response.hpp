@@ -1,0 +1,32 @@
+#pragma once
+// The quadratic expansion of the energy about a stress-free reference under a homogeneous strain
+// ε (Voigt, engineering shear) and non-affine displacements u:
+//   E(u, ε) = ½·uᵀHu + uᵀΞε + ½·εᵀBε + O(3).
+// At rest every spring contributes k·g⊗g with g the gradient of its length or angle with respect
+// to (u, ε), which is how this assembles H, Ξ and B.
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "mechanics/spring_system.hpp"
+
+namespace qrl::internal {
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+struct StrainResponse {
+  Eigen::Matrix<double, Eigen::Dynamic, 6> xi;  // Ξ = ∂²E/∂u∂ε, 3N×6
+  Matrix6d born = Matrix6d::Zero();             // B = ∂²E/∂ε² = V·C_Born
+};
+
+// Ξ and B (cheap: one pass over the springs, no sparse structure).
+StrainResponse assemble_strain_response(const SpringSystem& system);
+
+// Upper triangle of H = ∂²E/∂u² (3N×3N, compressed column-major), all particles (translations not
+// yet removed). Skips the angle loop entirely when the system has no angle springs.
+Eigen::SparseMatrix<double> assemble_hessian_upper(const SpringSystem& system);
+
+// Throws qrl::InvalidInput if some spring is not at rest in the reference configuration
+// (relative deviation > tolerance): the expansion above assumes a stress-free reference.
+void require_stress_free(const SpringSystem& system, double tolerance = 1e-9);
+
+}  // namespace qrl::internal

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Every tests/<stage>/<unit>_test.cpp is its own executable, linked to its stage's library (so a
+# unit can be built and tested while other stages are in progress); tests/slow/ link everything.
+# Tests under tests/slow/ carry the label "slow" (excluded by the README's default command with
+# `-LE slow`); all others carry "fast".
+file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src ${test_sources})
+  get_filename_component(name ${src} NAME_WE)
+  get_filename_component(dir ${src} DIRECTORY)
+  get_filename_component(stage ${dir} NAME)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  if(TARGET qrl_${stage})
+    target_link_libraries(${name} PRIVATE qrl_${stage} GTest::gtest_main)
+  else()
+    target_link_libraries(${name} PRIVATE qrl::qrl GTest::gtest_main)
+  endif()
+  target_compile_definitions(${name} PRIVATE
+    QRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" QRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(stage STREQUAL "slow")
+    set(label slow)
+  else()
+    set(label fast)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${label};${stage}" DISCOVERY_TIMEOUT 60)
+endforeach()

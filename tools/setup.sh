@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs what qrl needs on a fresh Debian 12 machine (run as root) and builds it in Release.
+#   ./tools/setup.sh            install packages + configure + build into build/
+#   QRL_SKIP_APT=1 ./tools/setup.sh   build only
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ -z "${QRL_SKIP_APT:-}" ]; then
+  if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  # libopenblas-dev matters: CHOLMOD's supernodal factorisation runs its dense kernels through BLAS,
+  # and Debian's default libblas is the slow reference implementation.
+  $SUDO apt-get install -y -qq --no-install-recommends \
+    build-essential cmake libeigen3-dev libsuitesparse-dev libceres-dev libfmt-dev libgtest-dev \
+    libcli11-dev nlohmann-json3-dev libopenblas-dev gnuplot-nox >/dev/null
+fi
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"$(nproc)"
