@@ -24,5 +24,13 @@ foreach(src ${test_sources})
   else()
     set(label fast)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS "${label};${stage}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The independent network checker (tools/check_network.py) tests itself against hand-made lattices.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME check_network_selftest
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_network.py --self-test)
+  set_tests_properties(check_network_selftest PROPERTIES LABELS fast)
+endif()

@@ -33,3 +33,15 @@ struct Statistic {
 Statistic summarize(const std::vector<double>& samples);
 
 }  // namespace qrl
+
+namespace qrl {
+
+// The scalar results by name, in a fixed order, for tables, JSON and CSV:
+// C11 C12 C44 eta E nu K_V G_V K_R G_R K_H G_H E_H nu_H A_U.
+struct NamedValue {
+  const char* name;
+  double value;
+};
+std::vector<NamedValue> named_values(const Moduli& moduli);
+
+}  // namespace qrl

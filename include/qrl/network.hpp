@@ -69,8 +69,9 @@ inline bool operator!=(const Network& a, const Network& b) { return !(a == b); }
 // Checks a network for use by the solvers and throws qrl::InvalidInput naming the first problem:
 // a non-positive or non-finite box, non-finite positions, indices out of range or repeated within
 // one spring, non-positive or non-finite rest lengths, non-finite stiffnesses, a bond longer than
-// half the box side (the minimum image would not be unique), an angle within 1e-6 rad of 0 or π
-// (its gradient is singular there), duplicate bonds.
+// half the box side (the minimum image would not be unique), a zero current bond or arm length,
+// an angle spring whose rest or current angle is within 1e-6 rad of 0 or π (its gradient is
+// singular there), duplicate bonds or angle springs.
 void validate(const Network& network);
 
 }  // namespace qrl

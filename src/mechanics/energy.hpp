@@ -21,7 +21,9 @@ EnergyTerms evaluate_energy(const SpringSystem& system, const Eigen::Matrix3d& b
                             const Eigen::VectorXd& x, Eigen::VectorXd* gradient);
 
 // Full Hessian ∂²E/∂x² (3N×3N, both triangles stored), including the terms proportional to the
-// spring's deviation from rest.
+// spring's deviation from rest. Built from triplets (36 per bond, 81 per angle spring, 16 bytes
+// each): meant for checks and moderate systems; the static solver's H at rest comes from
+// assemble_hessian_upper (linear_response.hpp).
 Eigen::SparseMatrix<double> energy_hessian(const SpringSystem& system,
                                            const Eigen::Matrix3d& box_matrix,
                                            const Eigen::VectorXd& x);

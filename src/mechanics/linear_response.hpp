@@ -25,8 +25,10 @@ StrainResponse assemble_strain_response(const SpringSystem& system);
 // yet removed). Skips the angle loop entirely when the system has no angle springs.
 Eigen::SparseMatrix<double> assemble_hessian_upper(const SpringSystem& system);
 
-// Throws qrl::InvalidInput if some spring is not at rest in the reference configuration
-// (relative deviation > tolerance): the expansion above assumes a stress-free reference.
+// Throws qrl::InvalidInput, naming the first spring not at rest in the reference configuration:
+// the expansion above assumes a stress-free reference. A bond is at rest when
+// |r − r0| ≤ tolerance·r0 (relative, so independent of the length unit), an angle spring when
+// |θ − θ0| ≤ tolerance in radians (absolute; θ0 lies in (0, π), so the two scales are alike).
 void require_stress_free(const SpringSystem& system, double tolerance = 1e-9);
 
 }  // namespace qrl::internal

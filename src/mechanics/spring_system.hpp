@@ -25,14 +25,26 @@ struct PeriodicAngle {
 struct SpringSystem {
   Eigen::Vector3d box = Eigen::Vector3d::Zero();
   int particles = 0;
+  // Reference coordinates (x0, y0, z0, x1, ...), = reference_coordinates(network): the state the
+  // linear response (linear_response.hpp) expands about.
+  Eigen::VectorXd positions;
   std::vector<PeriodicBond> bonds;
   std::vector<PeriodicAngle> angles;  // empty when the network has no angle springs
 };
 
-// Image shifts from the reference minimum image.
+// Image shifts from the reference minimum image, rounded as Network::minimum_image rounds (so a
+// bond exactly at half the box side gets the same image there and here). Expects a network that
+// passed validate(): indices in range and distinct within each spring.
 SpringSystem make_spring_system(const Network& network);
 
 // Reference positions as one vector (x0, y0, z0, x1, ...).
 Eigen::VectorXd reference_coordinates(const Network& network);
+
+// The arm from particle `from` to particle `to` in coordinates x and box matrix B:
+// x_to − x_from + B·shift.
+inline Eigen::Vector3d arm(const Eigen::VectorXd& x, const Eigen::Matrix3d& box_matrix, int from,
+                           int to, const Eigen::Vector3d& shift) {
+  return x.segment<3>(3 * to) - x.segment<3>(3 * from) + box_matrix * shift;
+}
 
 }  // namespace qrl::internal

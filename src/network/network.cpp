@@ -1,11 +1,6 @@
 #include "qrl/network.hpp"
 
 #include <cmath>
-#include <set>
-#include <string>
-#include <utility>
-
-#include "qrl/error.hpp"
 
 namespace qrl {
 

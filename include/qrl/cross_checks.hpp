@@ -1,0 +1,169 @@
+#pragma once
+// Two independent cross-checks of the static stiffness (qrl/stiffness.hpp, SPEC §4). Both strain
+// the box and the particles by a small homogeneous strain, relax the full nonlinear energy (the
+// same force loop as everything else) and read C off the virial stress:
+//   dynamic_stiffness   - the paper's method (Tsaplin & Kuzkin 2018, Table 1): leapfrog
+//                         integration with viscous friction until the stress stops changing;
+//                         C column J = (σ(ε) − σ(0))/ε, one-sided, so it differs from the exact
+//                         (linear) C by O(ε) relative from the nonlinearity of the springs.
+//   nonlinear_stiffness - energy minimisation with Ceres at ±ε and central differences of the
+//                         energy-conjugate stress: agrees with static to O(ε²) plus the
+//                         minimiser's tolerance.
+// Strains are Voigt (11, 22, 33, 23, 13, 12) with engineering shear, as in qrl/elasticity.hpp:
+// load case J applies e_J = ε, i.e. F = I + ε·(sym. unit tensor of J), e.g. ε_12 = ε/2 for J = 5.
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "qrl/elasticity.hpp"
+#include "qrl/network.hpp"
+
+namespace qrl {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+enum class LoadCases {
+  paper,  // the paper's two: e_1 = ε (C_11, C_21, C_31) and e_6 = ε (C_66); C is then the cubic
+          // tensor with C11 = C_11, C12 = mean(C_21, C_31), C44 = C_66 (as Components::cubic)
+  all,    // all six strains: the full 6×6 C, symmetrized (asymmetry reported)
+};
+
+// ---------------------------------------------------------------------------------------------
+// Dynamic relaxation.
+
+// The state of one relaxation run at a checkpoint (every `checkpoint_interval` steps and at the
+// end); the C estimate as it would be if the run stopped here.
+struct DynamicCheckpoint {
+  int voigt = 0;          // load case J (0..5)
+  double strain = 0;      // signed strain applied (−ε for the second run of central differences)
+  long step = 0;
+  double time = 0;        // simulated time, step·dt
+  double wall_seconds = 0;  // since dynamic_stiffness started
+  Vector6d stress = Vector6d::Zero();  // Cauchy stress σ = virial/V (Voigt), current step
+  Vector6d column = Vector6d::Zero();  // estimate of column J of C from this stress
+  double relative_change = 0;  // of the relevant components over the last window; NaN before
+                               // the first full window
+};
+
+struct DynamicOptions {
+  double strain = 1e-4;                     // ε, 0 < ε ≤ 0.1
+  LoadCases load_cases = LoadCases::paper;
+  // false (the paper): C_J = (σ(ε) − σ(0))/ε, error O(ε). true: two runs, ±ε,
+  // C_J = (σ(ε) − σ(−ε))/(2ε), error O(ε²) (twice the cost).
+  bool central_differences = false;
+  // Converged when, over the last `window` steps, every relevant stress component varied (max −
+  // min) by less than tolerance × the largest relevant |σ_I − σ_I(0)|. Relevant: σ_11, σ_22, σ_33
+  // for J = 0 and σ_12 for J = 5 with LoadCases::paper; all six with LoadCases::all.
+  double tolerance = 1e-8;
+  long window = 1000;       // steps (the check slides in steps of max(1, window/10))
+  long max_steps = 200000;  // per run; reaching it throws qrl::SolverFailure
+  double mass = 1.0;        // m, every particle
+  // The paper's scales: friction β = friction_factor·√(c_L·m), time step
+  // dt = time_step_factor·π·√(d_min/d)·√(m/c_L).
+  //   bond_stiffness  c_L; 0 = the median bond stiffness of the network (for a network read from
+  //                   a file; for a generated lattice pass its c_L).
+  //   dmin_over_d     d_min/d; 0 = c_L / (largest bond stiffness). For c_ij = c_L·d/d_ij that is
+  //                   the shortest bond over d, so dt = 0.02π·√(m/k_max): the paper's step
+  //                   measured on the stiffest bond (for a generated lattice pass 1 − k_dev, the
+  //                   paper's bound on the shortest bond).
+  double bond_stiffness = 0;
+  double dmin_over_d = 0;
+  double friction_factor = 1.0;
+  double time_step_factor = 0.02;
+  // Explicit values override the formulas above (0 = use them).
+  double time_step = 0;
+  double friction = 0;
+  long checkpoint_interval = 100;  // steps between checkpoints (≥ 1)
+  bool record_history = false;     // keep every checkpoint in DynamicResult::history
+  // Called at every checkpoint (e.g. a convergence study); may be empty.
+  std::function<void(const DynamicCheckpoint&)> checkpoint;
+  // One-line progress messages (about every 10000 steps and at the end of each run); may be empty.
+  std::function<void(const std::string&)> progress;
+};
+
+struct DynamicRun {
+  int voigt = 0;
+  double strain = 0;  // signed
+  long steps = 0;
+  double time = 0;
+  double wall_seconds = 0;
+  double relative_change = 0;  // at the stop
+  Vector6d stress = Vector6d::Zero();  // σ at the stop
+};
+
+struct DynamicResult {
+  Matrix6d C = Matrix6d::Zero();        // see LoadCases
+  Matrix6d columns = Matrix6d::Zero();  // the measured columns as computed (others NaN)
+  std::vector<int> measured;            // Voigt indices of the measured columns
+  Vector6d reference_stress = Vector6d::Zero();  // σ(0), subtracted (zero up to round-off)
+  double time_step = 0, friction = 0, bond_stiffness = 0, dmin_over_d = 0;
+  double asymmetry = 0;  // max|C − Cᵀ| before symmetrization (LoadCases::all), else 0
+  std::vector<DynamicRun> runs;
+  std::vector<DynamicCheckpoint> history;  // when record_history
+  long total_steps = 0;
+  double wall_seconds = 0;
+};
+
+// Throws qrl::InvalidInput for an invalid network, one not at rest, or options out of range;
+// qrl::SolverFailure if a run reaches max_steps without converging or diverges (non-finite stress:
+// time step too large).
+DynamicResult dynamic_stiffness(const Network& network, const DynamicOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
+// Nonlinear minimisation.
+
+enum class NonlinearFormulation {
+  gradient_lbfgs,  // ceres::GradientProblem + GradientProblemSolver (LBFGS) on the energy and
+                   // its gradient: valid for any stiffness sign (negative c_phi0 included)
+  least_squares,   // ceres::Problem, residuals √k·(r − r0) and √k_φ·(θ − θ0), Levenberg–Marquardt
+                   // with sparse Cholesky (SuiteSparse); only for non-negative stiffnesses
+};
+
+// "ceres GradientProblem (LBFGS)" or "ceres least squares (LM, sparse Cholesky)".
+std::string formulation_name(NonlinearFormulation formulation);
+
+struct NonlinearOptions {
+  double strain = 1e-4;  // ε, 0 < ε ≤ 0.1; C_J = (P(+ε) − P(−ε))/(2εV), P = virial·F⁻ᵀ
+  LoadCases load_cases = LoadCases::paper;
+  NonlinearFormulation formulation = NonlinearFormulation::gradient_lbfgs;
+  // Stop when the largest residual force component is below gradient_tolerance × the largest
+  // force at the affinely strained start (the non-affine force, ∝ ε). The stress error is of the
+  // same relative order. Round-off puts a floor near 1e-16·L/(ε·non-affinity) on what can be
+  // reached; see accept_tolerance.
+  double gradient_tolerance = 1e-11;
+  // After the solver stops (for whatever reason, e.g. a line search that can no longer decrease
+  // the energy in double precision), the relative residual force must be below this, else
+  // qrl::SolverFailure.
+  double accept_tolerance = 1e-7;
+  int max_iterations = 200000;
+  int lbfgs_rank = 20;
+  std::function<void(const std::string&)> progress;  // may be empty
+};
+
+struct NonlinearSolve {
+  int voigt = 0;
+  double strain = 0;  // signed
+  int iterations = 0;
+  std::string termination;           // Ceres' message
+  double initial_force = 0;          // max |∂E/∂x| at the affine start
+  double relative_force = 0;         // max |∂E/∂x| at the end / initial_force
+  double seconds = 0;
+  Vector6d stress = Vector6d::Zero();  // energy-conjugate P/V (Voigt, symmetrized pairs)
+};
+
+struct NonlinearResult {
+  Matrix6d C = Matrix6d::Zero();        // see LoadCases
+  Matrix6d columns = Matrix6d::Zero();  // the measured columns as computed (others NaN)
+  std::vector<int> measured;
+  std::string formulation;              // formulation_name(options.formulation)
+  double asymmetry = 0;                 // max|C − Cᵀ| before symmetrization (LoadCases::all)
+  std::vector<NonlinearSolve> solves;
+  double wall_seconds = 0;
+};
+
+// Throws qrl::InvalidInput (invalid network or options; least_squares with a negative
+// stiffness), qrl::SolverFailure if a minimisation stops above accept_tolerance.
+NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptions& options = {});
+
+}  // namespace qrl

@@ -1,0 +1,78 @@
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <cmath>
+#include <string>
+
+#include "qrl/elasticity.hpp"
+#include "qrl/error.hpp"
+
+namespace qrl {
+
+namespace {
+
+// E and ν of an isotropic material from its bulk and shear moduli.
+void hill_engineering(Moduli& m) {
+  m.E_H = 9.0 * m.K_H * m.G_H / (3.0 * m.K_H + m.G_H);
+  m.nu_H = (3.0 * m.K_H - 2.0 * m.G_H) / (2.0 * (3.0 * m.K_H + m.G_H));
+}
+
+void cubic_engineering(Moduli& m) {
+  m.eta = 2.0 * m.C44 / (m.C11 - m.C12);
+  m.E = (m.C11 - m.C12) * (m.C11 + 2.0 * m.C12) / (m.C11 + m.C12);
+  m.nu = m.C12 / (m.C11 + m.C12);
+}
+
+}  // namespace
+
+Moduli analyze(const Matrix6d& C) {
+  const Matrix6d sym = 0.5 * (C + C.transpose());
+  const double min_eigenvalue = Eigen::SelfAdjointEigenSolver<Matrix6d>(sym).eigenvalues()(0);
+  if (!(min_eigenvalue > 0.0)) {
+    throw UnstableLattice("the stiffness C is not positive definite (smallest eigenvalue " +
+                          std::to_string(min_eigenvalue) +
+                          "): the network is mechanically unstable under some homogeneous strain");
+  }
+  Moduli m;
+  m.C11 = (sym(0, 0) + sym(1, 1) + sym(2, 2)) / 3.0;
+  m.C12 = (sym(0, 1) + sym(0, 2) + sym(1, 2)) / 3.0;
+  m.C44 = (sym(3, 3) + sym(4, 4) + sym(5, 5)) / 3.0;
+  cubic_engineering(m);
+
+  const double a = sym(0, 0) + sym(1, 1) + sym(2, 2);
+  const double b = sym(0, 1) + sym(0, 2) + sym(1, 2);
+  const double c = sym(3, 3) + sym(4, 4) + sym(5, 5);
+  m.K_V = (a + 2.0 * b) / 9.0;
+  m.G_V = (a - b + 3.0 * c) / 15.0;
+  const Matrix6d S = sym.inverse();  // compliance; engineering shear makes S_44 = 1/C_44 for cubic
+  const double sa = S(0, 0) + S(1, 1) + S(2, 2);
+  const double sb = S(0, 1) + S(0, 2) + S(1, 2);
+  const double sc = S(3, 3) + S(4, 4) + S(5, 5);
+  m.K_R = 1.0 / (sa + 2.0 * sb);
+  m.G_R = 15.0 / (4.0 * sa - 4.0 * sb + 3.0 * sc);
+  m.K_H = 0.5 * (m.K_V + m.K_R);
+  m.G_H = 0.5 * (m.G_V + m.G_R);
+  hill_engineering(m);
+  m.A_U = 5.0 * m.G_V / m.G_R + m.K_V / m.K_R - 6.0;
+  return m;
+}
+
+Moduli analyze_cubic(double C11, double C12, double C44) {
+  Matrix6d C = Matrix6d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) C(i, j) = (i == j) ? C11 : C12;
+    C(i + 3, i + 3) = C44;
+  }
+  return analyze(C);
+}
+
+}  // namespace qrl
+
+namespace qrl {
+
+std::vector<NamedValue> named_values(const Moduli& m) {
+  return {{"C11", m.C11}, {"C12", m.C12}, {"C44", m.C44}, {"eta", m.eta},   {"E", m.E},
+          {"nu", m.nu},   {"K_V", m.K_V}, {"G_V", m.G_V}, {"K_R", m.K_R},   {"G_R", m.G_R},
+          {"K_H", m.K_H}, {"G_H", m.G_H}, {"E_H", m.E_H}, {"nu_H", m.nu_H}, {"A_U", m.A_U}};
+}
+
+}  // namespace qrl

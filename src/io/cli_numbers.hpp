@@ -1,0 +1,47 @@
+#pragma once
+// Numeric command-line options, parsed strictly and checked against their allowed range, for the
+// qrl tools. CLI11 collects the raw text; convert() turns it into numbers, so that every bad value
+// (not a number, NaN, inf, out of range) gets one kind of message: it names the option, the value
+// and the allowed range.
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace qrl::internal {
+
+class NumberOptions {
+ public:
+  // generator: the option defines how a lattice is generated (refused together with --network).
+  void add_real(CLI::App& app, const std::string& flag, double& target, const std::string& what,
+                const std::string& allowed, std::function<bool(double)> ok, bool generator);
+  void add_int(CLI::App& app, const std::string& flag, int& target, const std::string& what,
+               const std::string& allowed, long min, long max, bool generator);
+  void add_uint64(CLI::App& app, const std::string& flag, std::uint64_t& target,
+                  const std::string& what, bool generator);
+
+  // Converts and checks every given option; throws qrl::InvalidInput on the first bad one.
+  void convert() const;
+
+  // The generator options given on the command line, e.g. "--cells, --kdev" ("" if none).
+  std::string given_generator_options() const;
+
+ private:
+  struct Entry {
+    std::string flag, allowed;
+    std::string text;
+    CLI::Option* option = nullptr;
+    bool generator = false;
+    std::function<void(const Entry&)> apply;
+  };
+  std::vector<std::unique_ptr<Entry>> entries_;
+  Entry& add(CLI::App& app, const std::string& flag, const std::string& what,
+             const std::string& allowed, const std::string& default_text, bool generator);
+};
+
+// Strict conversions; throw qrl::InvalidInput("<flag> = '<text>' ...: allowed is <allowed>").
+double parse_real(const std::string& flag, const std::string& text, const std::string& allowed);
+long long parse_integer(const std::string& flag, const std::string& text, const std::string& allowed);
+
+}  // namespace qrl::internal

@@ -1,0 +1,148 @@
+#include "solvers/block_cg.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "qrl/error.hpp"
+
+namespace qrl::internal {
+
+namespace {
+
+using Eigen::Index;
+
+// Reductions are split into this many fixed chunks whatever the thread count, then summed in
+// order: the floating-point result does not depend on how the chunks are scheduled.
+constexpr int kChunks = 64;
+
+// Column-wise dot products of A and B (n×m each).
+Eigen::VectorXd column_dots(const MultiVector& A, const MultiVector& B) {
+  const Index n = A.rows(), m = A.cols();
+  Eigen::MatrixXd partial = Eigen::MatrixXd::Zero(m, kChunks);
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < kChunks; ++c) {
+    const Index begin = n * c / kChunks, end = n * (c + 1) / kChunks;
+    partial.col(c) = (A.middleRows(begin, end - begin).cwiseProduct(B.middleRows(begin, end - begin)))
+                         .colwise()
+                         .sum()
+                         .transpose();
+  }
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(m);
+  for (int c = 0; c < kChunks; ++c) sum += partial.col(c);
+  return sum;
+}
+
+// Inverse 3×3 diagonal blocks. A block that is not positive definite (a particle held only along
+// some directions) falls back to the inverse of its diagonal, which keeps the preconditioner
+// symmetric positive definite.
+std::vector<Eigen::Matrix3d> inverse_diagonal_blocks(const BlockSparse3& H) {
+  const int blocks = static_cast<int>(H.rows() / 3);
+  std::vector<Eigen::Matrix3d> inv(static_cast<size_t>(blocks));
+#pragma omp parallel for schedule(static)
+  for (int b = 0; b < blocks; ++b) {
+    const Eigen::Matrix3d d = H.diagonal_block(b);
+    Eigen::LLT<Eigen::Matrix3d> llt(d);
+    Eigen::Matrix3d di = Eigen::Matrix3d::Zero();
+    if (llt.info() == Eigen::Success) {
+      di = llt.solve(Eigen::Matrix3d::Identity());
+    } else {
+      for (int k = 0; k < 3; ++k) di(k, k) = d(k, k) > 0 ? 1.0 / d(k, k) : 1.0;
+    }
+    inv[static_cast<size_t>(b)] = di;
+  }
+  return inv;
+}
+
+void precondition(const std::vector<Eigen::Matrix3d>& inv, const MultiVector& R, MultiVector& Z) {
+  const int blocks = static_cast<int>(inv.size());
+#pragma omp parallel for schedule(static)
+  for (int b = 0; b < blocks; ++b)
+    Z.middleRows<3>(3 * b).noalias() = inv[static_cast<size_t>(b)] * R.middleRows<3>(3 * b);
+}
+
+}  // namespace
+
+MultiVector block_cg(const BlockSparse3& H, const MultiVector& B, const BlockCgOptions& options,
+                     BlockCgReport* report) {
+  const Index n = H.rows(), m = B.cols();
+  const std::vector<Eigen::Matrix3d> inv = inverse_diagonal_blocks(H);
+
+  MultiVector X = MultiVector::Zero(n, m);
+  MultiVector R = B, Z(n, m), P(n, m), Q(n, m);
+  precondition(inv, R, Z);
+  P = Z;
+  Eigen::VectorXd rz = column_dots(R, Z);
+  const Eigen::VectorXd b_norm = column_dots(B, B).cwiseSqrt();
+  Eigen::VectorXd r_norm = b_norm;
+
+  std::vector<int> iterations(static_cast<size_t>(m), 0);
+  // A converged column gets alpha = 0 from then on: the shared products go on, its X and R stay.
+  std::vector<char> active(static_cast<size_t>(m));
+  auto threshold = [&](Index j) { return std::max(options.tolerance * b_norm(j), options.absolute_floor); };
+  for (Index j = 0; j < m; ++j) active[size_t(j)] = r_norm(j) > threshold(j);
+
+  std::vector<double> alphas, betas;  // column 0's Lanczos coefficients
+  Eigen::RowVectorXd alpha(m), beta(m);
+
+  for (int it = 0; it < options.max_iterations; ++it) {
+    if (std::none_of(active.begin(), active.end(), [](char a) { return a != 0; })) break;
+    H.multiply(P, Q);
+    const Eigen::VectorXd pq = column_dots(P, Q);
+    for (Index j = 0; j < m; ++j) {
+      alpha(j) = 0.0;
+      if (!active[size_t(j)]) continue;
+      if (!(pq(j) > 0.0))
+        throw UnstableLattice(
+            "the Hessian is not positive definite (conjugate gradients met a direction of "
+            "non-positive curvature): the lattice is mechanically unstable or floppy");
+      alpha(j) = rz(j) / pq(j);
+    }
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      X.row(i) += alpha.cwiseProduct(P.row(i));
+      R.row(i) -= alpha.cwiseProduct(Q.row(i));
+    }
+    precondition(inv, R, Z);
+    const Eigen::VectorXd rz_new = column_dots(R, Z);
+    r_norm = column_dots(R, R).cwiseSqrt();
+    for (Index j = 0; j < m; ++j) {
+      beta(j) = 0.0;
+      if (!active[size_t(j)]) continue;
+      ++iterations[size_t(j)];
+      beta(j) = rz_new(j) / rz(j);
+      if (j == 0) {
+        alphas.push_back(alpha(j));
+        betas.push_back(beta(j));
+      }
+      rz(j) = rz_new(j);
+      if (r_norm(j) <= threshold(j)) active[size_t(j)] = 0;
+    }
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) P.row(i) = Z.row(i) + beta.cwiseProduct(P.row(i));
+  }
+
+  if (report) {
+    report->iterations = iterations;
+    report->residuals.assign(size_t(m), 0.0);
+    report->converged = std::none_of(active.begin(), active.end(), [](char a) { return a != 0; });
+    for (Index j = 0; j < m; ++j) report->residuals[size_t(j)] = b_norm(j) > 0 ? r_norm(j) / b_norm(j) : 0.0;
+    // Lanczos tridiagonal of M⁻¹H from the CG coefficients (Saad, Iterative Methods, §6.7.3).
+    const Index k = static_cast<Index>(alphas.size());
+    if (k > 0) {
+      Eigen::MatrixXd T = Eigen::MatrixXd::Zero(k, k);
+      for (Index i = 0; i < k; ++i) {
+        T(i, i) = 1.0 / alphas[size_t(i)] + (i > 0 ? betas[size_t(i - 1)] / alphas[size_t(i - 1)] : 0.0);
+        if (i + 1 < k) T(i, i + 1) = T(i + 1, i) = std::sqrt(betas[size_t(i)]) / alphas[size_t(i)];
+      }
+      const Eigen::VectorXd ritz =
+          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(T, Eigen::EigenvaluesOnly).eigenvalues();
+      report->ritz_min = ritz(0);
+      report->ritz_max = ritz(k - 1);
+    }
+  }
+  return X;
+}
+
+}  // namespace qrl::internal

@@ -1,0 +1,120 @@
+#include "solvers/cholmod_factor.hpp"
+
+#include <cholmod.h>
+
+#include <chrono>
+#include <string>
+
+#include "qrl/error.hpp"
+
+namespace qrl::internal {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// A non-owning CHOLMOD view of an Eigen compressed column-major matrix (upper triangle stored).
+cholmod_sparse view_upper(const Eigen::SparseMatrix<double>& m) {
+  cholmod_sparse a{};
+  a.nrow = static_cast<size_t>(m.rows());
+  a.ncol = static_cast<size_t>(m.cols());
+  a.nzmax = static_cast<size_t>(m.nonZeros());
+  a.p = const_cast<int*>(m.outerIndexPtr());
+  a.i = const_cast<int*>(m.innerIndexPtr());
+  a.x = const_cast<double*>(m.valuePtr());
+  a.stype = 1;  // symmetric, upper triangle
+  a.itype = CHOLMOD_INT;
+  a.xtype = CHOLMOD_REAL;
+  a.dtype = CHOLMOD_DOUBLE;
+  a.sorted = 1;
+  a.packed = 1;
+  return a;
+}
+
+}  // namespace
+
+struct CholmodFactor::State {
+  cholmod_common common{};
+  cholmod_factor* factor = nullptr;
+};
+
+CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std::string& ordering)
+    : state_(std::make_unique<State>()) {
+  if (!upper.isCompressed()) throw SolverFailure("internal: CHOLMOD needs a compressed matrix");
+  cholmod_common& c = state_->common;
+  cholmod_start(&c);
+  c.print = 0;  // qrl reports failures itself
+  c.supernodal = CHOLMOD_SUPERNODAL;
+  c.nmethods = 1;
+  if (ordering == "metis") {
+    c.method[0].ordering = CHOLMOD_METIS;
+  } else if (ordering == "amd") {
+    c.method[0].ordering = CHOLMOD_AMD;
+  } else {
+    cholmod_finish(&c);
+    throw InvalidInput("ordering = '" + ordering + "' is not known: allowed are metis, amd");
+  }
+  c.postorder = 1;
+
+  cholmod_sparse a = view_upper(upper);
+  auto start = std::chrono::steady_clock::now();
+  state_->factor = cholmod_analyze(&a, &c);
+  stats_.analyse_seconds = seconds_since(start);
+  if (!state_->factor || c.status < CHOLMOD_OK) {
+    const int status = c.status;
+    if (state_->factor) cholmod_free_factor(&state_->factor, &c);
+    cholmod_finish(&c);
+    throw SolverFailure("CHOLMOD analysis failed (status " + std::to_string(status) + ")");
+  }
+  stats_.ordering = c.method[c.selected].ordering == CHOLMOD_METIS ? "metis" : "amd";
+
+  start = std::chrono::steady_clock::now();
+  cholmod_factorize(&a, state_->factor, &c);
+  stats_.factorize_seconds = seconds_since(start);
+  const auto n = static_cast<size_t>(upper.rows());
+  if (c.status == CHOLMOD_NOT_POSDEF || state_->factor->minor < n) {
+    const size_t minor = state_->factor->minor;
+    cholmod_free_factor(&state_->factor, &c);
+    cholmod_finish(&c);
+    throw UnstableLattice("the Hessian is not positive definite (Cholesky breaks down at unknown " +
+                          std::to_string(minor) + " of " + std::to_string(n) +
+                          "): the lattice is mechanically unstable or floppy");
+  }
+  if (c.status < CHOLMOD_OK) {
+    const int status = c.status;
+    cholmod_free_factor(&state_->factor, &c);
+    cholmod_finish(&c);
+    throw SolverFailure("CHOLMOD factorisation failed (status " + std::to_string(status) + ")");
+  }
+  stats_.rcond = cholmod_rcond(state_->factor, &c);
+  stats_.factor_nonzeros = c.lnz;
+  stats_.flops = c.fl;
+  stats_.peak_memory_bytes = static_cast<double>(c.memory_usage);
+}
+
+CholmodFactor::~CholmodFactor() {
+  if (state_->factor) cholmod_free_factor(&state_->factor, &state_->common);
+  cholmod_finish(&state_->common);
+}
+
+Eigen::MatrixXd CholmodFactor::solve(const Eigen::MatrixXd& rhs) const {
+  cholmod_common& c = state_->common;
+  cholmod_dense b{};
+  b.nrow = static_cast<size_t>(rhs.rows());
+  b.ncol = static_cast<size_t>(rhs.cols());
+  b.nzmax = b.nrow * b.ncol;
+  b.d = b.nrow;
+  b.x = const_cast<double*>(rhs.data());
+  b.xtype = CHOLMOD_REAL;
+  b.dtype = CHOLMOD_DOUBLE;
+  cholmod_dense* x = cholmod_solve(CHOLMOD_A, state_->factor, &b, &c);
+  if (!x) throw SolverFailure("CHOLMOD solve failed (status " + std::to_string(c.status) + ")");
+  Eigen::MatrixXd out =
+      Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x->x), rhs.rows(), rhs.cols());
+  cholmod_free_dense(&x, &c);
+  return out;
+}
+
+}  // namespace qrl::internal

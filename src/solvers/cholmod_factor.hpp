@@ -1,0 +1,39 @@
+#pragma once
+// A sparse Cholesky factorisation of a symmetric positive definite matrix by CHOLMOD
+// (supernodal), used as the exact reference solver.
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+#include <string>
+
+namespace qrl::internal {
+
+struct CholmodStatistics {
+  double analyse_seconds = 0, factorize_seconds = 0;
+  double rcond = 0;          // CHOLMOD's reciprocal condition estimate (from the factor's diagonal)
+  double factor_nonzeros = 0;
+  double flops = 0;
+  double peak_memory_bytes = 0;
+  std::string ordering;      // the ordering CHOLMOD actually used
+};
+
+class CholmodFactor {
+ public:
+  // upper: the upper triangle of a symmetric matrix (compressed, column-major). ordering: "metis"
+  // or "amd". Throws qrl::UnstableLattice (naming the failing column) if the matrix is not
+  // positive definite, qrl::SolverFailure on any other CHOLMOD failure.
+  CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std::string& ordering);
+  ~CholmodFactor();
+  CholmodFactor(const CholmodFactor&) = delete;
+  CholmodFactor& operator=(const CholmodFactor&) = delete;
+
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const;
+  const CholmodStatistics& statistics() const { return stats_; }
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+  CholmodStatistics stats_;
+};
+
+}  // namespace qrl::internal

@@ -1,0 +1,136 @@
+#include "qrl/ensemble.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "qrl/error.hpp"
+
+namespace qrl {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+RealizationResult solve_one(const Network& network, const StaticOptions& options) {
+  RealizationResult r;
+  r.particles = network.particle_count();
+  r.bonds = static_cast<long>(network.bonds().size());
+  r.angles = static_cast<long>(network.angles().size());
+  r.stiffness = static_stiffness(network, options);
+  r.moduli = analyze(r.stiffness.C);
+  return r;
+}
+
+// Rethrows the exception with "realization r: " in front, keeping its type.
+[[noreturn]] void rethrow_for(int realization, const std::exception_ptr& error) {
+  const std::string where = "realization " + std::to_string(realization) + ": ";
+  try {
+    std::rethrow_exception(error);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(where + e.what());
+  } catch (const UnstableLattice& e) {
+    throw UnstableLattice(where + e.what());
+  } catch (const SolverFailure& e) {
+    throw SolverFailure(where + e.what());
+  }
+}
+
+}  // namespace
+
+void summarize(EnsembleResult& result) {
+  result.names.clear();
+  result.statistics.clear();
+  result.stiffness_mean.setZero();
+  if (result.realizations.empty()) return;
+  for (const auto& r : result.realizations) result.stiffness_mean += r.stiffness.C;
+  result.stiffness_mean /= static_cast<double>(result.realizations.size());
+  const auto first = named_values(result.realizations.front().moduli);
+  for (size_t k = 0; k < first.size(); ++k) {
+    std::vector<double> samples;
+    for (const auto& r : result.realizations) samples.push_back(named_values(r.moduli)[k].value);
+    result.names.emplace_back(first[k].name);
+    result.statistics.push_back(summarize(samples));
+  }
+}
+
+EnsembleResult run_single(const Network& network, const StaticOptions& options) {
+  const auto start = Clock::now();
+  EnsembleResult result;
+  result.realizations.push_back(solve_one(network, options));
+  summarize(result);
+  result.wall_seconds = seconds_since(start);
+  return result;
+}
+
+EnsembleResult run_ensemble(const EnsembleOptions& options) {
+  const auto start = Clock::now();
+  validate(options.lattice);
+  if (options.realizations < 1)
+    throw InvalidInput("realizations = " + std::to_string(options.realizations) +
+                       " is out of range: allowed is an integer >= 1");
+  const int hardware = std::max(1u, std::thread::hardware_concurrency());
+  const int workers = std::min(options.realizations, options.threads > 0 ? options.threads : hardware);
+  // Threads left over when realizations outnumber workers go to the solver inside each one.
+  const int inner_threads = std::max(1, hardware / workers);
+
+  EnsembleResult result;
+  result.realizations.resize(static_cast<size_t>(options.realizations));
+  std::vector<std::exception_ptr> errors(static_cast<size_t>(options.realizations));
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex progress_mutex;
+  int done = 0;
+
+  auto work = [&]() {
+    omp_set_num_threads(inner_threads);
+    for (int r = next++; r < options.realizations && !failed; r = next++) {
+      try {
+        auto t = Clock::now();
+        const auto sites = quasi_random_sites(options.lattice, r);
+        const double generate = seconds_since(t);
+        t = Clock::now();
+        const Network network =
+            connect_springs(lattice_box(options.lattice), sites, spring_rules(options.lattice));
+        const double springs = seconds_since(t);
+        RealizationResult one = solve_one(network, options.solver);
+        one.index = r;
+        one.generate_seconds = generate;
+        one.springs_seconds = springs;
+        result.realizations[static_cast<size_t>(r)] = std::move(one);
+        if (options.progress) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          ++done;
+          const auto& m = result.realizations[static_cast<size_t>(r)].moduli;
+          options.progress("realization " + std::to_string(r) + " done (" + std::to_string(done) +
+                           "/" + std::to_string(options.realizations) + "): eta " +
+                           std::to_string(m.eta) + ", nu " + std::to_string(m.nu));
+        }
+      } catch (...) {
+        errors[static_cast<size_t>(r)] = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (int r = 0; r < options.realizations; ++r)
+    if (errors[static_cast<size_t>(r)]) rethrow_for(r, errors[static_cast<size_t>(r)]);
+
+  summarize(result);
+  result.wall_seconds = seconds_since(start);
+  return result;
+}
+
+}  // namespace qrl

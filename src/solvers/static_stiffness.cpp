@@ -1,0 +1,222 @@
+// C = (B − ΞᵀH⁻¹Ξ)/V at the stress-free reference (SPEC §4), with the stages timed separately
+// and everything a case does not need left out.
+#include <Eigen/Eigenvalues>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "mechanics/linear_response.hpp"
+#include "mechanics/spring_system.hpp"
+#include "mechanics/spring_terms.hpp"
+#include "qrl/error.hpp"
+#include "qrl/stiffness.hpp"
+#include "solvers/block_cg.hpp"
+#include "solvers/cholmod_factor.hpp"
+
+namespace qrl {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using internal::SpringSystem;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Below this relative size of the non-affine forces the lattice needs no relaxation: on a lattice
+// whose every site is an inversion centre Ξ is exactly zero and only round-off (~1e-16 of the
+// scale) remains; the relaxation term is then O(ρ²) of the Born term, far below double precision.
+constexpr double kNoRelaxation = 1e-10;
+
+// Σ |k|·|∂q/∂u|² over the springs: the trace of H with |k|, the scale Ξ is measured against
+// (each spring's k·g_u⊗g_ε is bounded by this and the Born term's trace, by Cauchy–Schwarz).
+double hessian_scale(const SpringSystem& system) {
+  double trace = 0.0;
+  for (const auto& b : system.bonds) trace += 2.0 * std::abs(b.stiffness);
+  const Eigen::Matrix3d box = system.box.asDiagonal();
+  for (const auto& a : system.angles) {
+    const Eigen::Vector3d r1 = internal::arm(system.positions, box, a.vertex, a.arm1, a.shift1);
+    const Eigen::Vector3d r2 = internal::arm(system.positions, box, a.vertex, a.arm2, a.shift2);
+    const internal::Vector6d g = internal::angle_gradient(r1, r2);
+    const Eigen::Vector3d g1 = g.head<3>(), g2 = g.tail<3>();
+    trace += std::abs(a.stiffness) * (g1.squaredNorm() + g2.squaredNorm() + (g1 + g2).squaredNorm());
+  }
+  return trace;
+}
+
+// A network without angle springs in which some particle has fewer than three bonds has a
+// zero-energy mode (moving that particle normal to its bonds): floppy, whatever the solver says.
+void require_bond_coordination(const Network& network) {
+  if (!network.angles().empty()) return;
+  std::vector<int> count(static_cast<size_t>(network.particle_count()), 0);
+  for (const auto& b : network.bonds()) {
+    ++count[static_cast<size_t>(b.i)];
+    ++count[static_cast<size_t>(b.j)];
+  }
+  const long floppy = std::count_if(count.begin(), count.end(), [](int c) { return c < 3; });
+  if (floppy > 0) {
+    const int min_count = *std::min_element(count.begin(), count.end());
+    throw UnstableLattice(std::to_string(floppy) + " of " + std::to_string(count.size()) +
+                          " particles have fewer than 3 bonds (the fewest: " +
+                          std::to_string(min_count) +
+                          "), so the lattice is floppy: each can move normal to its bonds at no "
+                          "energy cost. Raise the cutoff a_cut or lower k_dev.");
+  }
+}
+
+bool has_negative_stiffness(const SpringSystem& system) {
+  for (const auto& b : system.bonds)
+    if (b.stiffness < 0) return true;
+  for (const auto& a : system.angles)
+    if (a.stiffness < 0) return true;
+  return false;
+}
+
+// H with particle 0's three rows and columns removed: fixes the three translations.
+Eigen::SparseMatrix<double> drop_first_particle(const Eigen::SparseMatrix<double>& upper) {
+  const Eigen::Index n = upper.rows() - 3;
+  Eigen::SparseMatrix<double> reduced = upper.bottomRightCorner(n, n);
+  reduced.makeCompressed();
+  return reduced;
+}
+
+}  // namespace
+
+StiffnessResult static_stiffness(const Network& network, const StaticOptions& options) {
+  const auto start = Clock::now();
+  validate(network);
+  if (network.particle_count() < 2)
+    throw InvalidInput("the network has " + std::to_string(network.particle_count()) +
+                       " particles: the stiffness needs at least 2");
+  if (!(options.cg_tolerance > 0 && options.cg_tolerance < 1))
+    throw InvalidInput("cg_tolerance must lie in (0, 1)");
+  const SpringSystem system = internal::make_spring_system(network);
+  internal::require_stress_free(system);
+  require_bond_coordination(network);
+
+  StiffnessResult result;
+  StiffnessDiagnostics& diag = result.diagnostics;
+  StiffnessTimings& time = result.timings;
+  const double volume = network.volume();
+
+  auto t = Clock::now();
+  const internal::StrainResponse strain = internal::assemble_strain_response(system);
+  time.born = seconds_since(t);
+
+  const std::vector<int> columns =
+      options.components == Components::all ? std::vector<int>{0, 1, 2, 3, 4, 5}
+                                            : std::vector<int>{0, 5};
+  Eigen::MatrixXd xi(strain.xi.rows() - 3, static_cast<Eigen::Index>(columns.size()));
+  for (size_t c = 0; c < columns.size(); ++c)
+    xi.col(static_cast<Eigen::Index>(c)) = strain.xi.col(columns[c]).tail(xi.rows());
+  diag.xi_norm = xi.norm();
+
+  const double scale = std::sqrt(hessian_scale(system) * std::max(strain.born.trace(), 0.0));
+  Eigen::MatrixXd relaxation = Eigen::MatrixXd::Zero(6, static_cast<Eigen::Index>(columns.size()));
+
+  if (!(scale > 0) || diag.xi_norm <= kNoRelaxation * scale) {
+    diag.relaxed = false;
+    diag.solver = "none";
+  } else {
+    t = Clock::now();
+    const Eigen::SparseMatrix<double> H = drop_first_particle(internal::assemble_hessian_upper(system));
+    time.assemble = seconds_since(t);
+    diag.hessian_nonzeros = H.nonZeros();
+
+    LinearSolver solver = options.solver;
+    if (solver == LinearSolver::automatic) {
+      // CG is the everyday route at large sizes, but only where H = Σ k·g⊗g is positive
+      // semi-definite by construction; with negative stiffnesses definiteness must be decided
+      // exactly, which the Cholesky factorisation does.
+      solver = (H.rows() >= options.cg_threshold && !has_negative_stiffness(system))
+                   ? LinearSolver::cg
+                   : LinearSolver::cholmod;
+    }
+
+    Eigen::MatrixXd U, HU;
+    if (solver == LinearSolver::cholmod) {
+      diag.solver = "cholmod";
+      internal::CholmodFactor factor(H, options.ordering);
+      const auto& s = factor.statistics();
+      time.analyse = s.analyse_seconds;
+      time.factorize = s.factorize_seconds;
+      diag.rcond = s.rcond;
+      diag.factor_nonzeros = static_cast<long>(s.factor_nonzeros);
+      diag.factor_flops = s.flops;
+      t = Clock::now();
+      U = factor.solve(xi);
+      HU = H.selfadjointView<Eigen::Upper>() * U;
+      time.solve = seconds_since(t);
+    } else {
+      diag.solver = "cg";
+      t = Clock::now();
+      const internal::BlockSparse3 blocks = internal::BlockSparse3::from_upper(H);
+      time.assemble += seconds_since(t);
+      internal::BlockCgOptions cg;
+      cg.tolerance = options.cg_tolerance;
+      cg.absolute_floor = std::numeric_limits<double>::epsilon() * scale;
+      cg.max_iterations = options.cg_max_iterations;
+      internal::BlockCgReport report;
+      t = Clock::now();
+      const internal::MultiVector rhs = xi;
+      const internal::MultiVector solution = internal::block_cg(blocks, rhs, cg, &report);
+      internal::MultiVector product;
+      blocks.multiply(solution, product);
+      U = solution;
+      HU = product;
+      time.solve = seconds_since(t);
+      for (int i : report.iterations) diag.iterations += i;
+      diag.rcond = report.ritz_max > 0 ? report.ritz_min / report.ritz_max
+                                       : std::numeric_limits<double>::quiet_NaN();
+      if (!report.converged)
+        throw SolverFailure("conjugate gradients did not reach the tolerance " +
+                            std::to_string(options.cg_tolerance) + " in " +
+                            std::to_string(options.cg_max_iterations) +
+                            " iterations: the lattice may be nearly floppy; try --solver cholmod");
+    }
+    diag.residual = (HU - xi).norm() / diag.xi_norm;
+    // Column b of ΞᵀH⁻¹Ξ is Ξᵀ·U_b. Between solved strains use 2ΞᵀU − Uᵀ(HU) instead: it equals
+    // the same with an error quadratic in the error of U (the relaxation energy is stationary at
+    // the exact U), where ΞᵀU alone is linear in it.
+    const Eigen::MatrixXd xi_all = strain.xi.bottomRows(xi.rows());
+    relaxation = xi_all.transpose() * U;
+    const Eigen::MatrixXd variational = 2.0 * xi.transpose() * U - U.transpose() * HU;
+    for (size_t a = 0; a < columns.size(); ++a)
+      for (size_t b = 0; b < columns.size(); ++b)
+        relaxation(columns[a], static_cast<Eigen::Index>(b)) =
+            variational(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+  }
+
+  t = Clock::now();
+  Matrix6d C;
+  if (options.components == Components::all) {
+    C = (strain.born - relaxation) / volume;
+  } else {
+    // Columns ε_11 and ε_12 (engineering): C11 = C_11, C12 = mean(C_21, C_31), C44 = C_66.
+    const Eigen::VectorXd c1 = (strain.born.col(0) - relaxation.col(0)) / volume;
+    const Eigen::VectorXd c6 = (strain.born.col(5) - relaxation.col(1)) / volume;
+    const double C11 = c1(0), C12 = 0.5 * (c1(1) + c1(2)), C44 = c6(5);
+    C.setZero();
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) C(i, j) = (i == j) ? C11 : C12;
+      C(i + 3, i + 3) = C44;
+    }
+  }
+  diag.asymmetry = (C - C.transpose()).cwiseAbs().maxCoeff();
+  result.C = 0.5 * (C + C.transpose());
+  diag.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<Matrix6d>(result.C).eigenvalues()(0);
+  time.born += seconds_since(t);
+  if (!(diag.min_eigenvalue_C > 0))
+    throw UnstableLattice("the stiffness C is not positive definite (smallest eigenvalue " +
+                          std::to_string(diag.min_eigenvalue_C) +
+                          "): the lattice is mechanically unstable");
+  time.total = seconds_since(start);
+  return result;
+}
+
+}  // namespace qrl

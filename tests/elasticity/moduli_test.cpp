@@ -1,0 +1,72 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "qrl/elasticity.hpp"
+#include "qrl/error.hpp"
+
+namespace {
+
+qrl::Matrix6d isotropic(double lambda, double mu) {
+  qrl::Matrix6d C = qrl::Matrix6d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) C(i, j) = lambda + (i == j ? 2.0 * mu : 0.0);
+    C(i + 3, i + 3) = mu;
+  }
+  return C;
+}
+
+// All comparisons below are exact formulas evaluated in double precision; a few ulps of the
+// O(1) inputs (1e-13 absolute) covers the rounding of the 6x6 inverse.
+constexpr double kRound = 1e-13;
+
+TEST(Moduli, IsotropicMaterialHasEtaOneAndKnownModuli) {
+  const double E = 2.5, nu = 0.3;
+  const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+  const qrl::Moduli m = qrl::analyze(isotropic(lambda, mu));
+  EXPECT_NEAR(m.eta, 1.0, kRound);
+  EXPECT_NEAR(m.E, E, kRound);
+  EXPECT_NEAR(m.nu, nu, kRound);
+  EXPECT_NEAR(m.E_H, E, kRound);
+  EXPECT_NEAR(m.nu_H, nu, kRound);
+  EXPECT_NEAR(m.K_V, m.K_R, kRound);
+  EXPECT_NEAR(m.G_V, m.G_R, kRound);
+  EXPECT_NEAR(m.A_U, 0.0, kRound);
+}
+
+TEST(Moduli, PerfectFccReferenceValues) {
+  // SPEC §7: C11 = √2 + 2 + 2√6, C12 = C44 = √2/2 + √6 → η ≈ 1.224295, ν ≈ 0.275210.
+  const double C11 = std::sqrt(2.0) + 2.0 + 2.0 * std::sqrt(6.0);
+  const double C12 = std::sqrt(2.0) / 2.0 + std::sqrt(6.0);
+  const qrl::Moduli m = qrl::analyze_cubic(C11, C12, C12);
+  EXPECT_NEAR(m.eta, 1.224295, 5e-7);  // the SPEC quotes 7 significant digits
+  EXPECT_NEAR(m.nu, 0.275210, 5e-7);
+  // Cubic: Voigt and Reuss bulk moduli coincide, (C11 + 2 C12)/3.
+  EXPECT_NEAR(m.K_V, (C11 + 2 * C12) / 3, kRound * 10);
+  EXPECT_NEAR(m.K_R, (C11 + 2 * C12) / 3, kRound * 10);
+  EXPECT_GT(m.A_U, 0.0);
+}
+
+TEST(Moduli, CubicShearAveragesMatchClosedForms) {
+  const double C11 = 5.0, C12 = 2.0, C44 = 3.0;
+  const qrl::Moduli m = qrl::analyze_cubic(C11, C12, C44);
+  EXPECT_NEAR(m.G_V, (C11 - C12 + 3 * C44) / 5, kRound);
+  EXPECT_NEAR(m.G_R, 5 * (C11 - C12) * C44 / (4 * C44 + 3 * (C11 - C12)), kRound);
+}
+
+TEST(Moduli, NonPositiveDefiniteStiffnessIsRefused) {
+  EXPECT_THROW(qrl::analyze(isotropic(1.0, -0.1)), qrl::UnstableLattice);
+  EXPECT_THROW(qrl::analyze(qrl::Matrix6d::Zero()), qrl::UnstableLattice);
+}
+
+TEST(Statistics, MeanStdAndStandardError) {
+  const qrl::Statistic s = qrl::summarize({1.0, 2.0, 3.0, 4.0});
+  EXPECT_DOUBLE_EQ(s.mean, 2.5);
+  EXPECT_NEAR(s.std, std::sqrt(5.0 / 3.0), 1e-15);
+  EXPECT_NEAR(s.sem, std::sqrt(5.0 / 3.0) / 2.0, 1e-15);
+  const qrl::Statistic one = qrl::summarize({7.0});
+  EXPECT_EQ(one.mean, 7.0);
+  EXPECT_EQ(one.std, 0.0);
+}
+
+}  // namespace
