@@ -17,6 +17,25 @@ option(QRL_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# Hardening builds (.ci/run). QRL_SANITIZE=address,undefined (or ON for that) builds everything with
+# those sanitizers; UBSan findings abort instead of printing and going on. QRL_FUZZ=ON (clang only)
+# instruments everything for libFuzzer's coverage feedback and adds the targets in tests/fuzz.
+set(QRL_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined (empty: none)")
+option(QRL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(QRL_SANITIZE)
+  if(QRL_SANITIZE STREQUAL "ON")
+    set(QRL_SANITIZE address,undefined CACHE STRING "" FORCE)
+  endif()
+  add_compile_options(-fsanitize=${QRL_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${QRL_SANITIZE})
+endif()
+if(QRL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "QRL_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)
@@ -77,6 +96,9 @@ endforeach()
 if(QRL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(QRL_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Installation and the exported CMake / pkg-config package.

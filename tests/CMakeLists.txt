@@ -19,6 +19,10 @@ foreach(src ${test_sources})
   endif()
   target_compile_definitions(${name} PRIVATE
     QRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" QRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  # tests/cli/ run the built qrl-stiffness (QRL_BINARY_DIR "/qrl-stiffness").
+  if(stage STREQUAL "cli")
+    add_dependencies(${name} qrl-stiffness)
+  endif()
   if(stage STREQUAL "slow")
     set(label slow)
   else()

@@ -93,7 +93,7 @@ def lammps_input(data_file, atom_style, states, etol, ftol):
             lines += strain_commands(component, eps)
             lines += ["min_style cg",
                       "min_modify line quadratic",
-                      "minimize %g %g 100000 1000000" % (etol, ftol)]
+                      "minimize %g %g 50000 1000000" % (etol, ftol)]
         lines += ["variable e equal pe", "variable fn equal %s" % ("0" if state is None else "fnorm")]
         for name in ["pxx", "pyy", "pzz", "pyz", "pxz", "pxy"]:
             lines += ["variable v%s equal %s" % (name, name), "variable f%s format v%s %%.17g" % (name, name)]
@@ -135,7 +135,6 @@ def check_case(args, workdir, cells, cphi0, lmin, seed):
         result = json.load(f)
     C_qrl = result["realizations"][0]["stiffness"]
     counts = result["counts"]
-    angles = result["realizations"][0]["counts"]["angles"] if "counts" in result["realizations"][0] else None
     with open(os.path.join(workdir, data)) as f:
         header = f.read(2000)
     atom_style = "angle" if "Atoms # angle" in header or " angles\n" in header else "bond"
@@ -162,7 +161,7 @@ def check_case(args, workdir, cells, cphi0, lmin, seed):
     cq, cl = cubic(C_qrl), cubic(C_lmp)
     cubic_error = [abs(a - b) / abs(a) for a, b in zip(cq, cl)]
 
-    print("case cells=%d cphi0=%g lmin=%g seed=%d: %s particles, %s bonds, %s angle springs (atom_style %s)"
+    print("case cells=%d cphi0=%g lmin=%g seed=%d: %d particles, %d bonds, %d angle springs (atom_style %s)"
           % (cells, cphi0, lmin, seed, counts.get("particles"), counts.get("bonds"), counts.get("angles"), atom_style))
     print("  run 0 (unstrained): energy %.3g, max|P| %.3g" % (energy0, max(abs(p) for p in pressure0)))
     print("  largest residual force norm after minimization: %.3g" % largest_fnorm)
@@ -179,12 +178,13 @@ def check_case(args, workdir, cells, cphi0, lmin, seed):
 
 
 def main():
+    sys.stdout.reconfigure(line_buffering=True)
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--qrl-stiffness", default="build/qrl-stiffness", help="path of qrl-stiffness")
     parser.add_argument("--lmp", default="lmp", help="LAMMPS executable (default: lmp)")
     parser.add_argument("--strain", type=float, default=1e-5, help="strain amplitude eps (default 1e-5)")
     parser.add_argument("--etol", type=float, default=0.0, help="LAMMPS minimize etol (default 0)")
-    parser.add_argument("--ftol", type=float, default=1e-14, help="LAMMPS minimize ftol (default 1e-14)")
+    parser.add_argument("--ftol", type=float, default=1e-12, help="LAMMPS minimize ftol (default 1e-12)")
     parser.add_argument("--tolerance", type=float, default=1e-6,
                         help="largest allowed max|dC|/max|C| (default 1e-6)")
     parser.add_argument("--keep", metavar="DIR", help="work in DIR and keep the files")

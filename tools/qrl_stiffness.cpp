@@ -48,6 +48,7 @@ struct CrossCheck {
   std::vector<qrl::DynamicCheckpoint> history;  // dynamic, every realization
   std::vector<int> history_realization;
   std::string description;  // the JSON "method"
+  double time_step = 0, friction = 0;  // dynamic, as resolved (the same for every realization)
 };
 
 qrl::RealizationResult cross_check_one(const qrl::Network& network, int index, CrossCheck& check) {
@@ -70,9 +71,9 @@ qrl::RealizationResult cross_check_one(const qrl::Network& network, int index, C
       check.history.push_back(c);
       check.history_realization.push_back(index);
     }
-    check.description = "dynamic: leapfrog with viscous friction (Tsaplin & Kuzkin 2018), dt " +
-                        fmt::format("{:.6g}", dyn.time_step) + ", friction " +
-                        fmt::format("{:.6g}", dyn.friction);
+    check.description = "dynamic: leapfrog with viscous friction (Tsaplin & Kuzkin 2018)";
+    check.time_step = dyn.time_step;
+    check.friction = dyn.friction;
     wall = dyn.wall_seconds;
   } else {
     const qrl::NonlinearResult non = qrl::nonlinear_stiffness(network, check.nonlinear);
@@ -142,7 +143,7 @@ int run(int argc, char** argv) {
   numbers.add_int(app, "--threads", threads, "worker threads (0: all cores)", "integer >= 0", 0,
                   4096, false);
   numbers.add_real(app, "--cg-tol", solver.cg_tolerance,
-                   "CG relative residual tolerance (error of C ~ tol^2)", "0 < cg-tol < 1", [](double v) { return v > 0 && v < 1; }, false);
+                   "CG relative residual tolerance; relative error of C ~ 30*tol^2", "0 < cg-tol < 1", [](double v) { return v > 0 && v < 1; }, false);
   app.add_option("--network", network_file,
                  "read the network from FILE (qrl-network v1) instead of generating one");
   app.add_option("--write-network", write_network,
@@ -163,8 +164,8 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"all", "cubic"}))
       ->capture_default_str();
   app.add_option("--solver", solver_name,
-                 "linear solver: auto (CHOLMOD below 30000 unknowns or with negative "
-                 "stiffnesses, CG above), cholmod, cg")
+                 "linear solver: auto (CG; CHOLMOD below 3000 unknowns, and up to 60000 "
+                 "unknowns when some stiffness is negative, to prove stability), cholmod, cg")
       ->check(CLI::IsMember({"auto", "cholmod", "cg"}))
       ->capture_default_str();
   app.add_option("--method", method,
@@ -310,6 +311,8 @@ int run(int argc, char** argv) {
     parameters["max_steps"] = check.dynamic.max_steps;
     parameters["friction_factor"] = check.dynamic.friction_factor;
     parameters["time_step_factor"] = check.dynamic.time_step_factor;
+    parameters["time_step"] = check.time_step;
+    parameters["friction"] = check.friction;
   } else if (method == "nonlinear") {
     parameters["strain"] = strain;
     parameters["load_cases"] = load_cases;
@@ -335,9 +338,13 @@ int run(int argc, char** argv) {
                            gen, springs, assemble, factorize, solve, result.wall_seconds);
 
   if (method != "static")
-    std::cout << fmt::format("Method: {}; {} {} in all; diagnostics 'residual' here is the largest "
+    std::cout << fmt::format("Method: {}{}; {} {} (realization 0); diagnostics 'residual' here is the largest "
                              "final {}\n",
-                             check.description, r0.stiffness.diagnostics.iterations,
+                             check.description,
+                             method == "dynamic" ? fmt::format(", dt {:.6g}, friction {:.6g}",
+                                                               check.time_step, check.friction)
+                                                 : "",
+                             r0.stiffness.diagnostics.iterations,
                              method == "dynamic" ? "steps" : "iterations",
                              method == "dynamic" ? "relative stress change over the last window"
                                                  : "residual force relative to the initial one");

@@ -128,14 +128,17 @@ struct NonlinearOptions {
   LoadCases load_cases = LoadCases::paper;
   NonlinearFormulation formulation = NonlinearFormulation::gradient_lbfgs;
   // Stop when the largest residual force component is below gradient_tolerance × the largest
-  // force at the affinely strained start (the non-affine force, ∝ ε). The stress error is of the
-  // same relative order. Round-off puts a floor near 1e-16·L/(ε·non-affinity) on what can be
-  // reached; see accept_tolerance.
-  double gradient_tolerance = 1e-11;
-  // After the solver stops (for whatever reason, e.g. a line search that can no longer decrease
-  // the energy in double precision), the relative residual force must be below this, else
-  // qrl::SolverFailure.
-  double accept_tolerance = 1e-7;
+  // force at the affinely strained start (the non-affine force, ∝ ε); the stress error is linear
+  // in the residual force. Round-off sets floors (measured at ε = 1e-4, N = 3..8): the gradient's
+  // own round-off (~1e-16·L·k per spring) gives ~1e-11 relative, which least_squares reaches;
+  // LBFGS stops earlier, at ~1e-7..3e-6, once its line search can no longer see the energy
+  // decrease through the energy's round-off (the energy, not the gradient, decides a Wolfe step).
+  // That leaves C within ~5e-8 relative of static (ε² ≈ 1e-8 with least_squares).
+  double gradient_tolerance = 1e-10;
+  // After the solver stops (for whatever reason: tolerance, a line search that cannot decrease the
+  // energy any more in double precision, iteration limit), the relative residual force must be
+  // below this, else qrl::SolverFailure.
+  double accept_tolerance = 1e-5;
   int max_iterations = 200000;
   int lbfgs_rank = 20;
   std::function<void(const std::string&)> progress;  // may be empty

@@ -35,9 +35,15 @@ class Network {
   // box: side lengths of the orthogonal periodic cell.
   explicit Network(const Eigen::Vector3d& box) : box_(box) {}
 
-  // Returns the index of the new particle.
+  // Returns the index of the new particle (0, 1, 2, ... in order of addition). The position may
+  // lie outside [0, L): only minimum-image separations matter.
   int add_particle(const Eigen::Vector3d& position);
+  // A linear spring between particles i and j (0-based, distinct): rest_length > 0 (length),
+  // stiffness k in energy/length² (any finite real; the solvers need the network stable).
   void add_bond(int i, int j, double rest_length, double stiffness);
+  // An angular spring at `vertex` between the arms to arm1 and arm2 (0-based, all distinct):
+  // rest_angle in radians, strictly inside (0, π); stiffness in energy/rad², either sign.
+  // Nothing is checked here; validate() (called by every solver and writer) checks everything.
   void add_angle(int vertex, int arm1, int arm2, double rest_angle, double stiffness);
 
   const Eigen::Vector3d& box() const { return box_; }

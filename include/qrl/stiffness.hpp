@@ -4,6 +4,9 @@
 // displacements (translations removed by fixing particle 0), Ξ the non-affine force matrix
 // (mixed displacement–strain derivative) and B the Born term (second strain derivative under affine
 // deformation), V the box volume. Voigt order and engineering shear as in qrl/elasticity.hpp.
+// Units: C is energy per volume in the network's units (bond stiffness / length, e.g. N/m² = Pa
+// for k in N/m and lengths in m; c_L/d for a quasi-random lattice in its default units). It is
+// the stiffness at the reference state, for small strains of the periodic box (linear response).
 #include <string>
 
 #include "qrl/elasticity.hpp"
@@ -17,7 +20,7 @@ enum class Components {
 };
 
 enum class LinearSolver {
-  automatic,  // CHOLMOD below `cg_threshold` unknowns, preconditioned CG above
+  automatic,  // by measurement: CG except for tiny systems; CHOLMOD where stability needs proof
   cholmod,    // sparse Cholesky (supernodal), the exact reference
   cg,         // block-Jacobi preconditioned conjugate gradients
 };
@@ -25,11 +28,18 @@ enum class LinearSolver {
 struct StaticOptions {
   Components components = Components::all;
   LinearSolver solver = LinearSolver::automatic;
-  // CG stops when ‖HU − Ξ‖ ≤ max(cg_tolerance·‖Ξ‖, absolute floor) column by column. The error
-  // of C is of order cg_tolerance² relative (the relaxation term is a quadratic form in U).
-  double cg_tolerance = 1e-10;
+  // CG stops when ‖HU − Ξ‖ ≤ max(cg_tolerance·‖Ξ‖, absolute floor) column by column. C is
+  // computed in a variational form whose error is quadratic in the residual: measured on QRLs
+  // (k_dev 0.67, N = 10), the relative error of C is ≈ 30·cg_tolerance² (1e-6 → 3e-11).
+  double cg_tolerance = 1e-6;
   int cg_max_iterations = 20000;
-  long cg_threshold = 30000;  // unknowns (3N − 3) from which `automatic` picks CG
+  // `automatic` picks CHOLMOD below cg_min_unknowns (3N − 3; measured: below this size the
+  // factorisation is as fast as CG) and, when some stiffness is negative, up to
+  // cholmod_max_unknowns_negative: there H is not positive semi-definite by construction and
+  // only a factorisation proves it definite. Above, CG checks curvature only (see
+  // StiffnessDiagnostics::stability).
+  long cg_min_unknowns = 3000;
+  long cholmod_max_unknowns_negative = 60000;
   // CHOLMOD fill-reducing ordering: "metis" or "amd".
   std::string ordering = "metis";
 };
@@ -37,6 +47,13 @@ struct StaticOptions {
 struct StiffnessDiagnostics {
   bool relaxed = true;      // false when Ξ vanished (inversion-symmetric lattice): C = Born term
   std::string solver;       // "cholmod", "cg" or "none"
+  // How the stability of H was established:
+  //   "cholesky"       H positive definite, proven by the factorisation;
+  //   "construction"   every stiffness ≥ 0, so H = Σ k·g⊗g is positive semi-definite, and no
+  //                    particle is under-coordinated; CG converged;
+  //   "cg-curvature"   negative stiffnesses, CG met no direction of non-positive curvature: a
+  //                    necessary condition only (use the cholmod solver for proof).
+  std::string stability;
   double residual = 0;      // ‖HU − Ξ‖_F / ‖Ξ‖_F (0 when not relaxed)
   double rcond = 0;         // CHOLMOD's reciprocal condition estimate (NaN for CG)
   double min_eigenvalue_C = 0;

@@ -17,19 +17,22 @@ namespace qrl::internal {
 namespace {
 
 // Temporary names registered for removal on a signal. Fixed-size, lock-free slots so a signal
-// handler may read them.
+// handler may read them. A slot is claimed (kClaimed) before its name is copied and published
+// (kReady) after, so a handler never reads a name that is being written.
 constexpr int kSlots = 16;
 constexpr int kNameLength = 4096;
-std::array<std::atomic<bool>, kSlots> slot_used{};
+enum SlotState : int { kFree = 0, kClaimed = 1, kReady = 2 };
+std::array<std::atomic<int>, kSlots> slot_state{};
 char slot_name[kSlots][kNameLength];
+static_assert(std::atomic<int>::is_always_lock_free, "a signal handler reads the slot states");
 
 int register_temporary(const std::string& name) {
   if (name.size() + 1 > static_cast<size_t>(kNameLength)) return -1;
   for (int s = 0; s < kSlots; ++s) {
-    bool expected = false;
-    if (slot_used[s].compare_exchange_strong(expected, true)) {
+    int expected = kFree;
+    if (slot_state[s].compare_exchange_strong(expected, kClaimed)) {
       std::memcpy(slot_name[s], name.c_str(), name.size() + 1);
-      std::atomic_signal_fence(std::memory_order_seq_cst);
+      slot_state[s].store(kReady);
       return s;
     }
   }
@@ -37,7 +40,7 @@ int register_temporary(const std::string& name) {
 }
 
 void unregister_temporary(int slot) {
-  if (slot >= 0) slot_used[slot] = false;
+  if (slot >= 0) slot_state[slot].store(kFree);
 }
 
 std::string temporary_name(const std::string& path) {
@@ -52,7 +55,7 @@ std::string temporary_name(const std::string& path) {
 
 void remove_pending_temporaries() noexcept {
   for (int s = 0; s < kSlots; ++s)
-    if (slot_used[s]) ::unlink(slot_name[s]);
+    if (slot_state[s].load() == kReady) ::unlink(slot_name[s]);
 }
 
 void write_file_atomically(const std::string& path,

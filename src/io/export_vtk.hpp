@@ -10,7 +10,7 @@
 //               (0 for a particle, 1 for an image point: threshold it away to see only particles)
 //               and `coordination` (bonds per particle, of j for an image point).
 //   CELL_DATA   `rest_length` and `stiffness` of each bond.
-// Coordinates with round-trip precision (%.17g).
+// Coordinates as in the network (not wrapped), with round-trip precision (%.17g).
 #include <iosfwd>
 
 #include "qrl/network.hpp"

@@ -33,9 +33,10 @@ void print_ensemble(std::ostream& out, const EnsembleResult& result) {
     relaxed += d.relaxed ? 1 : 0;
   }
   const auto& d0 = result.realizations.front().stiffness.diagnostics;
-  out << fmt::format("\nDiagnostics: solver {}, relaxed {}/{}, max residual |HU-Xi|/|Xi| {:.2e}, "
-                     "min eigenvalue of C {:.6g}, max |C-C^T| {:.2e}",
-                     d0.solver, relaxed, n, residual, min_eig, asym);
+  out << fmt::format("\nDiagnostics: solver {}, stability by {}, relaxed {}/{}, max residual "
+                     "|HU-Xi|/|Xi| {:.2e}, min eigenvalue of C {:.6g}, max |C-C^T| {:.2e}",
+                     d0.solver, d0.stability.empty() ? "-" : d0.stability, relaxed, n, residual,
+                     min_eig, asym);
   if (min_rcond < 1e300) out << fmt::format(", min rcond {:.2e}", min_rcond);
   if (d0.solver == "none") out << "\n  (no relaxation: the non-affine forces vanish, C = Born term)";
   out << "\n";

@@ -13,25 +13,11 @@ namespace {
 
 using Eigen::Index;
 
-// Reductions are split into this many fixed chunks whatever the thread count, then summed in
-// order: the floating-point result does not depend on how the chunks are scheduled.
-constexpr int kChunks = 64;
-
-// Column-wise dot products of A and B (n×m each).
+// The vector operations below run on one thread: each costs O(n·m), a few percent of the product
+// with H, and a parallel region per operation would cost more in synchronisation than it saves
+// (badly so when the cores are shared). Serial sums are also independent of the thread count.
 Eigen::VectorXd column_dots(const MultiVector& A, const MultiVector& B) {
-  const Index n = A.rows(), m = A.cols();
-  Eigen::MatrixXd partial = Eigen::MatrixXd::Zero(m, kChunks);
-#pragma omp parallel for schedule(static)
-  for (int c = 0; c < kChunks; ++c) {
-    const Index begin = n * c / kChunks, end = n * (c + 1) / kChunks;
-    partial.col(c) = (A.middleRows(begin, end - begin).cwiseProduct(B.middleRows(begin, end - begin)))
-                         .colwise()
-                         .sum()
-                         .transpose();
-  }
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(m);
-  for (int c = 0; c < kChunks; ++c) sum += partial.col(c);
-  return sum;
+  return A.cwiseProduct(B).colwise().sum().transpose();
 }
 
 // Inverse 3×3 diagonal blocks. A block that is not positive definite (a particle held only along
@@ -40,7 +26,6 @@ Eigen::VectorXd column_dots(const MultiVector& A, const MultiVector& B) {
 std::vector<Eigen::Matrix3d> inverse_diagonal_blocks(const BlockSparse3& H) {
   const int blocks = static_cast<int>(H.rows() / 3);
   std::vector<Eigen::Matrix3d> inv(static_cast<size_t>(blocks));
-#pragma omp parallel for schedule(static)
   for (int b = 0; b < blocks; ++b) {
     const Eigen::Matrix3d d = H.diagonal_block(b);
     Eigen::LLT<Eigen::Matrix3d> llt(d);
@@ -57,7 +42,6 @@ std::vector<Eigen::Matrix3d> inverse_diagonal_blocks(const BlockSparse3& H) {
 
 void precondition(const std::vector<Eigen::Matrix3d>& inv, const MultiVector& R, MultiVector& Z) {
   const int blocks = static_cast<int>(inv.size());
-#pragma omp parallel for schedule(static)
   for (int b = 0; b < blocks; ++b)
     Z.middleRows<3>(3 * b).noalias() = inv[static_cast<size_t>(b)] * R.middleRows<3>(3 * b);
 }
@@ -99,7 +83,6 @@ MultiVector block_cg(const BlockSparse3& H, const MultiVector& B, const BlockCgO
             "non-positive curvature): the lattice is mechanically unstable or floppy");
       alpha(j) = rz(j) / pq(j);
     }
-#pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) {
       X.row(i) += alpha.cwiseProduct(P.row(i));
       R.row(i) -= alpha.cwiseProduct(Q.row(i));
@@ -119,7 +102,6 @@ MultiVector block_cg(const BlockSparse3& H, const MultiVector& B, const BlockCgO
       rz(j) = rz_new(j);
       if (r_norm(j) <= threshold(j)) active[size_t(j)] = 0;
     }
-#pragma omp parallel for schedule(static)
     for (Index i = 0; i < n; ++i) P.row(i) = Z.row(i) + beta.cwiseProduct(P.row(i));
   }
 

@@ -2,8 +2,8 @@
 // Preconditioned conjugate gradients on several right-hand sides at once: every column runs its
 // own CG recurrence, but the columns share each product with H, so the matrix is streamed once
 // per iteration for all of them. The preconditioner is block Jacobi on the 3×3 particle blocks.
-// Reductions use a fixed partition independent of the thread count, so results are bit-identical
-// for any number of threads.
+// Only the product with H is threaded (row by row, each row summed in a fixed order); reductions
+// are serial, so results are bit-identical for any number of threads.
 #include <Eigen/Core>
 #include <vector>
 

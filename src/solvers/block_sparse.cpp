@@ -10,7 +10,8 @@ namespace {
 template <int M>
 void multiply_fixed(int block_rows, const int* start, const int* column, const double* value,
                     const double* x, double* y) {
-#pragma omp parallel for schedule(dynamic, 512)
+  // Threads only where a product is worth a parallel region (≈ 1 ms of work and up).
+#pragma omp parallel for schedule(dynamic, 512) if (block_rows > 8192)
   for (int b = 0; b < block_rows; ++b) {
     double acc[3][M] = {};
     for (int p = start[b]; p < start[b + 1]; ++p) {

@@ -186,6 +186,12 @@ std::string describe(double v) {
   return s.str();
 }
 
+// Ceres lists the initial state as iteration 0.
+template <typename Summaries>
+int iterations_of(const Summaries& iterations) {
+  return std::max(0, static_cast<int>(iterations.size()) - 1);
+}
+
 struct Minimum {
   Eigen::VectorXd x;
   int iterations = 0;
@@ -227,7 +233,7 @@ Minimum minimise_lbfgs(const SpringSystem& system, const Eigen::Matrix3d& B,
     ceres::GradientProblemSolver::Summary summary;
     const Eigen::VectorXd start = u;
     ceres::Solve(o, problem, u.data(), &summary);
-    m.iterations += static_cast<int>(summary.iterations.size());
+    m.iterations += iterations_of(summary.iterations);
     x.tail(n) = affine.tail(n) + u;
     evaluate_energy(system, B, x, &g);
     const double force = g.tail(n).lpNorm<Eigen::Infinity>();
@@ -237,7 +243,11 @@ Minimum minimise_lbfgs(const SpringSystem& system, const Eigen::Matrix3d& B,
     }
     const bool improved_enough = force < 0.7 * best;
     best = force;
-    m.termination = summary.message;
+    // With function and parameter tolerances out of the way, "parameter tolerance" means a
+    // zero step: the line search found no lower energy.
+    m.termination = summary.message.rfind("Parameter tolerance", 0) == 0
+                        ? "line search stalled at the energy's round-off"
+                        : summary.message;
     if (attempt > 0) m.termination += " (after " + std::to_string(attempt) + " restarts)";
     o.max_num_iterations = std::max(1, options.max_iterations - m.iterations);
     if (force <= absolute_tolerance || m.iterations >= options.max_iterations || !improved_enough)
@@ -281,7 +291,7 @@ Minimum minimise_least_squares(const SpringSystem& system, const Eigen::Matrix3d
   ceres::Solve(o, &problem, &summary);
   Minimum m;
   m.x = affine + u;
-  m.iterations = static_cast<int>(summary.iterations.size());
+  m.iterations = iterations_of(summary.iterations);
   m.termination = summary.message;
   return m;
 }

@@ -119,9 +119,24 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   const double scale = std::sqrt(hessian_scale(system) * std::max(strain.born.trace(), 0.0));
   Eigen::MatrixXd relaxation = Eigen::MatrixXd::Zero(6, static_cast<Eigen::Index>(columns.size()));
 
-  if (!(scale > 0) || diag.xi_norm <= kNoRelaxation * scale) {
+  const bool negative = has_negative_stiffness(system);
+  const bool needs_relaxation = scale > 0 && diag.xi_norm > kNoRelaxation * scale;
+  if (!needs_relaxation) {
     diag.relaxed = false;
     diag.solver = "none";
+    diag.stability = "construction";
+    if (negative) {
+      // Nothing to solve, but with negative stiffnesses only a factorisation shows that the
+      // lattice is stable at all.
+      t = Clock::now();
+      const Eigen::SparseMatrix<double> H = drop_first_particle(internal::assemble_hessian_upper(system));
+      time.assemble = seconds_since(t);
+      const internal::CholmodFactor factor(H, options.ordering);
+      time.analyse = factor.statistics().analyse_seconds;
+      time.factorize = factor.statistics().factorize_seconds;
+      diag.rcond = factor.statistics().rcond;
+      diag.stability = "cholesky";
+    }
   } else {
     t = Clock::now();
     const Eigen::SparseMatrix<double> H = drop_first_particle(internal::assemble_hessian_upper(system));
@@ -130,17 +145,16 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
 
     LinearSolver solver = options.solver;
     if (solver == LinearSolver::automatic) {
-      // CG is the everyday route at large sizes, but only where H = Σ k·g⊗g is positive
-      // semi-definite by construction; with negative stiffnesses definiteness must be decided
-      // exactly, which the Cholesky factorisation does.
-      solver = (H.rows() >= options.cg_threshold && !has_negative_stiffness(system))
-                   ? LinearSolver::cg
-                   : LinearSolver::cholmod;
+      const long unknowns = static_cast<long>(H.rows());
+      const bool small = unknowns < options.cg_min_unknowns;
+      const bool prove = negative && unknowns <= options.cholmod_max_unknowns_negative;
+      solver = (small || prove) ? LinearSolver::cholmod : LinearSolver::cg;
     }
 
     Eigen::MatrixXd U, HU;
     if (solver == LinearSolver::cholmod) {
       diag.solver = "cholmod";
+      diag.stability = "cholesky";
       internal::CholmodFactor factor(H, options.ordering);
       const auto& s = factor.statistics();
       time.analyse = s.analyse_seconds;
@@ -154,6 +168,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
       time.solve = seconds_since(t);
     } else {
       diag.solver = "cg";
+      diag.stability = negative ? "cg-curvature" : "construction";
       t = Clock::now();
       const internal::BlockSparse3 blocks = internal::BlockSparse3::from_upper(H);
       time.assemble += seconds_since(t);

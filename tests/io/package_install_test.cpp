@@ -84,7 +84,11 @@ class PackageInstall : public ::testing::Test {
       ASSERT_TRUE(std::ifstream(prefix_ + file).good()) << prefix_ + file << " not installed";
   }
   void TearDown() override {
-    if (!HasFailure()) std::system(("rm -rf " + shell_quoted(dir_)).c_str());
+    // Kept after a failure, for inspection; the parent goes once empty.
+    if (!HasFailure())
+      std::system(("rm -rf " + shell_quoted(dir_) + "; rmdir " +
+                   shell_quoted(std::string(QRL_BINARY_DIR) + "/package_install_test") + " 2>/dev/null")
+                      .c_str());
   }
 
   // Runs the consumer with the arguments; checks its exit status and returns its output.

@@ -18,7 +18,7 @@ using qrl::test::Uniform;
 // truncation ~h²·|f'''|/6 and round-off ~ε·|f|/h ≈ 1e-11, against derivatives of order 1. The
 // bonds have |f'''| ~ 1; the angle terms' third derivatives grow like 1/sin³θ, and with
 // sin θ ≳ 0.15 (the helper's 0.2 less the displacement below) they reach a few hundred, so the
-// truncation error is up to ~1e-8 relative (observed: 7e-9). 1e-7 keeps a margin of ten.
+// truncation error is up to ~1e-8 relative (observed: ≤ 5e-10). 1e-7.
 constexpr double kStep = 1e-5;
 constexpr double kFiniteDifferenceTolerance = 1e-7;
 

@@ -89,7 +89,7 @@ TEST(LinearResponse, XiIsTheStrainDerivativeOfTheGradient) {
 // B = ∂²E/∂e² under affine deformation, by central second differences with h = 1e-5. At rest
 // each spring's energy is ½k(q − q0)² with q − q0 ~ h computed to ~ε·q, so round-off is
 // ~ε/h ≈ 1e-11 relative (not ε/h² as for a generic function); truncation is ~h²·|∂⁴E|/12,
-// up to ~1e-10·(1/sin⁴θ ~ 600)/12 ≈ 5e-9 for the angle terms (observed 2e-11). 1e-7.
+// up to ~1e-10·(1/sin⁴θ ~ 600)/12 ≈ 5e-9 for the angle terms (observed ≤ 6e-11). 1e-7.
 TEST(LinearResponse, BornIsTheSecondStrainDerivativeOfTheEnergy) {
   const double h = 1e-5;
   for (std::uint64_t seed : {1, 2, 3}) {

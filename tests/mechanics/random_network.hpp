@@ -8,9 +8,12 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <random>
+#include <set>
 #include <vector>
 
 #include "mechanics/spring_terms.hpp"
@@ -33,8 +36,10 @@ class Uniform {
 };
 
 struct RandomNetworkOptions {
-  int particles = 20;
-  Eigen::Vector3d box{4.3, 5.1, 4.7};  // each side > 2·cutoff: unique minimum images
+  int particles = 24;
+  // Each side > 2·1.2·cutoff, twice the longest bond or rest length: unique minimum images, and
+  // validate() accepts the network.
+  Eigen::Vector3d box{4.9, 5.5, 5.2};
   double cutoff = 2.0;
   double min_separation = 0.6;
   // Particles lie in the central fraction of each side (1 = the whole box); with a small enough
@@ -67,6 +72,7 @@ inline Network random_network(const RandomNetworkOptions& opt) {
       neighbours[static_cast<std::size_t>(i)].push_back(j);
       neighbours[static_cast<std::size_t>(j)].push_back(i);
     }
+  std::set<std::array<int, 3>> chosen;
   int tries = 0;
   while (static_cast<int>(net.angles().size()) < opt.angles && ++tries < 100 * opt.angles) {
     const int v = uniform.index(opt.particles);
@@ -74,7 +80,8 @@ inline Network random_network(const RandomNetworkOptions& opt) {
     if (nb.size() < 2) continue;
     const int j = nb[static_cast<std::size_t>(uniform.index(static_cast<int>(nb.size())))];
     const int k = nb[static_cast<std::size_t>(uniform.index(static_cast<int>(nb.size())))];
-    if (j == k) continue;
+    // Distinct springs only (validate() refuses duplicates).
+    if (j == k || !chosen.insert({v, std::min(j, k), std::max(j, k)}).second) continue;
     const Eigen::Vector3d a = net.minimum_image(net.positions()[j] - net.positions()[v]);
     const Eigen::Vector3d b = net.minimum_image(net.positions()[k] - net.positions()[v]);
     const double theta = internal::angle(a, b);

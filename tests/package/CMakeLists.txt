@@ -8,7 +8,7 @@ project(qrl_package_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(qrl 0.1 CONFIG REQUIRED)
+find_package(qrl CONFIG REQUIRED)
 
 add_executable(qrl-package-consumer main.cpp)
 target_link_libraries(qrl-package-consumer PRIVATE qrl::qrl)
