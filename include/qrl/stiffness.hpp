@@ -33,6 +33,10 @@ struct StaticOptions {
   // (k_dev 0.67, N = 10), the relative error of C is ≈ 30·cg_tolerance² (1e-6 → 3e-11).
   double cg_tolerance = 1e-6;
   int cg_max_iterations = 20000;
+  // "two-level": block Jacobi plus a coarse correction on spatial aggregates of ~32 particles,
+  // factorised by CHOLMOD (measured: ~27 iterations per strain column at N = 8 … 20, against
+  // 100–240 for block Jacobi); "block-jacobi": the 3×3 particle blocks alone.
+  std::string cg_preconditioner = "two-level";
   // `automatic` picks CHOLMOD below cg_min_unknowns (3N − 3; measured: below this size the
   // factorisation is as fast as CG) and, when some stiffness is negative, up to
   // cholmod_max_unknowns_negative: there H is not positive semi-definite by construction and
@@ -59,7 +63,7 @@ struct StiffnessDiagnostics {
   double min_eigenvalue_C = 0;
   double asymmetry = 0;     // max|C − Cᵀ| before symmetrization
   int iterations = 0;       // CG iterations, summed over the right-hand sides
-  long hessian_nonzeros = 0;  // stored entries of the (upper) Hessian
+  long hessian_nonzeros = 0;  // entries of H in its 3×3 blocks, both triangles (translations removed)
   long factor_nonzeros = 0;   // entries of the Cholesky factor (CHOLMOD only)
   double factor_flops = 0;
   double xi_norm = 0;         // ‖Ξ‖_F

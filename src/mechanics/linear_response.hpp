@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
+#include "mechanics/block_sparse.hpp"
 #include "mechanics/spring_system.hpp"
 
 namespace qrl::internal {
@@ -21,8 +22,12 @@ struct StrainResponse {
 // Ξ and B (cheap: one pass over the springs, no sparse structure).
 StrainResponse assemble_strain_response(const SpringSystem& system);
 
-// Upper triangle of H = ∂²E/∂u² (3N×3N, compressed column-major), all particles (translations not
-// yet removed). Skips the angle loop entirely when the system has no angle springs.
+// H = ∂²E/∂u² in 3×3 blocks, both triangles, without the rows and columns of `fixed_particle`
+// (−1: none; fixing one particle removes the three translations, so block row b is particle b
+// for b < fixed and b + 1 after it). Skips the angle loop entirely when there are no angles.
+BlockSparse3 assemble_hessian_blocks(const SpringSystem& system, int fixed_particle);
+
+// Upper triangle of H (3N×3N, compressed column-major), all particles (translations not removed).
 Eigen::SparseMatrix<double> assemble_hessian_upper(const SpringSystem& system);
 
 // Throws qrl::InvalidInput, naming the first spring not at rest in the reference configuration:

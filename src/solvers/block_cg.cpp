@@ -1,6 +1,5 @@
 #include "solvers/block_cg.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -20,42 +19,15 @@ Eigen::VectorXd column_dots(const MultiVector& A, const MultiVector& B) {
   return A.cwiseProduct(B).colwise().sum().transpose();
 }
 
-// Inverse 3×3 diagonal blocks. A block that is not positive definite (a particle held only along
-// some directions) falls back to the inverse of its diagonal, which keeps the preconditioner
-// symmetric positive definite.
-std::vector<Eigen::Matrix3d> inverse_diagonal_blocks(const BlockSparse3& H) {
-  const int blocks = static_cast<int>(H.rows() / 3);
-  std::vector<Eigen::Matrix3d> inv(static_cast<size_t>(blocks));
-  for (int b = 0; b < blocks; ++b) {
-    const Eigen::Matrix3d d = H.diagonal_block(b);
-    Eigen::LLT<Eigen::Matrix3d> llt(d);
-    Eigen::Matrix3d di = Eigen::Matrix3d::Zero();
-    if (llt.info() == Eigen::Success) {
-      di = llt.solve(Eigen::Matrix3d::Identity());
-    } else {
-      for (int k = 0; k < 3; ++k) di(k, k) = d(k, k) > 0 ? 1.0 / d(k, k) : 1.0;
-    }
-    inv[static_cast<size_t>(b)] = di;
-  }
-  return inv;
-}
-
-void precondition(const std::vector<Eigen::Matrix3d>& inv, const MultiVector& R, MultiVector& Z) {
-  const int blocks = static_cast<int>(inv.size());
-  for (int b = 0; b < blocks; ++b)
-    Z.middleRows<3>(3 * b).noalias() = inv[static_cast<size_t>(b)] * R.middleRows<3>(3 * b);
-}
-
 }  // namespace
 
-MultiVector block_cg(const BlockSparse3& H, const MultiVector& B, const BlockCgOptions& options,
-                     BlockCgReport* report) {
+MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const MultiVector& B,
+                     const BlockCgOptions& options, BlockCgReport* report) {
   const Index n = H.rows(), m = B.cols();
-  const std::vector<Eigen::Matrix3d> inv = inverse_diagonal_blocks(H);
 
   MultiVector X = MultiVector::Zero(n, m);
   MultiVector R = B, Z(n, m), P(n, m), Q(n, m);
-  precondition(inv, R, Z);
+  M.apply(R, Z);
   P = Z;
   Eigen::VectorXd rz = column_dots(R, Z);
   const Eigen::VectorXd b_norm = column_dots(B, B).cwiseSqrt();
@@ -87,7 +59,7 @@ MultiVector block_cg(const BlockSparse3& H, const MultiVector& B, const BlockCgO
       X.row(i) += alpha.cwiseProduct(P.row(i));
       R.row(i) -= alpha.cwiseProduct(Q.row(i));
     }
-    precondition(inv, R, Z);
+    M.apply(R, Z);
     const Eigen::VectorXd rz_new = column_dots(R, Z);
     r_norm = column_dots(R, R).cwiseSqrt();
     for (Index j = 0; j < m; ++j) {

@@ -1,13 +1,14 @@
 #pragma once
 // Preconditioned conjugate gradients on several right-hand sides at once: every column runs its
 // own CG recurrence, but the columns share each product with H, so the matrix is streamed once
-// per iteration for all of them. The preconditioner is block Jacobi on the 3×3 particle blocks.
+// per iteration for all of them.
 // Only the product with H is threaded (row by row, each row summed in a fixed order); reductions
 // are serial, so results are bit-identical for any number of threads.
 #include <Eigen/Core>
 #include <vector>
 
-#include "solvers/block_sparse.hpp"
+#include "mechanics/block_sparse.hpp"
+#include "solvers/preconditioner.hpp"
 
 namespace qrl::internal {
 
@@ -28,7 +29,7 @@ struct BlockCgReport {
 
 // Solves H·X = B for symmetric positive definite H. Throws qrl::UnstableLattice on negative
 // curvature (pᵀHp ≤ 0).
-MultiVector block_cg(const BlockSparse3& H, const MultiVector& B, const BlockCgOptions& options,
-                     BlockCgReport* report);
+MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const MultiVector& B,
+                     const BlockCgOptions& options, BlockCgReport* report);
 
 }  // namespace qrl::internal

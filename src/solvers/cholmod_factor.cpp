@@ -2,7 +2,10 @@
 
 #include <cholmod.h>
 
+#include <dlfcn.h>
+
 #include <chrono>
+#include <mutex>
 #include <string>
 
 #include "qrl/error.hpp"
@@ -33,6 +36,23 @@ cholmod_sparse view_upper(const Eigen::SparseMatrix<double>& m) {
   return a;
 }
 
+// CHOLMOD's supernodal kernels run through BLAS, and a threaded OpenBLAS splits its sums by
+// thread count: results would then differ in the last bits between machines and runs with other
+// thread settings. qrl keeps BLAS on one thread (its own parallelism is over realizations and
+// rows, both thread-count independent). Looked up at run time, so any BLAS links.
+void keep_blas_single_threaded() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    using SetThreads = void (*)(int);
+    if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
+  });
+}
+
+// METIS keeps its random-number state in a global: two orderings computed at once (realizations
+// on several threads) disturb each other and give other, equally valid, orderings — and other
+// round-off. One analysis at a time keeps the ordering a function of the matrix alone.
+std::mutex analysis_mutex;
+
 }  // namespace
 
 struct CholmodFactor::State {
@@ -43,6 +63,7 @@ struct CholmodFactor::State {
 CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std::string& ordering)
     : state_(std::make_unique<State>()) {
   if (!upper.isCompressed()) throw SolverFailure("internal: CHOLMOD needs a compressed matrix");
+  keep_blas_single_threaded();
   cholmod_common& c = state_->common;
   cholmod_start(&c);
   c.print = 0;  // qrl reports failures itself
@@ -60,7 +81,10 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std
 
   cholmod_sparse a = view_upper(upper);
   auto start = std::chrono::steady_clock::now();
-  state_->factor = cholmod_analyze(&a, &c);
+  {
+    const std::lock_guard<std::mutex> lock(analysis_mutex);
+    state_->factor = cholmod_analyze(&a, &c);
+  }
   stats_.analyse_seconds = seconds_since(start);
   if (!state_->factor || c.status < CHOLMOD_OK) {
     const int status = c.status;

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -77,12 +78,23 @@ bool has_negative_stiffness(const SpringSystem& system) {
   return false;
 }
 
-// H with particle 0's three rows and columns removed: fixes the three translations.
-Eigen::SparseMatrix<double> drop_first_particle(const Eigen::SparseMatrix<double>& upper) {
-  const Eigen::Index n = upper.rows() - 3;
-  Eigen::SparseMatrix<double> reduced = upper.bottomRightCorner(n, n);
-  reduced.makeCompressed();
-  return reduced;
+std::unique_ptr<internal::Preconditioner> make_preconditioner(const Network& network,
+                                                             const internal::BlockSparse3& H,
+                                                             const StaticOptions& options) {
+  if (options.cg_preconditioner == "block-jacobi")
+    return std::make_unique<internal::BlockJacobi>(H);
+  if (options.cg_preconditioner != "two-level")
+    throw InvalidInput("cg_preconditioner = '" + options.cg_preconditioner +
+                       "' is not known: allowed are two-level, block-jacobi");
+  // Particle 0 is fixed: the unknowns are particles 1 … N−1.
+  const std::vector<Eigen::Vector3d> kept(network.positions().begin() + 1, network.positions().end());
+  int aggregates = 0;
+  // Aggregates of ~32 particles (two FCC cells) keep CG at ~25–30 iterations per strain column at
+  // any size; beyond 4000 aggregates they grow instead, so that the coarse factorisation stays
+  // cheap (≤ 12 000 unknowns) at the price of a few more iterations.
+  const double per_aggregate = std::max(32.0, static_cast<double>(kept.size()) / 4000.0);
+  std::vector<int> aggregate = internal::spatial_aggregates(kept, network.box(), per_aggregate, &aggregates);
+  return std::make_unique<internal::TwoLevel>(H, std::move(aggregate), aggregates);
 }
 
 }  // namespace
@@ -129,7 +141,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
       // Nothing to solve, but with negative stiffnesses only a factorisation shows that the
       // lattice is stable at all.
       t = Clock::now();
-      const Eigen::SparseMatrix<double> H = drop_first_particle(internal::assemble_hessian_upper(system));
+      const Eigen::SparseMatrix<double> H = internal::assemble_hessian_blocks(system, 0).upper();
       time.assemble = seconds_since(t);
       const internal::CholmodFactor factor(H, options.ordering);
       time.analyse = factor.statistics().analyse_seconds;
@@ -139,13 +151,14 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
     }
   } else {
     t = Clock::now();
-    const Eigen::SparseMatrix<double> H = drop_first_particle(internal::assemble_hessian_upper(system));
+    // Particle 0 fixed: removes the three translations.
+    const internal::BlockSparse3 blocks = internal::assemble_hessian_blocks(system, 0);
     time.assemble = seconds_since(t);
-    diag.hessian_nonzeros = H.nonZeros();
+    diag.hessian_nonzeros = 9 * blocks.blocks();
 
     LinearSolver solver = options.solver;
     if (solver == LinearSolver::automatic) {
-      const long unknowns = static_cast<long>(H.rows());
+      const long unknowns = static_cast<long>(blocks.rows());
       const bool small = unknowns < options.cg_min_unknowns;
       const bool prove = negative && unknowns <= options.cholmod_max_unknowns_negative;
       solver = (small || prove) ? LinearSolver::cholmod : LinearSolver::cg;
@@ -155,6 +168,9 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
     if (solver == LinearSolver::cholmod) {
       diag.solver = "cholmod";
       diag.stability = "cholesky";
+      t = Clock::now();
+      const Eigen::SparseMatrix<double> H = blocks.upper();
+      time.assemble += seconds_since(t);
       internal::CholmodFactor factor(H, options.ordering);
       const auto& s = factor.statistics();
       time.analyse = s.analyse_seconds;
@@ -169,17 +185,17 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
     } else {
       diag.solver = "cg";
       diag.stability = negative ? "cg-curvature" : "construction";
-      t = Clock::now();
-      const internal::BlockSparse3 blocks = internal::BlockSparse3::from_upper(H);
-      time.assemble += seconds_since(t);
       internal::BlockCgOptions cg;
       cg.tolerance = options.cg_tolerance;
       cg.absolute_floor = std::numeric_limits<double>::epsilon() * scale;
       cg.max_iterations = options.cg_max_iterations;
       internal::BlockCgReport report;
       t = Clock::now();
+      const std::unique_ptr<internal::Preconditioner> M = make_preconditioner(network, blocks, options);
+      time.analyse = seconds_since(t);
+      t = Clock::now();
       const internal::MultiVector rhs = xi;
-      const internal::MultiVector solution = internal::block_cg(blocks, rhs, cg, &report);
+      const internal::MultiVector solution = internal::block_cg(blocks, *M, rhs, cg, &report);
       internal::MultiVector product;
       blocks.multiply(solution, product);
       U = solution;

@@ -56,9 +56,9 @@ TEST_P(Refuses, WithExitCode2AMessageAndNoOutput) {
     spit(dir / "in.qrl", r.network);
     expected_names.insert("in.qrl");
   }
-  std::vector<std::string> args = r.args;
-  for (const char* a : {"--json", "out.json", "--write-network", "net.txt", "--quiet"})
-    args.push_back(a);
+  // The outputs first, so that a case may end with an option that lacks its value.
+  std::vector<std::string> args = {"--json", "out.json", "--write-network", "net.txt", "--quiet"};
+  args.insert(args.end(), r.args.begin(), r.args.end());
   const auto o = run_tool(args, dir.path().string());
   ASSERT_TRUE(o.exited && o.exit_code == 2) << o.describe();
   for (const auto& m : r.messages) EXPECT_NE(o.err.find(m), std::string::npos) << m << "\n" << o.err;
@@ -93,7 +93,7 @@ INSTANTIATE_TEST_SUITE_P(
         Refusal{"CellsTrailingSpace", {"--cells", "3 "}, {"--cells = '3 ' is not an integer"}},
         // Box side 2*sqrt(2) = 2.83 < 2*acut = 3.8: the cross-option check of the lattice.
         Refusal{"CellsTooFewForTheCutoff", {"--cells", "2"}, {"cells = 2 is out of range", "2*a_cut"}},
-        Refusal{"CellsMissingValue", {"--cells"}, {"--cells"}},
+        Refusal{"CellsMissingValue", {"--cells"}, {"--cells: 1 required INT missing"}},
         Refusal{"KdevNegative", small({"--kdev", "-0.01"}), {"--kdev = '-0.01' is out of range", kKdevRange}},
         Refusal{"KdevOne", small({"--kdev", "1"}), {"--kdev = '1' is out of range", kKdevRange}},
         Refusal{"KdevNaN", small({"--kdev", "nan"}), {"--kdev = 'nan' is not a finite number", kKdevRange}},
@@ -198,7 +198,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(Accepted{"SmallestCellsForTheCutoff", {"--cells", "3", "--realizations", "1"}},
                       Accepted{"KdevZero", small({"--kdev", "0"})},
                       Accepted{"LminEqualToAcut", small({"--acut", "1.9", "--lmin", "1.9", "--cphi0", "0.1"})},
-                      Accepted{"LminZero", small({"--lmin", "0", "--cphi0", "-0.05"})},
+                      Accepted{"LminZero", small({"--lmin", "0", "--cphi0", "0.05"})},
                       Accepted{"LargestSeed", small({"--seed", "18446744073709551615"})},
                       Accepted{"SeedZero", small({"--seed", "0"})},
                       Accepted{"ThreadsZero", {"--cells", "3", "--realizations", "2", "--threads", "0"}},

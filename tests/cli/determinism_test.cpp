@@ -155,6 +155,22 @@ INSTANTIATE_TEST_SUITE_P(
                                {"--cells", "3", "--realizations", "2", "--kdev", "0.5", "--seed", "7"})}),
     [](const ::testing::TestParamInfo<Path>& info) { return std::string(info.param.name); });
 
+// Above 8192 particles the sparse products of CG run in OpenMP threads (solvers/block_sparse.cpp):
+// N = 13 (8788 particles), one realization, with one and two OpenMP threads.
+TEST(SameResults, WithThreadedSparseProducts) {
+  const std::vector<std::string> args = {"--cells", "13", "--realizations", "1", "--kdev", "0.6",
+                                         "--solver", "cg", "--components", "cubic"};
+  const Environment omp1{{{"OMP_NUM_THREADS", "1"}}, {"OPENBLAS_NUM_THREADS"}};
+  const Environment omp2{{{"OMP_NUM_THREADS", "2"}}, {"OPENBLAS_NUM_THREADS"}};
+  const Outputs reference = run(args, {"OMP_NUM_THREADS=1", {}, omp1});
+  for (const Variant& v : {Variant{"OMP_NUM_THREADS=2", {}, omp2},
+                           Variant{"OMP_NUM_THREADS=2 --threads 2", {"--threads", "2"}, omp2}}) {
+    const Outputs r = run(args, v);
+    EXPECT_TRUE(r.json == reference.json) << v.name << ": " << first_difference(reference.json, r.json);
+    EXPECT_TRUE(r.network == reference.network) << v.name;
+  }
+}
+
 // A network read from a file goes the same way: no generation, one realization.
 TEST(SameResults, ForANetworkReadFromAFile) {
   TempDir dir;

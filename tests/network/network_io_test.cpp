@@ -435,4 +435,40 @@ TEST(NetworkIo, HugeCountsAllocateNothingAndFailFast) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
 }
 
+// The refusals listed by issue 8 that the tests above do not already make, each with its line
+// (or, for a problem of the whole network found by validate(), the source and the spring).
+TEST(NetworkIo, RefusesTheHardeningCases) {
+  // Counts far beyond the cap, in every section.
+  EXPECT_EQ(read_error(with_line(7, "bonds 1000000000000")),
+            "net.txt:7: expected an integer count 0 <= count <= 1000000000 after 'bonds', got "
+            "'1000000000000'");
+  // Zero-length bonds: a rest length of 0, or two particles at one place.
+  EXPECT_EQ(read_error(with_line(8, "0 1 0 1")),
+            "net.txt:8: expected rest length r0 of bond 0 > 0, got '0'");
+  EXPECT_EQ(read_error(with_line(8, "0 1 -0 1")),
+            "net.txt:8: expected rest length r0 of bond 0 > 0, got '-0'");
+  EXPECT_NE(read_error(with_line(5, "1 1 1")).find("net.txt: bond 0: particles 0 and 1 are at the "
+                                                   "same position"),
+            std::string::npos);
+  // NaN where the tests above have none.
+  EXPECT_EQ(read_error(with_line(8, "0 1 nan 1")),
+            "net.txt:8: expected a finite number within the range of double for rest length r0 "
+            "of bond 0, got 'nan'");
+  EXPECT_EQ(read_error(with_line(12, "0 1 2 -nan 0.5")),
+            "net.txt:12: expected a finite number within the range of double for rest angle "
+            "theta0 of angle 0, got '-nan'");
+  EXPECT_EQ(read_error(with_line(2, "box NAN 10 10")),
+            "net.txt:2: expected a finite number within the range of double for box side Lx, got "
+            "'NAN'");
+  // Half the box is the limit itself: just below is read, at it is refused.
+  EXPECT_EQ(read_error(with_line(10, "1 2 4.9999999999999991 1")), "");
+  EXPECT_NE(read_error(with_line(10, "1 2 5 1")).find("net.txt:10: expected rest length r0 of bond 2 < 5"),
+            std::string::npos);
+  // Angle arms that coincide: the same particle, or the same direction.
+  EXPECT_EQ(read_error(with_line(12, "0 2 2 1.5 0.5")),
+            "net.txt:12: expected three different particles in angle 0, got i = 0, j = 2, k = 2");
+  EXPECT_NE(read_error(with_line(6, "4 1 1")).find("net.txt: angle 0: current angle 0 rad"),
+            std::string::npos);
+}
+
 }  // namespace

@@ -13,8 +13,17 @@ using MultiVector = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen:
 
 class BlockSparse3 {
  public:
-  // From the upper triangle of a symmetric matrix whose dimension is a multiple of 3.
-  static BlockSparse3 from_upper(const Eigen::SparseMatrix<double>& upper);
+  BlockSparse3() = default;
+  // An all-zero matrix with a given block pattern: block row b holds the block columns
+  // columns[row_start[b] .. row_start[b + 1]), sorted ascending, its diagonal among them.
+  BlockSparse3(std::vector<int> row_start, std::vector<int> columns);
+
+  // Adds `block` at block (I, J), which must be in the pattern.
+  void add(int I, int J, const Eigen::Matrix3d& block);
+
+  // The upper triangle as a compressed column-major scalar matrix (what CHOLMOD takes). Throws
+  // qrl::InvalidInput if it has more entries than 32-bit sparse indices allow.
+  Eigen::SparseMatrix<double> upper() const;
 
   Eigen::Index rows() const { return 3 * static_cast<Eigen::Index>(block_rows_); }
   long blocks() const { return static_cast<long>(column_.size()); }
@@ -26,7 +35,16 @@ class BlockSparse3 {
   // The diagonal 3×3 block of block row b.
   Eigen::Matrix3d diagonal_block(int b) const;
 
+  // Calls f(column, values) for each block of block row b; values: 9 doubles, row-major.
+  template <class F>
+  void for_each_block(int b, F&& f) const {
+    for (int p = row_start_[size_t(b)]; p < row_start_[size_t(b) + 1]; ++p)
+      f(column_[size_t(p)], value_.data() + 9 * static_cast<size_t>(p));
+  }
+
  private:
+  long position(int I, int J) const;  // index of block (I, J), −1 if not in the pattern
+
   int block_rows_ = 0;
   std::vector<int> row_start_;  // block_rows_ + 1
   std::vector<int> column_;     // block column of each block

@@ -1,0 +1,546 @@
+#include "qrl/sweep.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <istream>
+#include <limits>
+#include <map>
+#include <ostream>
+#include <set>
+#include <sstream>
+
+#include "qrl/error.hpp"
+#include "qrl/lattice.hpp"
+#include "solvers/sweep_table.hpp"
+
+namespace qrl {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+void set_parameter(QrlParameters& p, SweepParameter which, double v) {
+  switch (which) {
+    case SweepParameter::kdev: p.kdev = v; break;
+    case SweepParameter::cphi0: p.c_phi0 = v; break;
+    case SweepParameter::lmin: p.L_min = v; break;
+    case SweepParameter::acut:
+      p.a_cut = v;
+      if (p.c_phi0 == 0.0 && p.L_min > v) p.L_min = v;
+      break;
+  }
+}
+
+std::string join_distinct(const std::vector<std::string>& values) {
+  std::vector<std::string> seen;
+  for (const auto& v : values)
+    if (std::find(seen.begin(), seen.end(), v) == seen.end()) seen.push_back(v);
+  std::string out;
+  for (const auto& v : seen) out += (out.empty() ? "" : "+") + v;
+  return out;
+}
+
+std::string point_label(SweepParameter p, double v) {
+  return std::string(sweep_parameter_name(p)) + " = " + internal::shortest_text(v);
+}
+
+}  // namespace
+
+const char* sweep_parameter_name(SweepParameter parameter) {
+  switch (parameter) {
+    case SweepParameter::kdev: return "kdev";
+    case SweepParameter::cphi0: return "cphi0";
+    case SweepParameter::lmin: return "lmin";
+    case SweepParameter::acut: return "acut";
+  }
+  return "?";
+}
+
+SweepParameter parse_sweep_parameter(const std::string& name) {
+  for (auto p : {SweepParameter::kdev, SweepParameter::cphi0, SweepParameter::lmin, SweepParameter::acut})
+    if (name == sweep_parameter_name(p)) return p;
+  throw InvalidInput("parameter '" + name + "' cannot be swept: allowed are kdev, cphi0, lmin, acut");
+}
+
+const char* point_status_name(PointStatus status) {
+  switch (status) {
+    case PointStatus::stable: return "stable";
+    case PointStatus::unstable: return "unstable";
+    case PointStatus::failed: return "failed";
+  }
+  return "?";
+}
+
+std::vector<double> sweep_range(double start, double stop, double step) {
+  if (!std::isfinite(start) || !std::isfinite(stop) || !std::isfinite(step))
+    throw InvalidInput("range: start, stop and step must be finite numbers");
+  if (step == 0.0) throw InvalidInput("range: step must not be 0");
+  if (start != stop && (stop - start) * step < 0)
+    throw InvalidInput("range: step " + internal::shortest_text(step) +
+                       " does not lead from " + internal::shortest_text(start) + " to " +
+                       internal::shortest_text(stop) + " (its sign must be that of stop - start)");
+  const double count = std::floor((stop - start) / step + 1e-9);
+  if (count > 100000) throw InvalidInput("range: more than 100000 values");
+  std::vector<double> values;
+  for (long i = 0; i <= static_cast<long>(count); ++i) {
+    const double v = start + static_cast<double>(i) * step;
+    values.push_back(std::round(v * 1e12) / 1e12);  // 0.1·3 → 0.3, not 0.30000000000000004
+  }
+  return values;
+}
+
+std::vector<double> merge_sweep_values(const std::vector<double>& range,
+                                       const std::vector<double>& extra) {
+  const bool descending = range.size() >= 2 && range[1] < range[0];
+  std::vector<double> all = range;
+  all.insert(all.end(), extra.begin(), extra.end());
+  for (double v : all)
+    if (!std::isfinite(v)) throw InvalidInput("sweep values must be finite numbers");
+  std::sort(all.begin(), all.end());
+  std::vector<double> out;
+  for (double v : all)
+    if (out.empty() || std::abs(v - out.back()) > 1e-12) out.push_back(v);
+  if (descending) std::reverse(out.begin(), out.end());
+  return out;
+}
+
+const std::vector<std::string>& sweep_quantities() {
+  static const std::vector<std::string> names = {"C11", "C12", "C44", "eta", "nu", "E", "A_U",
+                                                 "bonds_per_particle", "angles_per_particle"};
+  return names;
+}
+
+const Statistic& sweep_quantity(const SweepPoint& p, const std::string& name) {
+  if (name == "C11") return p.C11;
+  if (name == "C12") return p.C12;
+  if (name == "C44") return p.C44;
+  if (name == "eta") return p.eta;
+  if (name == "nu") return p.nu;
+  if (name == "E") return p.E;
+  if (name == "A_U") return p.A_U;
+  if (name == "bonds_per_particle") return p.bonds_per_particle;
+  if (name == "angles_per_particle") return p.angles_per_particle;
+  std::string allowed;
+  for (const auto& n : sweep_quantities()) allowed += (allowed.empty() ? "" : ", ") + n;
+  throw InvalidInput("quantity '" + name + "' is not known: allowed are " + allowed);
+}
+
+SweepResult run_sweep(const SweepOptions& options) {
+  const auto start = Clock::now();
+  const auto& values = options.values;
+  if (values.empty()) throw InvalidInput("the sweep has no values");
+  if (values.size() >= 2) {
+    const bool up = values[1] > values[0];
+    for (size_t i = 1; i < values.size(); ++i)
+      if (up ? !(values[i] > values[i - 1]) : !(values[i] < values[i - 1]))
+        throw InvalidInput("sweep values must be strictly monotone (" +
+                           internal::shortest_text(values[i - 1]) + " then " +
+                           internal::shortest_text(values[i]) + ")");
+  }
+  if (options.ensemble.realizations < 1)
+    throw InvalidInput("realizations = " + std::to_string(options.ensemble.realizations) +
+                       " is out of range: allowed is an integer >= 1");
+
+  SweepResult result;
+  result.parameter = options.parameter;
+  result.base = options.ensemble.lattice;
+  result.realizations = options.ensemble.realizations;
+  result.components = options.ensemble.solver.components;
+  result.solver = options.ensemble.solver.solver;
+  // Every lattice is checked before anything is solved.
+  std::vector<QrlParameters> lattices;
+  for (double v : values) {
+    QrlParameters p = options.ensemble.lattice;
+    set_parameter(p, options.parameter, v);
+    try {
+      validate(p);
+    } catch (const InvalidInput& e) {
+      throw InvalidInput("at " + point_label(options.parameter, v) + ": " + e.what());
+    }
+    lattices.push_back(p);
+  }
+
+  for (size_t i = 0; i < values.size(); ++i) {
+    const auto t0 = Clock::now();
+    const std::string label = point_label(options.parameter, values[i]);
+    if (options.progress)
+      options.progress("point " + std::to_string(i + 1) + "/" + std::to_string(values.size()) +
+                       ": " + label);
+    SweepPoint point;
+    point.value = values[i];
+    point.lattice = lattices[i];
+    EnsembleOptions ensemble = options.ensemble;
+    ensemble.lattice = lattices[i];
+    if (options.ensemble.progress) {
+      const auto& inner = options.ensemble.progress;
+      ensemble.progress = [&inner, label](const std::string& line) { inner(label + ": " + line); };
+    }
+    try {
+      EnsembleResult r = run_ensemble(ensemble);
+      std::vector<double> c11, c12, c44, eta, nu, E, au, bonds, angles;
+      std::vector<std::string> solvers, stabilities;
+      for (const auto& one : r.realizations) {
+        c11.push_back(one.moduli.C11);
+        c12.push_back(one.moduli.C12);
+        c44.push_back(one.moduli.C44);
+        eta.push_back(one.moduli.eta);
+        nu.push_back(one.moduli.nu);
+        E.push_back(one.moduli.E);
+        au.push_back(one.moduli.A_U);
+        bonds.push_back(static_cast<double>(one.bonds) / one.particles);
+        angles.push_back(static_cast<double>(one.angles) / one.particles);
+        solvers.push_back(one.stiffness.diagnostics.solver);
+        stabilities.push_back(one.stiffness.diagnostics.stability);
+      }
+      point.C11 = summarize(c11);
+      point.C12 = summarize(c12);
+      point.C44 = summarize(c44);
+      point.eta = summarize(eta);
+      point.nu = summarize(nu);
+      point.E = summarize(E);
+      point.A_U = summarize(au);
+      point.bonds_per_particle = summarize(bonds);
+      point.angles_per_particle = summarize(angles);
+      point.counted_realizations = static_cast<int>(r.realizations.size());
+      point.solver = join_distinct(solvers);
+      point.stability = join_distinct(stabilities);
+      point.realizations = std::move(r.realizations);
+    } catch (const UnstableLattice& e) {
+      point.status = PointStatus::unstable;
+      point.message = e.what();
+    } catch (const SolverFailure& e) {
+      point.status = PointStatus::failed;
+      point.message = e.what();
+    }
+    if (point.status != PointStatus::stable) {
+      // The spring counts still tell where the point lies (e.g. angle springs per particle).
+      const Network network = make_quasi_random_network(lattices[i], 0);
+      const double n = network.particle_count();
+      point.bonds_per_particle = summarize({static_cast<double>(network.bonds().size()) / n});
+      point.angles_per_particle = summarize({static_cast<double>(network.angles().size()) / n});
+      point.counted_realizations = 1;
+    }
+    point.wall_seconds = seconds_since(t0);
+    if (options.progress) {
+      char line[512];
+      if (point.status == PointStatus::stable)
+        std::snprintf(line, sizeof line,
+                      "%s: eta %.5f +- %.5f, nu %.5f +- %.5f, E %.5g; %.2f angle springs per "
+                      "particle; %s, %s; %.1f s",
+                      label.c_str(), point.eta.mean, point.eta.sem, point.nu.mean, point.nu.sem,
+                      point.E.mean, point.angles_per_particle.mean, point.solver.c_str(),
+                      point.stability.c_str(), point.wall_seconds);
+      else
+        std::snprintf(line, sizeof line, "%s: %s (%.1f s): %s", label.c_str(),
+                      point_status_name(point.status), point.wall_seconds, point.message.c_str());
+      options.progress(line);
+    }
+    const bool stop = point.status != PointStatus::stable && options.stop_on_unstable;
+    result.points.push_back(std::move(point));
+    if (stop) break;
+  }
+  result.wall_seconds = seconds_since(start);
+  return result;
+}
+
+}  // namespace qrl
+
+namespace qrl::internal {
+
+namespace {
+
+std::string csv_quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  return out + "\"";
+}
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "nan";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+const char* components_name(Components c) { return c == Components::cubic ? "cubic" : "all"; }
+
+const char* solver_name(LinearSolver s) {
+  switch (s) {
+    case LinearSolver::automatic: return "auto";
+    case LinearSolver::cholmod: return "cholmod";
+    case LinearSolver::cg: return "cg";
+  }
+  return "?";
+}
+
+const std::vector<std::string> kStatNames = {"C11", "C12", "C44", "eta", "nu", "E", "A_U"};
+
+// Splits a CSV line (fields may be quoted; "" inside quotes is a quote).
+std::vector<std::string> split_csv(const std::string& line, int line_number) {
+  std::vector<std::string> fields;
+  std::string field;
+  bool quoted = false, was_quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"') {
+        if (i + 1 < line.size() && line[i + 1] == '"') {
+          field += '"';
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else {
+        field += c;
+      }
+    } else if (c == '"' && field.empty() && !was_quoted) {
+      quoted = was_quoted = true;
+    } else if (c == ',') {
+      fields.push_back(field);
+      field.clear();
+      was_quoted = false;
+    } else {
+      field += c;
+    }
+  }
+  if (quoted) throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": unterminated quote");
+  fields.push_back(field);
+  return fields;
+}
+
+double read_number(const std::string& text, const std::string& column, int line_number) {
+  if (text == "nan" || text.empty()) return std::numeric_limits<double>::quiet_NaN();
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size())
+    throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": column " + column +
+                       " = '" + text + "' is not a number");
+  return v;
+}
+
+// The crossing of y(x) with level between consecutive points i, i+1 (linear), if there is one.
+bool crossing_between(double x1, double y1, double x2, double y2, double level, double& x, double& t) {
+  if (!std::isfinite(y1) || !std::isfinite(y2)) return false;
+  const double a = y1 - level, b = y2 - level;
+  if (a == 0 && b == 0) return false;
+  if (!((a <= 0 && b >= 0) || (a >= 0 && b <= 0))) return false;
+  t = a / (a - b);
+  x = x1 + t * (x2 - x1);
+  return true;
+}
+
+}  // namespace
+
+std::string shortest_text(double v) {
+  if (!std::isfinite(v)) return "nan";
+  for (int precision = 1; precision <= 17; ++precision) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) return buf;
+  }
+  return number(v);
+}
+
+const std::vector<std::string> kSweepCsvColumns = {
+    "parameter", "value", "cells", "kdev", "acut", "cL", "d", "cphi0", "lmin", "seed",
+    "realizations", "components", "solver_option", "status", "solver", "stability",
+    "C11_mean", "C11_sem", "C12_mean", "C12_sem", "C44_mean", "C44_sem", "eta_mean", "eta_sem",
+    "nu_mean", "nu_sem", "E_mean", "E_sem", "A_U_mean", "A_U_sem", "bonds_per_particle",
+    "angles_per_particle", "counted_realizations", "wall_s", "message"};
+
+void write_sweep_csv(std::ostream& out, const SweepResult& result) {
+  for (size_t c = 0; c < kSweepCsvColumns.size(); ++c) out << (c ? "," : "") << kSweepCsvColumns[c];
+  out << "\n";
+  for (const auto& p : result.points) {
+    const auto& l = p.lattice;
+    out << sweep_parameter_name(result.parameter) << "," << shortest_text(p.value) << ","
+        << l.cells << "," << shortest_text(l.kdev) << "," << shortest_text(l.a_cut) << ","
+        << shortest_text(l.c_L) << "," << shortest_text(l.d) << "," << shortest_text(l.c_phi0)
+        << "," << shortest_text(l.L_min) << "," << l.seed << "," << result.realizations << ","
+        << components_name(result.components) << "," << solver_name(result.solver) << ","
+        << point_status_name(p.status) << "," << p.solver << "," << p.stability;
+    const bool stable = p.status == PointStatus::stable;
+    for (const auto& name : kStatNames) {
+      const Statistic& s = sweep_quantity(p, name);
+      if (stable)
+        out << "," << number(s.mean) << "," << number(s.sem);
+      else
+        out << ",,";
+    }
+    out << "," << number(p.bonds_per_particle.mean) << "," << number(p.angles_per_particle.mean)
+        << "," << p.counted_realizations << "," << number(p.wall_seconds) << ","
+        << csv_quote(p.message) << "\n";
+  }
+}
+
+void write_sweep_realizations_csv(std::ostream& out, const SweepResult& result) {
+  out << "parameter,value,realization,particles,bonds,angles,C11,C12,C44,eta,nu,E,A_U,solver,"
+         "stability\n";
+  for (const auto& p : result.points)
+    for (const auto& r : p.realizations) {
+      const auto& m = r.moduli;
+      out << sweep_parameter_name(result.parameter) << "," << shortest_text(p.value) << ","
+          << r.index << "," << r.particles << "," << r.bonds << "," << r.angles << ","
+          << number(m.C11) << "," << number(m.C12) << "," << number(m.C44) << ","
+          << number(m.eta) << "," << number(m.nu) << "," << number(m.E) << "," << number(m.A_U)
+          << "," << r.stiffness.diagnostics.solver << "," << r.stiffness.diagnostics.stability
+          << "\n";
+    }
+}
+
+SweepResult read_sweep_csv(std::istream& in) {
+  SweepResult result;
+  std::string line;
+  int line_number = 0;
+  std::map<std::string, size_t> column;
+  bool first_row = true;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const auto fields = split_csv(line, line_number);
+    if (column.empty()) {
+      for (size_t c = 0; c < fields.size(); ++c) column[fields[c]] = c;
+      for (const auto& name : kSweepCsvColumns)
+        if (!column.count(name))
+          throw InvalidInput("sweep CSV line " + std::to_string(line_number) +
+                             ": the header lacks the column '" + name + "'");
+      continue;
+    }
+    if (fields.size() != column.size())
+      throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": " +
+                         std::to_string(fields.size()) + " fields, expected " +
+                         std::to_string(column.size()));
+    auto text = [&](const std::string& name) -> const std::string& { return fields[column.at(name)]; };
+    auto num = [&](const std::string& name) { return read_number(text(name), name, line_number); };
+    SweepPoint p;
+    const SweepParameter which = parse_sweep_parameter(text("parameter"));
+    p.value = num("value");
+    p.lattice.cells = static_cast<int>(num("cells"));
+    p.lattice.kdev = num("kdev");
+    p.lattice.a_cut = num("acut");
+    p.lattice.c_L = num("cL");
+    p.lattice.d = num("d");
+    p.lattice.c_phi0 = num("cphi0");
+    p.lattice.L_min = num("lmin");
+    p.lattice.seed = std::strtoull(text("seed").c_str(), nullptr, 10);
+    const std::string status = text("status");
+    if (status == "stable")
+      p.status = PointStatus::stable;
+    else if (status == "unstable")
+      p.status = PointStatus::unstable;
+    else if (status == "failed")
+      p.status = PointStatus::failed;
+    else
+      throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": status '" + status +
+                         "' is not stable, unstable or failed");
+    p.solver = text("solver");
+    p.stability = text("stability");
+    p.message = text("message");
+    auto stat = [&](Statistic& s, const std::string& name) {
+      s.mean = num(name + "_mean");
+      s.sem = num(name + "_sem");
+    };
+    stat(p.C11, "C11");
+    stat(p.C12, "C12");
+    stat(p.C44, "C44");
+    stat(p.eta, "eta");
+    stat(p.nu, "nu");
+    stat(p.E, "E");
+    stat(p.A_U, "A_U");
+    p.bonds_per_particle.mean = num("bonds_per_particle");
+    p.angles_per_particle.mean = num("angles_per_particle");
+    p.counted_realizations = static_cast<int>(num("counted_realizations"));
+    p.wall_seconds = num("wall_s");
+    if (first_row) {
+      result.parameter = which;
+      result.base = p.lattice;
+      result.realizations = static_cast<int>(num("realizations"));
+      result.components = text("components") == "cubic" ? Components::cubic : Components::all;
+      const std::string s = text("solver_option");
+      result.solver = s == "cg" ? LinearSolver::cg : s == "cholmod" ? LinearSolver::cholmod
+                                                                    : LinearSolver::automatic;
+      first_row = false;
+    } else if (which != result.parameter) {
+      throw InvalidInput("sweep CSV line " + std::to_string(line_number) +
+                         ": a different swept parameter than the first row's");
+    }
+    result.wall_seconds += p.wall_seconds;
+    result.points.push_back(std::move(p));
+  }
+  if (column.empty()) throw InvalidInput("sweep CSV: the file is empty (no header line)");
+  return result;
+}
+
+std::vector<Crossing> find_crossings(const SweepResult& result, const std::string& quantity,
+                                     double level) {
+  std::vector<Crossing> crossings;
+  const auto& pts = result.points;
+  for (size_t i = 0; i + 1 < pts.size(); ++i) {
+    if (pts[i].status != PointStatus::stable || pts[i + 1].status != PointStatus::stable) continue;
+    const Statistic& s1 = sweep_quantity(pts[i], quantity);
+    const Statistic& s2 = sweep_quantity(pts[i + 1], quantity);
+    double x = 0, t = 0;
+    if (!crossing_between(pts[i].value, s1.mean, pts[i + 1].value, s2.mean, level, x, t)) continue;
+    // A mean exactly at the level is reported once, by the pair that ends there.
+    if (!crossings.empty() && crossings.back().x == x) continue;
+    Crossing c;
+    c.x = x;
+    c.x1 = pts[i].value;
+    c.x2 = pts[i + 1].value;
+    c.y1 = s1.mean;
+    c.y2 = s2.mean;
+    const double slope = (c.y2 - c.y1) / (c.x2 - c.x1);
+    c.sigma = std::sqrt(std::pow((1 - t) * s1.sem, 2) + std::pow(t * s2.sem, 2)) / std::abs(slope);
+    c.per_realization_mean = c.per_realization_sem = c.per_realization_std =
+        std::numeric_limits<double>::quiet_NaN();
+    crossings.push_back(c);
+  }
+  // Each realization's own curve: its crossing nearest to the mean curve's.
+  const int n = result.points.empty() ? 0 : static_cast<int>(result.points.front().realizations.size());
+  if (n == 0) return crossings;
+  auto value_of = [&](const RealizationResult& r) {
+    for (const auto& nv : named_values(r.moduli))
+      if (quantity == nv.name) return nv.value;
+    if (quantity == "bonds_per_particle") return static_cast<double>(r.bonds) / r.particles;
+    if (quantity == "angles_per_particle") return static_cast<double>(r.angles) / r.particles;
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  for (auto& c : crossings) {
+    std::vector<double> xs;
+    for (int r = 0; r < n; ++r) {
+      double best = std::numeric_limits<double>::quiet_NaN();
+      for (size_t i = 0; i + 1 < pts.size(); ++i) {
+        if (pts[i].realizations.size() != static_cast<size_t>(n) ||
+            pts[i + 1].realizations.size() != static_cast<size_t>(n))
+          continue;
+        double x = 0, t = 0;
+        if (crossing_between(pts[i].value, value_of(pts[i].realizations[r]), pts[i + 1].value,
+                             value_of(pts[i + 1].realizations[r]), level, x, t) &&
+            (std::isnan(best) || std::abs(x - c.x) < std::abs(best - c.x)))
+          best = x;
+      }
+      if (!std::isnan(best)) xs.push_back(best);
+    }
+    c.realizations_crossing = static_cast<int>(xs.size());
+    if (!xs.empty()) {
+      const Statistic s = summarize(xs);
+      c.per_realization_mean = s.mean;
+      c.per_realization_sem = s.sem;
+      c.per_realization_std = s.std;
+    }
+  }
+  return crossings;
+}
+
+}  // namespace qrl::internal

@@ -1,0 +1,210 @@
+// qrl-calibrate: the quasi-random lattice parameters for a target Poisson's ratio (and Young's
+// modulus): k_dev of isotropy, then c_φ0 (ν below ν₀ ≈ 0.255) or L_min (ν above), then c_L for E.
+// Prints the parameters, the achieved η, ν, E with their standard errors, and the qrl-stiffness
+// command that recomputes them; --json writes them with the keys of qrl-stiffness's options.
+// A thin layer over qrl/calibration.hpp. Exit codes: 0 done, 2 invalid input or a target out
+// of reach (the message gives the reachable range), 3 unstable lattice, 4 solver failure, 1 other.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <csignal>
+#include <iostream>
+#include <string>
+#include <unistd.h>
+
+#include "io/atomic_file.hpp"
+#include "io/cli_numbers.hpp"
+#include "qrl/calibration.hpp"
+#include "qrl/error.hpp"
+#include "solvers/sweep_table.hpp"
+
+namespace {
+
+extern "C" void on_signal(int signal) {
+  qrl::internal::remove_pending_temporaries();
+  ::_exit(128 + signal);
+}
+
+nlohmann::json statistic_json(const qrl::Statistic& s) {
+  return {{"mean", s.mean}, {"std", s.std}, {"sem", s.sem}};
+}
+
+int run(int argc, char** argv) {
+  qrl::CalibrationOptions o;
+  qrl::internal::NumberOptions numbers;
+  std::string components = "all", solver_name = "auto", json_file;
+  bool quiet = false;
+  double nu = 0, E = 0;
+
+  CLI::App app{"qrl-calibrate: quasi-random lattice parameters (Tsaplin & Kuzkin 2018) for a target "
+               "Poisson's ratio and Young's modulus.\nk_dev of isotropy (eta = 1); then c_phi0 at "
+               "L_min = 1.7 d for nu below nu0 ~ 0.255 (no angle springs), or L_min at c_phi0 = "
+               "-0.11 cL*d^2 above it; then c_L = E / E(c_L = 1). Brent root finds, each "
+               "evaluation a static solve over the realizations with the same seed."};
+  app.set_help_flag("-h,--help", "Print this help and exit");
+  numbers.add_real(app, "--nu", nu, "target Poisson's ratio (required)", "-1 < nu < 0.5",
+                   [](double v) { return v > -1 && v < 0.5; }, false);
+  numbers.add_real(app, "--E", E,
+                   "target Young's modulus, in units of cL/d with --d's length unit (e.g. Pa for "
+                   "d in m, cL in N/m); without it c_L = --cL",
+                   "E > 0", [](double v) { return v > 0; }, false);
+  numbers.add_int(app, "--cells", o.lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
+                  "integer >= 1 with N*sqrt(2) >= 2*acut", 1, 100000, false);
+  numbers.add_real(app, "--kdev", o.lattice.kdev,
+                   "displacement amplitude k_dev (isotropy, qrl's Fig. 3); ignored with --find-kdev",
+                   "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, false);
+  numbers.add_real(app, "--acut", o.lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0",
+                   [](double v) { return v > 0; }, false);
+  numbers.add_real(app, "--cL", o.lattice.c_L, "bond stiffness scale c_L when no --E is given",
+                   "cL > 0", [](double v) { return v > 0; }, false);
+  numbers.add_real(app, "--d", o.lattice.d, "nearest-neighbour distance d (length unit)", "d > 0",
+                   [](double v) { return v > 0; }, false);
+  numbers.add_uint64(app, "--seed", o.lattice.seed, "random seed; realization r uses (seed, r)", false);
+  numbers.add_int(app, "--realizations", o.realizations, "number of realizations", "integer >= 1",
+                  1, 1000000, false);
+  numbers.add_int(app, "--threads", o.threads, "worker threads over realizations (0: all cores)",
+                  "integer >= 0", 0, 4096, false);
+  app.add_flag("--find-kdev", o.find_kdev,
+               "find k_dev with eta = 1 by a root find (no angle springs) in [--kdev-lower, --kdev-upper]");
+  numbers.add_real(app, "--kdev-lower", o.kdev_lower, "lower end of the k_dev bracket",
+                   "0 <= kdev-lower < 1", [](double v) { return v >= 0 && v < 1; }, false);
+  numbers.add_real(app, "--kdev-upper", o.kdev_upper, "upper end of the k_dev bracket",
+                   "0 <= kdev-upper < 1", [](double v) { return v >= 0 && v < 1; }, false);
+  numbers.add_real(app, "--cphi0-max", o.cphi0_max,
+                   "upper end of the c_phi0 bracket (nu below nu0), in cL*d^2", "cphi0-max > 0",
+                   [](double v) { return v > 0; }, false);
+  numbers.add_real(app, "--lmin-for-cphi0", o.lmin_for_cphi0, "L_min of the c_phi0 branch, in d",
+                   "0 <= value < acut", [](double v) { return v >= 0; }, false);
+  numbers.add_real(app, "--cphi0-for-lmin", o.cphi0_for_lmin,
+                   "c_phi0 of the L_min branch (nu above nu0), in cL*d^2", "value < 0",
+                   [](double v) { return v < 0; }, false);
+  numbers.add_real(app, "--lmin-step", o.lmin_step,
+                   "step of the L_min scan down from acut that brackets the root", "0 < step < 1",
+                   [](double v) { return v > 0 && v < 1; }, false);
+  numbers.add_real(app, "--nu-tol", o.nu_tolerance, "stop when |nu - target| <= this",
+                   "0 < nu-tol < 0.1", [](double v) { return v > 0 && v < 0.1; }, false);
+  numbers.add_real(app, "--cg-tol", o.solver.cg_tolerance,
+                   "CG relative residual tolerance; relative error of C ~ 30*tol^2", "0 < cg-tol < 1",
+                   [](double v) { return v > 0 && v < 1; }, false);
+  app.add_option("--components", components,
+                 "all: the full 6x6 C; cubic: only the e11 and e12 columns (faster, more scatter)")
+      ->check(CLI::IsMember({"all", "cubic"}))
+      ->capture_default_str();
+  app.add_option("--solver", solver_name, "linear solver: auto, cholmod, cg (as qrl-stiffness)")
+      ->check(CLI::IsMember({"auto", "cholmod", "cg"}))
+      ->capture_default_str();
+  app.add_option("--json", json_file,
+                 "write the calibrated parameters (keys of qrl-stiffness's options) and the "
+                 "achieved moduli as JSON to FILE");
+  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "qrl-calibrate: " << e.what() << " (see --help for every option and its allowed range)\n";
+    return 2;
+  }
+  numbers.convert();
+  if (app.count("--nu") == 0) throw qrl::InvalidInput("--nu is required: the target Poisson's ratio, -1 < nu < 0.5");
+  if (app.count("--E") > 0 && app.count("--cL") > 0)
+    throw qrl::InvalidInput("--cL conflicts with --E: with a target E, c_L is calibrated");
+  if (o.find_kdev && app.count("--kdev") > 0)
+    throw qrl::InvalidInput("--kdev conflicts with --find-kdev (give the bracket with --kdev-lower/--kdev-upper)");
+  o.target_nu = nu;
+  o.target_E = E;
+  o.solver.components = components == "cubic" ? qrl::Components::cubic : qrl::Components::all;
+  o.solver.solver = solver_name == "cholmod" ? qrl::LinearSolver::cholmod
+                    : solver_name == "cg"    ? qrl::LinearSolver::cg
+                                             : qrl::LinearSolver::automatic;
+  if (!quiet) {
+    o.progress = [](const std::string& line) { std::cerr << "qrl-calibrate: " << line << std::endl; };
+    std::cerr << fmt::format("qrl-calibrate: target nu = {}{}; N = {}, {} realization(s), seed {}\n",
+                             nu, E > 0 ? fmt::format(", E = {}", E) : "", o.lattice.cells,
+                             o.realizations, o.lattice.seed);
+  }
+
+  const qrl::CalibrationResult r = qrl::calibrate(o);
+  const auto& p = r.lattice;
+  const std::string command = qrl::stiffness_command(r, o.solver);
+  using qrl::internal::shortest_text;
+  std::cout << fmt::format("Calibrated ({} rule; nu0 = {:.5f} without angle springs; {} evaluations, {:.1f} s{}):\n",
+                           r.branch == "cphi0" ? "c_phi0 at L_min = " + shortest_text(o.lmin_for_cphi0) + " d"
+                           : r.branch == "lmin" ? "L_min at c_phi0 = " + shortest_text(o.cphi0_for_lmin) + " cL*d^2"
+                                                : "no angle springs",
+                           r.nu0, r.evaluations.size(), r.wall_seconds,
+                           r.converged ? "" : "; NOT converged to the tolerances");
+  if (o.find_kdev)
+    std::cout << fmt::format("  kdev {} found as {}\n", shortest_text(p.kdev),
+                             r.kdev_rule == "crossing" ? "the first crossing of eta = 1"
+                                                       : "the minimum of eta (eta stays above 1 in the bracket)");
+  std::cout << fmt::format("  cells {}, kdev {}, acut {}, cL {}, d {}, cphi0 {}, lmin {}, seed {}, realizations {}\n",
+                           p.cells, shortest_text(p.kdev), shortest_text(p.a_cut), shortest_text(p.c_L),
+                           shortest_text(p.d), shortest_text(p.c_phi0), shortest_text(p.L_min), p.seed,
+                           r.realizations);
+  std::cout << fmt::format("Achieved (mean +- standard error over {} realizations):\n", r.realizations);
+  std::cout << fmt::format("  nu  {:.5f} +- {:.5f}   (target {})\n", r.nu.mean, r.nu.sem, nu);
+  std::cout << fmt::format("  eta {:.5f} +- {:.5f}   (isotropic: 1)\n", r.eta.mean, r.eta.sem);
+  std::cout << fmt::format("  E   {:.6g} +- {:.3g}   ({}; E at cL = 1: {:.6g})\n", r.E.mean, r.E.sem,
+                           E > 0 ? fmt::format("target {}", E) : "no target", r.E_unit);
+  std::cout << "Recompute with:\n  " << command << "\n";
+
+  if (!json_file.empty()) {
+    nlohmann::json j = {{"cells", p.cells},   {"kdev", p.kdev},   {"acut", p.a_cut},
+                        {"cL", p.c_L},        {"d", p.d},         {"cphi0", p.c_phi0},
+                        {"lmin", p.L_min},    {"seed", p.seed},   {"realizations", r.realizations},
+                        {"components", components}, {"solver", solver_name}};
+    nlohmann::json evaluations = nlohmann::json::array();
+    for (const auto& e : r.evaluations) {
+      nlohmann::json one = {{"stage", e.stage},   {"kdev", e.lattice.kdev}, {"cphi0", e.lattice.c_phi0},
+                            {"lmin", e.lattice.L_min}, {"stable", e.stable}, {"seconds", e.seconds}};
+      if (e.stable) {
+        one["nu"] = statistic_json(e.nu);
+        one["eta"] = statistic_json(e.eta);
+        one["stability"] = e.stability;
+      } else {
+        one["message"] = e.message;
+      }
+      evaluations.push_back(one);
+    }
+    j["calibration"] = {
+        {"target", {{"nu", nu}, {"E", E > 0 ? nlohmann::json(E) : nlohmann::json(nullptr)}}},
+        {"achieved", {{"nu", statistic_json(r.nu)}, {"eta", statistic_json(r.eta)}, {"E", statistic_json(r.E)}}},
+        {"branch", r.branch},
+        {"nu_without_angles", r.nu0},
+        {"E_at_cL_1", r.E_unit},
+        {"converged", r.converged},
+        {"find_kdev", o.find_kdev},
+        {"kdev_rule", r.kdev_rule},
+        {"nu_tolerance", o.nu_tolerance},
+        {"evaluations", evaluations},
+        {"wall_s", r.wall_seconds},
+        {"command", command}};
+    qrl::internal::write_file_atomically(json_file, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+  }
+  return r.converged ? 0 : 4;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    return run(argc, argv);
+  } catch (const qrl::InvalidInput& e) {
+    std::cerr << "qrl-calibrate: invalid input: " << e.what() << "\n";
+    return 2;
+  } catch (const qrl::UnstableLattice& e) {
+    std::cerr << "qrl-calibrate: unstable lattice: " << e.what() << "\n";
+    return 3;
+  } catch (const qrl::SolverFailure& e) {
+    std::cerr << "qrl-calibrate: solver failure: " << e.what() << "\n";
+    return 4;
+  } catch (const std::exception& e) {
+    std::cerr << "qrl-calibrate: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,667 @@
+// qrl-extreme: stiff and extreme cases of the static stiffness (issue 4 §5), as a markdown report.
+// Every case is either solved accurately — shown by diagnostics (CHOLMOD residual and rcond) and
+// by independent checks — or refused with a clear message. The checks:
+//   LD        the same C from H, Ξ, B assembled in long double straight from the network and a
+//             dense long-double Cholesky (src/solvers/extended_precision.hpp): independent of
+//             the double assembly, of CHOLMOD and of CG, and 2000× more precise;
+//   CG        static CG at tolerance 1e-12 against the CHOLMOD answer;
+//   NL        the nonlinear path (Ceres at ±1e-4: least squares for non-negative stiffnesses,
+//             LBFGS otherwise), O(ε²) ≈ 1e-8 plus the minimiser's tolerance;
+//   exact     the closed form of the perfect FCC (SPEC §7), or the exact scaling law of C.
+// A case is "accurate" when static succeeded and every check agrees within its bound (stated in
+// the report), "refused" when static threw (the message is shown), and "WRONG" when static
+// succeeded but a check disagrees: solved silently wrong, a bug.
+//
+//   qrl-extreme --markdown docs/extreme_cases.md
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "io/atomic_file.hpp"
+#include "io/cli_numbers.hpp"
+#include "qrl/cross_checks.hpp"
+#include "qrl/error.hpp"
+#include "qrl/lattice.hpp"
+#include "qrl/stiffness.hpp"
+#include "solvers/extended_precision.hpp"
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+extern "C" void on_signal(int signal) {
+  qrl::internal::remove_pending_temporaries();
+  ::_exit(128 + signal);
+}
+
+double relative(const qrl::Matrix6d& a, const qrl::Matrix6d& b) {
+  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+}
+
+// Cubic tensor of C (C11 = C_11, C12 = mean(C_21, C_31), C44 = C_66), as the paper's load cases
+// measure it: for comparing with the nonlinear path at LoadCases::paper.
+qrl::Matrix6d cubic_part(const qrl::Matrix6d& full) {
+  qrl::Matrix6d C = qrl::Matrix6d::Zero();
+  const double C11 = full(0, 0), C12 = 0.5 * (full(1, 0) + full(2, 0)), C44 = full(5, 5);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) C(i, j) = i == j ? C11 : C12;
+    C(i + 3, i + 3) = C44;
+  }
+  return C;
+}
+
+std::string sci(double v, int digits = 1) {
+  if (std::isnan(v)) return "–";
+  return fmt::format("{:.{}e}", v, digits);
+}
+
+std::string one_line(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  std::replace(s.begin(), s.end(), '|', '/');
+  return s;
+}
+
+struct Check {
+  std::string name;
+  double value = kNaN;  // agreement (relative to max|reference|)
+  double bound = kNaN;  // accepted when value <= bound
+  std::string note;
+  bool ok() const { return value <= bound; }
+};
+
+struct Outcome {
+  std::string group, name;
+  std::string outcome;  // accurate, refused, WRONG, unexpected
+  double C11 = kNaN, nu = kNaN, eta = kNaN, residual = kNaN, rcond = kNaN, kappa = kNaN;
+  std::vector<Check> checks;
+  std::string message;
+};
+
+struct Context {
+  int cells = 4;
+  std::uint64_t seed = 1;
+  bool quiet = false;
+  std::function<void(const std::string&)> progress;
+};
+
+qrl::QrlParameters lattice(const Context& ctx, double kdev = 0.67, double cphi0 = 0.0,
+                           double lmin = 1.7) {
+  qrl::QrlParameters p;
+  p.cells = ctx.cells;
+  p.kdev = kdev;
+  p.c_phi0 = cphi0;
+  p.L_min = lmin;
+  p.seed = ctx.seed;
+  return p;
+}
+
+bool has_negative(const qrl::Network& net) {
+  for (const auto& b : net.bonds())
+    if (b.stiffness < 0) return true;
+  for (const auto& a : net.angles())
+    if (a.stiffness < 0) return true;
+  return false;
+}
+
+// The extreme eigenvalues of H (particle 0 removed) in double, dense: κ(H) for the bounds.
+double hessian_condition(const qrl::Network& net) {
+  // Reuse the long-double assembly through its Born/H path is not exposed; assemble H here from
+  // the same formulas in double (bonds and angles at rest: Σ k·g⊗g).
+  const Eigen::Index n = 3 * static_cast<Eigen::Index>(net.particle_count());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  auto arm = [&](int from, int to) { return net.minimum_image(net.positions()[static_cast<size_t>(to)] - net.positions()[static_cast<size_t>(from)]); };
+  auto add = [&](const std::vector<int>& p, const std::vector<Eigen::Vector3d>& g, double k) {
+    for (size_t a = 0; a < p.size(); ++a)
+      for (size_t b = 0; b < p.size(); ++b)
+        H.block<3, 3>(3 * p[a], 3 * p[b]) += k * g[a] * g[b].transpose();
+  };
+  for (const auto& b : net.bonds()) {
+    const Eigen::Vector3d u = arm(b.i, b.j).normalized();
+    add({b.i, b.j}, {-u, u}, b.stiffness);
+  }
+  for (const auto& s : net.angles()) {
+    const Eigen::Vector3d a = arm(s.vertex, s.arm1), b = arm(s.vertex, s.arm2);
+    const Eigen::Vector3d ua = a.normalized(), ub = b.normalized();
+    const double c = ua.dot(ub), sn = ua.cross(ub).norm();
+    const Eigen::Vector3d ga = (c * ua - ub) / (a.norm() * sn), gb = (c * ub - ua) / (b.norm() * sn);
+    add({s.vertex, s.arm1, s.arm2}, {-(ga + gb), ga, gb}, s.stiffness);
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H.bottomRightCorner(n - 3, n - 3),
+                                                            Eigen::EigenvaluesOnly);
+  const auto& v = eig.eigenvalues();
+  return v(v.size() - 1) / v(0);
+}
+
+struct Solved {
+  bool ok = false;
+  qrl::StiffnessResult result;
+  std::string error_kind, message;
+};
+
+Solved solve(const qrl::Network& net, const qrl::StaticOptions& o = {}) {
+  Solved s;
+  try {
+    s.result = qrl::static_stiffness(net, o);
+    s.ok = true;
+  } catch (const qrl::UnstableLattice& e) {
+    s.error_kind = "UnstableLattice";
+    s.message = e.what();
+  } catch (const qrl::SolverFailure& e) {
+    s.error_kind = "SolverFailure";
+    s.message = e.what();
+  } catch (const qrl::InvalidInput& e) {
+    s.error_kind = "InvalidInput";
+    s.message = e.what();
+  }
+  return s;
+}
+
+// Fills C11, ν, η and the diagnostics of an accepted static result.
+void describe(Outcome& o, const qrl::StiffnessResult& r) {
+  const qrl::Moduli m = qrl::analyze(r.C);
+  o.C11 = m.C11;
+  o.nu = m.nu;
+  o.eta = m.eta;
+  o.residual = r.diagnostics.residual;
+  o.rcond = r.diagnostics.rcond;
+}
+
+// The independent checks of one accepted static (CHOLMOD) result. kappa: κ(H).
+void standard_checks(Outcome& o, const qrl::Network& net, const qrl::StiffnessResult& chol,
+                     double kappa, bool with_nonlinear, bool with_cg) {
+  const double scale = chol.C.cwiseAbs().maxCoeff();
+  {
+    const auto ld = qrl::internal::extended_precision_stiffness(net);
+    Check c;
+    c.name = "LD";
+    if (!ld.positive_definite) {
+      c.note = "H not positive definite in long double";
+    } else {
+      c.value = relative(chol.C, ld.C);
+      // Double assembly and solve against an exact answer: the relaxation term ΞᵀH⁻¹Ξ is
+      // perturbed by at most κ(H)·(c·ε_mach) relative to the Born scale (backward-stable
+      // Cholesky); with non-negative stiffnesses H = Σ k·g⊗g and the perturbation of each term
+      // is relative to itself, which removes κ in practice — the bound keeps it.
+      const double born = ld.born.cwiseAbs().maxCoeff();
+      c.bound = std::max(1e-12, 10 * kappa * kEps * born / scale);
+    }
+    o.checks.push_back(c);
+  }
+  if (with_cg) {
+    qrl::StaticOptions cg;
+    cg.solver = qrl::LinearSolver::cg;
+    cg.cg_tolerance = 1e-12;
+    cg.cg_max_iterations = 200000;
+    const Solved s = solve(net, cg);
+    Check c;
+    c.name = "CG";
+    if (!s.ok) {
+      c.note = s.error_kind + ": " + s.message;
+    } else {
+      c.value = relative(s.result.C, chol.C);
+      // Error of C quadratic in the CG residual (≤ 1e-24·κ) plus the double round-off of both.
+      c.bound = std::max(1e-12, 10 * kappa * kEps);
+    }
+    o.checks.push_back(c);
+  }
+  if (with_nonlinear) {
+    qrl::NonlinearOptions nl;
+    nl.formulation = has_negative(net) ? qrl::NonlinearFormulation::gradient_lbfgs
+                                       : qrl::NonlinearFormulation::least_squares;
+    Check c;
+    c.name = has_negative(net) ? "NL(LBFGS)" : "NL(LS)";
+    try {
+      const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, nl);
+      double force = 0;
+      for (const auto& s : r.solves) force = std::max(force, s.relative_force);
+      c.value = relative(r.C, cubic_part(chol.C));
+      // tests/solvers/nonlinear_test.cpp: truncation ≤ 5·ε² relative, plus the residual force.
+      c.bound = 5 * nl.strain * nl.strain + force;
+    } catch (const qrl::Error& e) {
+      c.note = e.what();
+    }
+    o.checks.push_back(c);
+  }
+}
+
+void settle(Outcome& o) {
+  bool all = true;
+  for (const auto& c : o.checks)
+    if (!c.ok()) all = false;
+  o.outcome = all ? "accurate" : "WRONG";
+}
+
+// A case that static should solve: CHOLMOD (the default solver at these sizes), then the checks.
+Outcome accurate_case(const Context& ctx, const std::string& group, const std::string& name,
+                      const qrl::Network& net, bool with_nonlinear = true, bool with_cg = true) {
+  ctx.progress(group + ": " + name);
+  Outcome o;
+  o.group = group;
+  o.name = name;
+  qrl::StaticOptions opt;
+  opt.solver = qrl::LinearSolver::cholmod;
+  const Solved s = solve(net, opt);
+  if (!s.ok) {
+    o.outcome = "refused";
+    o.message = s.error_kind + ": " + s.message;
+    return o;
+  }
+  describe(o, s.result);
+  o.kappa = hessian_condition(net);
+  standard_checks(o, net, s.result, o.kappa, with_nonlinear, with_cg && !has_negative(net));
+  settle(o);
+  if (!s.result.diagnostics.relaxed) o.message = "Ξ below the no-relaxation threshold: C = Born term";
+  return o;
+}
+
+// A case that static should refuse.
+Outcome refusal_case(const Context& ctx, const std::string& group, const std::string& name,
+                     const qrl::Network& net, const qrl::StaticOptions& opt = {}) {
+  ctx.progress(group + ": " + name);
+  Outcome o;
+  o.group = group;
+  o.name = name;
+  const Solved s = solve(net, opt);
+  if (s.ok) {
+    describe(o, s.result);
+    o.outcome = "WRONG";
+    o.message = "accepted, expected a refusal";
+    return o;
+  }
+  o.outcome = "refused";
+  o.message = s.error_kind + ": " + s.message;
+  return o;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void kdev_cases(const Context& ctx, std::vector<Outcome>& out) {
+  for (double kdev : {0.0, 1e-9, 0.5, 0.9, 0.97, 0.99}) {
+    const qrl::Network net = qrl::make_quasi_random_network(lattice(ctx, kdev), 0);
+    Outcome o = accurate_case(ctx, "k_dev", fmt::format("k_dev = {:g}", kdev), net);
+    if (o.outcome != "refused" && kdev < 1e-6) {
+      // The perfect FCC (SPEC §7); at k_dev = 1e-9 the Born term moves by O(k_dev).
+      const double C11 = std::sqrt(2.0) + 2.0 + 2.0 * std::sqrt(6.0);
+      const double C12 = std::sqrt(2.0) / 2.0 + std::sqrt(6.0);
+      qrl::Matrix6d exact = qrl::Matrix6d::Zero();
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) exact(i, j) = i == j ? C11 : C12;
+        exact(i + 3, i + 3) = C12;
+      }
+      const qrl::Matrix6d C = qrl::static_stiffness(net).C;
+      Check c;
+      c.name = "exact";
+      c.value = relative(C, exact);
+      // k_dev = 0: Born sum round-off (~1e-16·√bonds); k_dev = 1e-9: C moves linearly with the
+      // site displacements (≤ 0.7·k_dev·d): a few × k_dev.
+      c.bound = kdev == 0 ? 1e-13 : 10 * kdev;
+      c.note = "closed form of the perfect FCC";
+      o.checks.push_back(c);
+      settle(o);
+    }
+    out.push_back(o);
+  }
+}
+
+void stiff_angle_cases(const Context& ctx, std::vector<Outcome>& out) {
+  for (double cphi0 : {10.0, 1e3, 1e6}) {
+    const qrl::Network net = qrl::make_quasi_random_network(lattice(ctx, 0.67, cphi0, 1.7), 0);
+    out.push_back(accurate_case(ctx, "c_phi0", fmt::format("c_phi0 = {:g} c_L d^2, L_min 1.7 d", cphi0), net));
+  }
+}
+
+// H positive definite? CHOLMOD through static_stiffness: only its "Hessian is not positive
+// definite" refusal counts as unstable (a C that is not positive definite, with H positive
+// definite, is reported separately).
+enum class Stability { stable, hessian_indefinite, c_indefinite };
+
+Stability stability(const qrl::Network& net) {
+  qrl::StaticOptions o;
+  o.solver = qrl::LinearSolver::cholmod;
+  const Solved s = solve(net, o);
+  if (s.ok) return Stability::stable;
+  if (s.message.find("Hessian is not positive definite") != std::string::npos)
+    return Stability::hessian_indefinite;
+  return Stability::c_indefinite;
+}
+
+struct Threshold {
+  int cells = 0;
+  double lmin = 0;
+  double critical = kNaN;     // the least negative c_phi0 at which H is indefinite (bisection)
+  bool ld_agrees = false;     // long double: positive definite at 0.999·c*, not at 1.001·c*
+  bool ld_checked = false;
+  double nu_near = kNaN;      // ν at 0.99·c*
+  std::string note;
+};
+
+Threshold bisect(const Context& ctx, int cells, double lmin) {
+  Threshold t;
+  t.cells = cells;
+  t.lmin = lmin;
+  Context c = ctx;
+  c.cells = cells;
+  auto net_at = [&](double cphi0) { return qrl::make_quasi_random_network(lattice(c, 0.67, cphi0, lmin), 0); };
+  double hi = 0.0, lo = -0.5;  // hi stable, lo unstable
+  while (stability(net_at(lo)) == Stability::stable && lo > -1e3) {
+    hi = lo;
+    lo *= 2;
+  }
+  if (stability(net_at(lo)) == Stability::stable) {
+    t.note = "stable down to c_phi0 = -1000";
+    return t;
+  }
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const Stability s = stability(net_at(mid));
+    if (s == Stability::stable) hi = mid;
+    else lo = mid;
+    if (s == Stability::c_indefinite) t.note = "C lost positive definiteness before H";
+  }
+  t.critical = lo;
+  ctx.progress(fmt::format("threshold N = {}, L_min = {}: c_phi0* = {:.8g}", cells, lmin, lo));
+  const Solved near = solve(net_at(0.99 * t.critical));
+  if (near.ok) t.nu_near = qrl::analyze(near.result.C).nu;
+  if (cells <= 4) {
+    const auto a = qrl::internal::extended_precision_stiffness(net_at(0.999 * t.critical));
+    const auto b = qrl::internal::extended_precision_stiffness(net_at(1.001 * t.critical));
+    t.ld_checked = true;
+    t.ld_agrees = a.positive_definite && !b.positive_definite;
+  }
+  return t;
+}
+
+void negative_angle_cases(const Context& ctx, const std::vector<int>& bisect_cells,
+                          std::vector<Outcome>& out, std::vector<Threshold>& thresholds) {
+  for (double lmin : {1.7, 1.0}) {
+    for (int cells : bisect_cells) thresholds.push_back(bisect(ctx, cells, lmin));
+    const Threshold* here = nullptr;
+    for (const auto& t : thresholds)
+      if (t.cells == ctx.cells && t.lmin == lmin) here = &t;
+    if (here == nullptr || std::isnan(here->critical)) continue;
+    const double cs = here->critical;
+    out.push_back(accurate_case(ctx, "c_phi0 < 0",
+                                fmt::format("c_phi0 = -0.11, L_min {:g} d", lmin),
+                                qrl::make_quasi_random_network(lattice(ctx, 0.67, -0.11, lmin), 0)));
+    for (double f : {0.9, 0.999, 0.999999}) {
+      const double cphi0 = f * cs;
+      out.push_back(accurate_case(
+          ctx, "c_phi0 < 0", fmt::format("c_phi0 = {:.7g}·c* = {:.7g}, L_min {:g} d", f, cphi0, lmin),
+          qrl::make_quasi_random_network(lattice(ctx, 0.67, cphi0, lmin), 0)));
+    }
+    for (double f : {1.000001, 1.1, 2.0}) {
+      const double cphi0 = f * cs;
+      out.push_back(refusal_case(
+          ctx, "c_phi0 < 0", fmt::format("c_phi0 = {:.7g}·c* = {:.7g}, L_min {:g} d", f, cphi0, lmin),
+          qrl::make_quasi_random_network(lattice(ctx, 0.67, cphi0, lmin), 0)));
+    }
+  }
+}
+
+void cutoff_cases(const Context& ctx, std::vector<Outcome>& out) {
+  struct Cut {
+    double acut, cphi0, lmin;
+    const char* why;
+  };
+  for (const Cut& k : {Cut{0.34, 0.0, 1.7, "just above d_min = 0.33 d"},
+                       Cut{0.95, 0.0, 1.7, "below d"},
+                       Cut{0.95, 1.0, 0.5, "below d, angle springs on (0.5, 0.95) d"}}) {
+    qrl::QrlParameters p = lattice(ctx, 0.67, k.cphi0, k.cphi0 == 0 ? k.acut : k.lmin);
+    p.a_cut = k.acut;
+    const qrl::Network net = qrl::make_quasi_random_network(p, 0);
+    const std::string name = fmt::format("a_cut = {:g} d ({}){}", k.acut, k.why,
+                                         net.angles().empty() ? "" : fmt::format(", {} angle springs", net.angles().size()));
+    out.push_back(refusal_case(ctx, "a_cut", name, net));
+    qrl::StaticOptions cg;
+    cg.solver = qrl::LinearSolver::cg;
+    out.push_back(refusal_case(ctx, "a_cut", name + ", solver cg", net, cg));
+  }
+}
+
+void scaling_cases(const Context& ctx, std::vector<Outcome>& out) {
+  const qrl::QrlParameters base = lattice(ctx, 0.67, 1.0, 1.7);  // bonds and angle springs
+  const qrl::Network base_net = qrl::make_quasi_random_network(base, 0);
+  const qrl::Matrix6d C0 = qrl::static_stiffness(base_net).C;
+  qrl::NonlinearOptions nl;  // defaults (LBFGS)
+  const qrl::Matrix6d N0 = qrl::nonlinear_stiffness(base_net, nl).C;
+  qrl::DynamicOptions dyn;
+  dyn.bond_stiffness = base.c_L;
+  dyn.dmin_over_d = 1 - base.kdev;
+  const qrl::DynamicResult D0 = qrl::dynamic_stiffness(base_net, dyn);
+  struct Scale {
+    double d, cL, m;
+    const char* name;
+  };
+  for (const Scale& s : {Scale{1e-9, 1, 1, "d × 1e-9"}, Scale{1e9, 1, 1, "d × 1e9"},
+                         Scale{1, 1e-9, 1, "c_L × 1e-9"}, Scale{1, 1e9, 1, "c_L × 1e9"},
+                         Scale{1, 1, 1e-9, "m × 1e-9"}, Scale{1, 1, 1e9, "m × 1e9"},
+                         Scale{1e-9, 1e-9, 1e-9, "d, c_L, m × 1e-9"},
+                         Scale{1e9, 1e9, 1e9, "d, c_L, m × 1e9"},
+                         Scale{1e-9, 1e9, 1, "d × 1e-9, c_L × 1e9"}}) {
+    qrl::QrlParameters p = base;
+    p.d = s.d;
+    p.c_L = s.cL;
+    const qrl::Network net = qrl::make_quasi_random_network(p, 0);
+    const double unit = s.cL / s.d;  // C scales as c_L/d
+    Outcome o = accurate_case(ctx, "units", std::string(s.name) + " (c_phi0 = 1, L_min 1.7)", net,
+                              false, false);
+    if (o.outcome == "refused") {
+      out.push_back(o);
+      continue;
+    }
+    const qrl::Matrix6d C = qrl::static_stiffness(net).C / unit;
+    o.C11 = qrl::analyze(C).C11;  // shown in c_L/d
+    Check exact;
+    exact.name = "scaling";
+    exact.value = relative(C, C0);
+    // Positions are d·(FCC site + displacement) rounded: relative round-off of the geometry,
+    // amplified by the relaxation's sensitivity; c_L and m scale exactly (powers of ten are not
+    // exact in binary, so one rounding per stiffness).
+    exact.bound = 1e-12;
+    exact.note = "C·d/c_L against d = c_L = m = 1";
+    o.checks.push_back(exact);
+    try {
+      const qrl::Matrix6d N = qrl::nonlinear_stiffness(net, nl).C / unit;
+      Check c;
+      c.name = "NL scaling";
+      c.value = relative(N, N0);
+      // LBFGS stops on its line search's round-off (≈1e-7..3e-6 relative force): the stopping
+      // point depends on rounding, so the scaled run agrees with the unscaled one only to the
+      // nonlinear path's own accuracy, ≈ 5e-8 (nonlinear_test.cpp).
+      c.bound = 1e-6;
+      o.checks.push_back(c);
+    } catch (const qrl::Error& e) {
+      o.checks.push_back({"NL scaling", kNaN, 1e-6, e.what()});
+    }
+    if (s.m != 1 || s.cL != 1) {
+      qrl::DynamicOptions d = dyn;
+      d.bond_stiffness = s.cL;
+      d.mass = s.m;
+      try {
+        const qrl::DynamicResult D = qrl::dynamic_stiffness(net, d);
+        Check c;
+        c.name = "dyn scaling";
+        c.value = relative(D.C / unit, D0.C);
+        // dt ∝ √(m/c_L), β ∝ √(c_L·m): the scaled trajectory is the same in reduced variables up
+        // to one rounding of each parameter per step, and stops at the same step.
+        c.bound = 1e-9;
+        c.note = fmt::format("{} vs {} steps", D.total_steps, D0.total_steps);
+        o.checks.push_back(c);
+      } catch (const qrl::Error& e) {
+        o.checks.push_back({"dyn scaling", kNaN, 1e-9, e.what()});
+      }
+    }
+    settle(o);
+    out.push_back(o);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+std::string checks_text(const Outcome& o) {
+  std::string s;
+  for (const auto& c : o.checks) {
+    if (!s.empty()) s += "; ";
+    s += c.name + " " + sci(c.value) + " (≤ " + sci(c.bound, 0) + ")";
+    if (!c.ok()) s += " **FAIL**";
+    if (!c.note.empty() && !c.ok()) s += " [" + one_line(c.note) + "]";
+  }
+  return s.empty() ? "–" : s;
+}
+
+std::string row_text(const Outcome& o) {
+  return "| " + o.group + " | " + o.name + " | " + o.outcome + " | " +
+         (std::isnan(o.C11) ? "–" : fmt::format("{:.6g}", o.C11)) + " | " +
+         (std::isnan(o.nu) ? "–" : fmt::format("{:.4f}", o.nu)) + " | " +
+         (std::isnan(o.eta) ? "–" : fmt::format("{:.4f}", o.eta)) + " | " + sci(o.residual) +
+         " | " + sci(o.rcond) + " | " + sci(o.kappa) + " | " + checks_text(o) + " | " +
+         (o.message.empty() ? "" : one_line(o.message)) + " |";
+}
+
+std::string markdown(const Context& ctx, const std::vector<Outcome>& rows,
+                     const std::vector<Threshold>& thresholds, const std::string& command) {
+  std::ostringstream md;
+  md << "# Stiff and extreme cases of the static stiffness\n\n"
+     << "Generated by `" << command << "` (tools/qrl_extreme.cpp; the same cases are asserted, at "
+     << "N = 3–4, by tests/solvers/extreme_cases_test.cpp). Lattice: N = " << ctx.cells
+     << " cells (" << 4 * ctx.cells * ctx.cells * ctx.cells << " particles), realization 0 of seed "
+     << ctx.seed << ", k_dev = 0.67, a_cut = 1.9 d unless stated; static with CHOLMOD.\n\n"
+     << "Columns: **C11** in c_L/d; **ν** = C12/(C11 + C12), **η** = 2·C44/(C11 − C12) (cubic "
+        "averages); **residual** ‖HU − Ξ‖/‖Ξ‖; **rcond** CHOLMOD's reciprocal condition "
+        "estimate (min/max diagonal of L, squared); **κ(H)** the exact condition number of H "
+        "(dense eigenvalues, particle 0 removed). **Checks**: agreement max|C − C_check| / "
+        "max|C_check| and (its bound):\n"
+     << "- **LD** — C from H, Ξ, B assembled in long double straight from the network and a dense "
+        "long-double Cholesky (src/solvers/extended_precision.hpp; independent of the double "
+        "assembly, CHOLMOD and CG; unit round-off 5.4e-20). Bound max(1e-12, 10·κ(H)·ε_mach·"
+        "max|B|/max|C|): a backward-stable Cholesky perturbs the relaxation term ΞᵀH⁻¹Ξ by at "
+        "most κ(H)·ε_mach of the Born scale.\n"
+     << "- **CG** — static CG at tolerance 1e-12 (C's error is quadratic in the residual); bound "
+        "max(1e-12, 10·κ(H)·ε_mach). Not run for negative stiffnesses (CG only checks curvature).\n"
+     << "- **NL(LS)/NL(LBFGS)** — the nonlinear path (Ceres least squares, or LBFGS with negative "
+        "stiffnesses) at ε = ±1e-4 on the paper's load cases; bound 5·ε² + the largest relative "
+        "residual force (tests/solvers/nonlinear_test.cpp).\n"
+     << "- **exact** — the closed form of the perfect FCC (SPEC §7); **scaling** — C·d/c_L against "
+        "the unscaled lattice (static), **NL scaling** (nonlinear LBFGS), **dyn scaling** "
+        "(dynamic relaxation, one-sided ε = 1e-4, paper's dt and friction).\n\n"
+     << "Outcome: **accurate** = static succeeded and every check is within its bound; "
+        "**refused** = static threw (message shown); **WRONG** = accepted but a check failed.\n\n";
+  md << "| group | case | outcome | C11 | ν | η | residual | rcond | κ(H) | checks | message |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& o : rows) md << row_text(o) << "\n";
+  md << "\n## Where H stops being positive definite (negative c_phi0)\n\n"
+     << "Bisection on c_phi0 (k_dev = 0.67, realization 0, 40 halvings) with CHOLMOD's verdict on "
+        "H: c* is the least negative c_phi0 at which the factorisation breaks down. LD: the "
+        "long-double Cholesky agrees (positive definite at 0.999·c*, not at 1.001·c*; N ≤ 4 "
+        "only, dense). ν at 0.99·c* for reference.\n\n"
+     << "| L_min | N | particles | c* (c_L d²) | LD agrees | ν at 0.99·c* | note |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& t : thresholds)
+    md << "| " << t.lmin << " d | " << t.cells << " | " << 4 * t.cells * t.cells * t.cells << " | "
+       << (std::isnan(t.critical) ? "–" : fmt::format("{:.6g}", t.critical)) << " | "
+       << (t.ld_checked ? (t.ld_agrees ? "yes" : "**no**") : "–") << " | "
+       << (std::isnan(t.nu_near) ? "–" : fmt::format("{:.4f}", t.nu_near)) << " | " << t.note
+       << " |\n";
+  return md.str();
+}
+
+int run(int argc, char** argv) {
+  Context ctx;
+  qrl::internal::NumberOptions numbers;
+  std::string markdown_file, bisect_list = "4,5,6";
+  CLI::App app{"qrl-extreme: stiff and extreme cases of the static stiffness, each solved "
+               "accurately (with diagnostics and independent checks) or refused; a markdown "
+               "report"};
+  app.set_help_flag("-h,--help", "Print this help and exit");
+  numbers.add_int(app, "--cells", ctx.cells, "cells per side of the case lattices (dense long-double check: keep small)", "integer 3..5", 3, 5, false);
+  numbers.add_uint64(app, "--seed", ctx.seed, "random seed (realization 0)", false);
+  app.add_option("--bisect-cells", bisect_list, "comma-separated N for the stability bisection")->capture_default_str();
+  app.add_option("--markdown", markdown_file, "write the report to FILE");
+  app.add_flag("-q,--quiet", ctx.quiet, "no progress on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "qrl-extreme: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  numbers.convert();
+  std::vector<int> bisect_cells;
+  {
+    std::stringstream in(bisect_list);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+      const long long n = qrl::internal::parse_integer("--bisect-cells", item, "integers 3..8");
+      if (n < 3 || n > 8) throw qrl::InvalidInput("--bisect-cells: " + item + " is out of range: allowed is 3..8");
+      bisect_cells.push_back(static_cast<int>(n));
+    }
+  }
+  if (std::find(bisect_cells.begin(), bisect_cells.end(), ctx.cells) == bisect_cells.end())
+    bisect_cells.insert(bisect_cells.begin(), ctx.cells);
+  ctx.progress = [&ctx](const std::string& line) {
+    if (!ctx.quiet) std::cerr << "qrl-extreme: " << line << std::endl;
+  };
+  std::string command = "qrl-extreme";
+  for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+
+  std::vector<Outcome> rows;
+  std::vector<Threshold> thresholds;
+  size_t shown = 0;
+  auto show = [&] {
+    for (; shown < rows.size(); ++shown) ctx.progress(row_text(rows[shown]));
+  };
+  kdev_cases(ctx, rows);
+  show();
+  stiff_angle_cases(ctx, rows);
+  show();
+  negative_angle_cases(ctx, bisect_cells, rows, thresholds);
+  show();
+  cutoff_cases(ctx, rows);
+  show();
+  scaling_cases(ctx, rows);
+  show();
+  const std::string md = markdown(ctx, rows, thresholds, command);
+  std::cout << md;
+  if (!markdown_file.empty())
+    qrl::internal::write_file_atomically(markdown_file, [&](std::ostream& out) { out << md; });
+  int wrong = 0;
+  for (const auto& o : rows)
+    if (o.outcome != "accurate" && o.outcome != "refused") ++wrong;
+  if (wrong > 0) std::cerr << "qrl-extreme: " << wrong << " case(s) solved wrong (see the table)\n";
+  return wrong > 0 ? 5 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    return run(argc, argv);
+  } catch (const qrl::InvalidInput& e) {
+    std::cerr << "qrl-extreme: invalid input: " << e.what() << "\n";
+    return 2;
+  } catch (const qrl::UnstableLattice& e) {
+    std::cerr << "qrl-extreme: unstable lattice: " << e.what() << "\n";
+    return 3;
+  } catch (const qrl::SolverFailure& e) {
+    std::cerr << "qrl-extreme: solver failure: " << e.what() << "\n";
+    return 4;
+  } catch (const std::exception& e) {
+    std::cerr << "qrl-extreme: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,284 @@
+// qrl-sweep: one lattice parameter (kdev, cphi0, lmin or acut) over a range of values, an
+// ensemble of realizations at each point; CSV of the moduli (mean and standard error), a PNG plot
+// with error bars (gnuplot), and where a quantity crosses a level. A point whose lattice is
+// unstable is recorded as such and the sweep goes on. A thin layer over qrl/sweep.hpp.
+// Exit codes: 0 done (unstable points included), 2 invalid input, 1 any other failure.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include "io/atomic_file.hpp"
+#include "io/cli_numbers.hpp"
+#include "io/sweep_plot.hpp"
+#include "qrl/error.hpp"
+#include "qrl/sweep.hpp"
+#include "solvers/sweep_table.hpp"
+
+namespace {
+
+extern "C" void on_signal(int signal) {
+  qrl::internal::remove_pending_temporaries();
+  ::_exit(128 + signal);
+}
+
+std::vector<std::string> split(const std::string& text, char by) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream in(text);
+  while (std::getline(in, part, by)) parts.push_back(part);
+  if (!text.empty() && text.back() == by) parts.emplace_back();
+  return parts;
+}
+
+void print_summary(std::ostream& out, const qrl::SweepResult& r) {
+  const char* name = qrl::sweep_parameter_name(r.parameter);
+  out << fmt::format("{:>10} {:>9} {:>22} {:>22} {:>12} {:>9} {:>9}  {}\n", name, "status",
+                     "eta (mean +- sem)", "nu (mean +- sem)", "E", "bonds/p", "angles/p",
+                     "solver, stability");
+  for (const auto& p : r.points) {
+    if (p.status == qrl::PointStatus::stable)
+      out << fmt::format("{:>10} {:>9} {:>12.6f} +- {:<7.5f} {:>12.6f} +- {:<7.5f} {:>12.6g} {:>9.3f} {:>9.3f}  {}, {}\n",
+                         qrl::internal::shortest_text(p.value), "stable", p.eta.mean, p.eta.sem,
+                         p.nu.mean, p.nu.sem, p.E.mean, p.bonds_per_particle.mean,
+                         p.angles_per_particle.mean, p.solver, p.stability);
+    else
+      out << fmt::format("{:>10} {:>9} {:>22} {:>22} {:>12} {:>9.3f} {:>9.3f}  {}\n",
+                         qrl::internal::shortest_text(p.value), qrl::point_status_name(p.status),
+                         "", "", "", p.bonds_per_particle.mean, p.angles_per_particle.mean,
+                         p.message);
+  }
+}
+
+void print_crossings(std::ostream& out, const qrl::SweepResult& r, const std::string& quantity,
+                     double level) {
+  const char* name = qrl::sweep_parameter_name(r.parameter);
+  const auto crossings = qrl::internal::find_crossings(r, quantity, level);
+  if (crossings.empty()) {
+    double lo = 0, hi = 0;
+    bool any = false;
+    for (const auto& p : r.points) {
+      if (p.status != qrl::PointStatus::stable) continue;
+      const double v = qrl::sweep_quantity(p, quantity).mean;
+      lo = any ? std::min(lo, v) : v;
+      hi = any ? std::max(hi, v) : v;
+      any = true;
+    }
+    out << fmt::format("{} = {} is not crossed by the mean over the stable points (range {:.6g} .. {:.6g})\n",
+                       quantity, level, lo, hi);
+    return;
+  }
+  for (const auto& c : crossings) {
+    out << fmt::format("{} = {} at {} = {:.5f} +- {:.5f} (linear interpolation between {} and {}: "
+                       "{} = {:.6f} and {:.6f}; the two points' standard errors propagated as "
+                       "independent)\n",
+                       quantity, level, name, c.x, c.sigma, qrl::internal::shortest_text(c.x1),
+                       qrl::internal::shortest_text(c.x2), quantity, c.y1, c.y2);
+    if (c.realizations_crossing > 0)
+      out << fmt::format("  per realization: {} of {} curves cross; their crossings {:.5f} +- {:.5f} "
+                         "(mean +- standard error; std {:.5f})\n",
+                         c.realizations_crossing, r.realizations, c.per_realization_mean,
+                         c.per_realization_sem, c.per_realization_std);
+  }
+}
+
+int run(int argc, char** argv) {
+  qrl::QrlParameters lattice;
+  qrl::StaticOptions solver;
+  qrl::internal::NumberOptions numbers;
+  std::string param, range, values_text, csv_file, realizations_csv, plot_file, replot;
+  std::string components = "all", solver_name = "auto";
+  std::string plot_x = "value", plot_y, plot_y2, title;
+  std::vector<std::string> hlines_text, crossing_text;
+  int realizations = 10, threads = 0;
+  bool quiet = false, stop_on_unstable = false;
+
+  CLI::App app{"qrl-sweep: the moduli of quasi-random lattices (Tsaplin & Kuzkin 2018) against one "
+               "parameter, an ensemble of realizations at each value (the same seed at every "
+               "value).\nWrites CSV (mean and standard error of C11, C12, C44, eta, nu, E, A_U; "
+               "springs per particle; stability) and a PNG plot (gnuplot). Moduli in c_L/d."};
+  app.set_help_flag("-h,--help", "Print this help and exit");
+  app.add_option("--param", param, "the swept parameter: kdev, cphi0, lmin or acut")
+      ->check(CLI::IsMember({"kdev", "cphi0", "lmin", "acut"}));
+  app.add_option("--range", range,
+                 "START:STOP:STEP, STOP included (STEP < 0 sweeps downwards), e.g. 0:0.9:0.05");
+  app.add_option("--values", values_text,
+                 "comma-separated values, merged with --range (e.g. finer points near a crossing)");
+  numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
+                  "integer >= 1 with N*sqrt(2) >= 2*acut", 1, 100000, true);
+  numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
+                   "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
+  numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
+  numbers.add_real(app, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", "cL > 0", [](double v) { return v > 0; }, true);
+  numbers.add_real(app, "--d", lattice.d, "nearest-neighbour distance d (length unit)", "d > 0", [](double v) { return v > 0; }, true);
+  numbers.add_real(app, "--cphi0", lattice.c_phi0,
+                   "angular stiffness c_phi0, in units of cL*d^2 (0: no angle springs)",
+                   "any finite real", [](double) { return true; }, true);
+  numbers.add_real(app, "--lmin", lattice.L_min,
+                   "angle springs on triangles with all sides in (lmin, acut), in units of d",
+                   "0 <= lmin <= acut", [](double v) { return v >= 0; }, true);
+  numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r), at every value", true);
+  numbers.add_int(app, "--realizations", realizations, "realizations at each value", "integer >= 1",
+                  1, 1000000, true);
+  numbers.add_int(app, "--threads", threads, "worker threads over realizations (0: all cores)",
+                  "integer >= 0", 0, 4096, false);
+  numbers.add_real(app, "--cg-tol", solver.cg_tolerance,
+                   "CG relative residual tolerance; relative error of C ~ 30*tol^2", "0 < cg-tol < 1",
+                   [](double v) { return v > 0 && v < 1; }, false);
+  app.add_option("--components", components,
+                 "all: the full 6x6 C; cubic: only the e11 and e12 columns (C11, C12, C44; about "
+                 "3x faster, enough for eta and nu of a lattice cubic on average)")
+      ->check(CLI::IsMember({"all", "cubic"}))
+      ->capture_default_str();
+  app.add_option("--solver", solver_name,
+                 "linear solver: auto (CG; CHOLMOD below 3000 unknowns, and up to 60000 "
+                 "unknowns when some stiffness is negative, to prove stability), cholmod, cg")
+      ->check(CLI::IsMember({"auto", "cholmod", "cg"}))
+      ->capture_default_str();
+  app.add_flag("--stop-on-unstable", stop_on_unstable,
+               "stop after the first value whose lattice is unstable (or whose solver fails)");
+  app.add_option("--csv", csv_file, "write the sweep as CSV to FILE (default: to stdout)");
+  app.add_option("--realizations-csv", realizations_csv,
+                 "write every realization's moduli and spring counts as CSV to FILE");
+  app.add_option("--plot", plot_file, "write a PNG plot (gnuplot) to FILE");
+  app.add_option("--plot-x", plot_x,
+                 "x axis of the plot: value (the swept parameter) or a quantity, e.g. "
+                 "angles_per_particle")
+      ->capture_default_str();
+  app.add_option("--plot-y", plot_y,
+                 "quantity plotted: C11 C12 C44 eta nu E A_U bonds_per_particle "
+                 "angles_per_particle (default: eta for kdev and acut, nu otherwise)");
+  app.add_option("--plot-y2", plot_y2, "a second quantity on the right axis");
+  app.add_option("--hline", hlines_text, "a horizontal reference line at this value of the y quantity (repeatable)");
+  app.add_option("--title", title, "plot title (default: the fixed parameters)");
+  app.add_option("--crossing", crossing_text,
+                 "report where the plotted quantity crosses this level (repeatable), with its "
+                 "uncertainty");
+  app.add_option("--replot", replot,
+                 "read a sweep CSV written by qrl-sweep instead of computing (plot and crossings only)");
+  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "qrl-sweep: " << e.what() << " (see --help for every option and its allowed range)\n";
+    return 2;
+  }
+  numbers.convert();
+
+  std::vector<double> hlines, crossings;
+  for (const auto& t : hlines_text) hlines.push_back(qrl::internal::parse_real("--hline", t, "a finite number"));
+  for (const auto& t : crossing_text)
+    crossings.push_back(qrl::internal::parse_real("--crossing", t, "a finite number"));
+
+  qrl::SweepResult result;
+  if (!replot.empty()) {
+    for (const char* flag : {"--param", "--range", "--values", "--components", "--solver",
+                             "--stop-on-unstable", "--csv", "--realizations-csv", "--threads",
+                             "--cg-tol"})
+      if (app.count(flag) > 0)
+        throw qrl::InvalidInput(std::string("--replot conflicts with ") + flag +
+                                ": it only plots a sweep that was computed before");
+    const auto given = numbers.given_generator_options();
+    if (!given.empty()) throw qrl::InvalidInput("--replot conflicts with " + given);
+    std::ifstream in(replot);
+    if (!in) throw qrl::InvalidInput("--replot: cannot open '" + replot + "'");
+    result = qrl::internal::read_sweep_csv(in);
+  } else {
+    if (param.empty()) throw qrl::InvalidInput("--param is required: kdev, cphi0, lmin or acut");
+    const qrl::SweepParameter which = qrl::parse_sweep_parameter(param);
+    if (app.count("--" + param) > 0)
+      throw qrl::InvalidInput("--" + param + " conflicts with --param " + param +
+                              ": the swept values come from --range and --values");
+    std::vector<double> from_range, extra;
+    if (!range.empty()) {
+      const auto parts = split(range, ':');
+      const std::string allowed = "START:STOP:STEP, three finite numbers";
+      if (parts.size() != 3)
+        throw qrl::InvalidInput("--range = '" + range + "' is not START:STOP:STEP: allowed is " + allowed);
+      from_range = qrl::sweep_range(qrl::internal::parse_real("--range", parts[0], allowed),
+                                    qrl::internal::parse_real("--range", parts[1], allowed),
+                                    qrl::internal::parse_real("--range", parts[2], allowed));
+    }
+    if (!values_text.empty())
+      for (const auto& t : split(values_text, ','))
+        extra.push_back(qrl::internal::parse_real("--values", t, "comma-separated finite numbers"));
+    const auto values = qrl::merge_sweep_values(from_range, extra);
+    if (values.empty()) throw qrl::InvalidInput("no values to sweep: give --range and/or --values");
+
+    solver.components = components == "cubic" ? qrl::Components::cubic : qrl::Components::all;
+    solver.solver = solver_name == "cholmod" ? qrl::LinearSolver::cholmod
+                    : solver_name == "cg"    ? qrl::LinearSolver::cg
+                                             : qrl::LinearSolver::automatic;
+    qrl::SweepOptions options;
+    options.parameter = which;
+    options.values = values;
+    options.stop_on_unstable = stop_on_unstable;
+    options.ensemble.lattice = lattice;
+    options.ensemble.realizations = realizations;
+    options.ensemble.solver = solver;
+    options.ensemble.threads = threads;
+    if (!quiet) {
+      options.progress = [](const std::string& line) { std::cerr << "qrl-sweep: " << line << std::endl; };
+      options.ensemble.progress = [](const std::string& line) { std::cerr << "qrl-sweep:   " << line << std::endl; };
+      std::cerr << fmt::format("qrl-sweep: {} over {} values, {} realization(s) of N = {} each "
+                               "({} particles), components {}, solver {}\n",
+                               param, values.size(), realizations, lattice.cells,
+                               4L * lattice.cells * lattice.cells * lattice.cells, components,
+                               solver_name);
+    }
+    result = qrl::run_sweep(options);
+    if (!quiet) std::cerr << fmt::format("qrl-sweep: done in {:.1f} s\n", result.wall_seconds);
+
+    if (csv_file.empty())
+      qrl::internal::write_sweep_csv(std::cout, result);
+    else
+      qrl::internal::write_file_atomically(csv_file, [&](std::ostream& out) { qrl::internal::write_sweep_csv(out, result); });
+    if (!realizations_csv.empty())
+      qrl::internal::write_file_atomically(realizations_csv, [&](std::ostream& out) {
+        qrl::internal::write_sweep_realizations_csv(out, result);
+      });
+  }
+
+  const bool csv_on_stdout = replot.empty() && csv_file.empty();
+  std::ostream& report = csv_on_stdout ? std::cerr : std::cout;
+  if (!csv_on_stdout) print_summary(report, result);
+  if (plot_y.empty())
+    plot_y = (result.parameter == qrl::SweepParameter::kdev || result.parameter == qrl::SweepParameter::acut) ? "eta" : "nu";
+  for (double level : crossings) print_crossings(report, result, plot_y, level);
+  if (!plot_file.empty()) {
+    qrl::internal::SweepPlot plot;
+    plot.x = plot_x;
+    plot.y = plot_y;
+    plot.y2 = plot_y2;
+    plot.hlines = hlines;
+    plot.title = title;
+    qrl::internal::plot_sweep_png(plot_file, result, plot);
+    if (!quiet) std::cerr << "qrl-sweep: plot written to " << plot_file << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    return run(argc, argv);
+  } catch (const qrl::InvalidInput& e) {
+    std::cerr << "qrl-sweep: invalid input: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "qrl-sweep: error: " << e.what() << "\n";
+    return 1;
+  }
+}
