@@ -19,12 +19,13 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 # Hardening builds (.ci/run). QRL_SANITIZE=address,undefined (or ON for that) builds everything with
 # those sanitizers; UBSan findings abort instead of printing and going on. QRL_FUZZ=ON (clang only)
-# instruments everything for libFuzzer's coverage feedback and adds the targets in tests/fuzz.
+# instruments everything for libFuzzer's coverage feedback and adds the targets in tests/fuzz (build
+# them with `--target fuzz`; with QRL_SANITIZE set, as .ci/run does, they also check memory and UB).
 set(QRL_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined (empty: none)")
 option(QRL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
 if(QRL_SANITIZE)
   if(QRL_SANITIZE STREQUAL "ON")
-    set(QRL_SANITIZE address,undefined CACHE STRING "" FORCE)
+    set(QRL_SANITIZE address,undefined CACHE STRING "Sanitizers for every target" FORCE)
   endif()
   add_compile_options(-fsanitize=${QRL_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${QRL_SANITIZE})

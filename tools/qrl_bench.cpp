@@ -1,8 +1,12 @@
-// qrl-bench: the static solver stage by stage, side by side for several lattice sizes and linear
-// solvers, each case in a child process so that its peak resident memory is its own. Prints a
-// table and optionally writes CSV. Not a test: it measures.
+// qrl-bench: every route to C side by side, for several lattice sizes, each case in a child
+// process so that its peak resident memory is its own: static with CHOLMOD (METIS or AMD
+// ordering), static with block CG (two-level, block-Jacobi or Jacobi preconditioner), CG with
+// Eigen's incomplete Cholesky (one column at a time), and the paper's dynamic relaxation (central
+// differences, stopped at 1e-6 or 1e-8). Prints a table and optionally writes CSV. Not a test: it
+// measures. The error of each row is the largest relative error of C11, C12, C44 against the most
+// exact result of its size (CHOLMOD if it ran, else two-level CG at tolerance 1e-13).
 //
-//   qrl-bench --cells 5,10,15,20 --solvers cholmod-metis,cholmod-amd,cg --csv data/bench.csv
+//   qrl-bench --cells 5,10,20,30,40,60 --angles both --csv data/bench.csv
 #include <CLI/CLI.hpp>
 #include <dlfcn.h>
 #include <fmt/format.h>
@@ -20,7 +24,11 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/IterativeLinearSolvers>
+
 #include "io/atomic_file.hpp"
+#include "mechanics/linear_response.hpp"
+#include "qrl/cross_checks.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
 
@@ -60,6 +68,56 @@ std::string blas_in_use() {
   return out.empty() ? "none found" : out;
 }
 
+// CG with Eigen's incomplete Cholesky, column by column (the classic scalar route, for
+// comparison): fills the same fields static_stiffness does that the table shows.
+qrl::StiffnessResult incomplete_cholesky_cg(const qrl::Network& net, double tol) {
+  const auto t0 = Clock::now();
+  const auto system = qrl::internal::make_spring_system(net);
+  const auto strain = qrl::internal::assemble_strain_response(system);
+  const Eigen::SparseMatrix<double> upper = qrl::internal::assemble_hessian_blocks(system, 0).upper();
+  const Eigen::SparseMatrix<double> H = upper.selfadjointView<Eigen::Upper>();
+  qrl::StiffnessResult r;
+  r.timings.assemble = std::chrono::duration<double>(Clock::now() - t0).count();
+  auto t = Clock::now();
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                           Eigen::IncompleteCholesky<double>> cg;
+  cg.setTolerance(tol);
+  cg.compute(H);
+  r.timings.analyse = std::chrono::duration<double>(Clock::now() - t).count();
+  t = Clock::now();
+  const Eigen::MatrixXd xi = strain.xi.bottomRows(H.rows());
+  Eigen::MatrixXd U(xi.rows(), 6);
+  for (int j = 0; j < 6; ++j) {
+    U.col(j) = cg.solve(xi.col(j));
+    r.diagnostics.iterations += static_cast<int>(cg.iterations());
+  }
+  const Eigen::MatrixXd HU = H * U;
+  r.timings.solve = std::chrono::duration<double>(Clock::now() - t).count();
+  r.diagnostics.hessian_nonzeros = H.nonZeros();
+  r.diagnostics.residual = (HU - xi).norm() / xi.norm();
+  r.C = (strain.born - (2.0 * xi.transpose() * U - U.transpose() * HU)) / net.volume();
+  r.C = 0.5 * (r.C + r.C.transpose()).eval();
+  r.timings.total = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+// The paper's dynamic relaxation with central differences (error O(ε²) ≈ 5e-9 at ε = 1e-4),
+// stopped when the stress changes by less than `tol` per 1000 steps.
+qrl::StiffnessResult dynamic(const qrl::Network& net, const qrl::QrlParameters& p, double tol) {
+  qrl::DynamicOptions o;
+  o.central_differences = true;
+  o.tolerance = tol;
+  o.bond_stiffness = p.c_L;
+  o.dmin_over_d = 1.0 - p.kdev;
+  const qrl::DynamicResult d = qrl::dynamic_stiffness(net, o);
+  qrl::StiffnessResult r;
+  r.C = d.C;
+  r.timings.solve = d.wall_seconds;
+  r.timings.total = d.wall_seconds;
+  r.diagnostics.iterations = static_cast<int>(d.total_steps);
+  return r;
+}
+
 // Runs in the child: everything for one case, serialized as whitespace-separated numbers.
 std::string measure(const qrl::QrlParameters& p, const std::string& solver, double tol) {
   auto t = Clock::now();
@@ -68,11 +126,21 @@ std::string measure(const qrl::QrlParameters& p, const std::string& solver, doub
   t = Clock::now();
   const qrl::Network net = qrl::connect_springs(qrl::lattice_box(p), sites, qrl::spring_rules(p));
   const double springs = std::chrono::duration<double>(Clock::now() - t).count();
-  qrl::StaticOptions o;
-  o.cg_tolerance = tol;
-  o.solver = solver == "cg" ? qrl::LinearSolver::cg : qrl::LinearSolver::cholmod;
-  o.ordering = solver == "cholmod-amd" ? "amd" : "metis";
-  const qrl::StiffnessResult r = qrl::static_stiffness(net, o);
+  qrl::StiffnessResult r;
+  if (solver == "cg-ic") {
+    r = incomplete_cholesky_cg(net, tol);
+  } else if (solver.rfind("dynamic-", 0) == 0) {
+    r = dynamic(net, p, std::stod(solver.substr(8)));
+  } else {
+    qrl::StaticOptions o;
+    o.cg_tolerance = tol;
+    if (solver == "reference") o.cg_tolerance = 1e-13;
+    o.solver = solver.rfind("cholmod", 0) == 0 ? qrl::LinearSolver::cholmod : qrl::LinearSolver::cg;
+    o.ordering = solver == "cholmod-amd" ? "amd" : "metis";
+    if (solver == "cg-block-jacobi") o.cg_preconditioner = "block-jacobi";
+    if (solver == "cg-jacobi") o.cg_preconditioner = "jacobi";
+    r = qrl::static_stiffness(net, o);
+  }
   std::ostringstream s;
   s.precision(17);
   s << net.particle_count() << ' ' << net.bonds().size() << ' ' << net.angles().size() << ' '
@@ -83,6 +151,12 @@ std::string measure(const qrl::QrlParameters& p, const std::string& solver, doub
     << r.diagnostics.iterations << ' ' << r.diagnostics.residual;
   for (int i = 0; i < 36; ++i) s << ' ' << r.C(i / 6, i % 6);
   return s.str();
+}
+
+// The paper's quantities from a C: C11 = C_11, C12 = mean(C_21, C_31), C44 = C_66 (what the
+// dynamic load cases measure).
+Eigen::Vector3d paper_constants(const qrl::Matrix6d& C) {
+  return {C(0, 0), 0.5 * (C(1, 0) + C(2, 0)), C(5, 5)};
 }
 
 Row run_case(const qrl::QrlParameters& p, const std::string& solver, double tol) {
@@ -148,16 +222,27 @@ std::vector<std::string> split(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string cells_list = "5,10,15,20", solvers_list = "cholmod-metis,cholmod-amd,cg", csv;
+  std::string cells_list = "5,10,20,30,40,60", angles = "both", csv;
+  std::string solvers_list =
+      "cholmod-metis,cholmod-amd,cg-two-level,cg-block-jacobi,cg-jacobi,cg-ic,dynamic-1e-6,dynamic-1e-8";
   qrl::QrlParameters p;
   double tol = 1e-6;
-  int max_cholmod = 20;
+  int max_cholmod = 15, max_slow = 20;
   CLI::App app{"qrl-bench: static solver stages side by side (each case in its own process)"};
   app.add_option("--cells", cells_list, "comma-separated N")->capture_default_str();
-  app.add_option("--solvers", solvers_list, "comma-separated: cholmod-metis, cholmod-amd, cg")
+  app.add_option("--solvers", solvers_list,
+                 "comma-separated: cholmod-metis, cholmod-amd, cg-two-level, cg-block-jacobi, "
+                 "cg-jacobi, cg-ic, dynamic-<tol>")
+      ->capture_default_str();
+  app.add_option("--angles", angles, "no: c_phi0 = 0; yes: --cphi0 (default 1) at --lmin; both")
+      ->check(CLI::IsMember({"no", "yes", "both"}))
+      ->capture_default_str();
+  app.add_option("--max-slow-cells", max_slow,
+                 "skip block-Jacobi, Jacobi, incomplete Cholesky and dynamic above this N")
       ->capture_default_str();
   app.add_option("--kdev", p.kdev)->capture_default_str();
-  app.add_option("--cphi0", p.c_phi0, "in units of cL*d^2")->capture_default_str();
+  p.c_phi0 = 1.0;
+  app.add_option("--cphi0", p.c_phi0, "in units of cL*d^2, for the runs with angles")->capture_default_str();
   app.add_option("--lmin", p.L_min, "in units of d")->capture_default_str();
   app.add_option("--cg-tol", tol)->capture_default_str();
   app.add_option("--max-cholmod-cells", max_cholmod, "skip CHOLMOD above this N")->capture_default_str();
@@ -165,51 +250,66 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   std::cout << "BLAS in use: " << blas_in_use() << "\n";
-  std::cout << fmt::format("k_dev {}, c_phi0 {}, L_min {}, cg tol {:g}\n", p.kdev, p.c_phi0, p.L_min, tol);
-  std::cout << fmt::format("{:>3} {:>13} {:>7} {:>8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7} {:>6} {:>5} {:>8} {:>8} {:>9}\n",
-                           "N", "solver", "parts", "bonds", "angles", "nnz(H)", "nnz(L)", "gen", "spr",
+  std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, tol, p.c_phi0);
+  std::cout << fmt::format("{:>3} {:>15} {:>7} {:>8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7} {:>6} {:>6} {:>8} {:>8} {:>9}\n",
+                           "N", "method", "parts", "bonds", "angles", "nnz(H)", "nnz(L)", "gen", "spr",
                            "asm", "analyse", "factor", "solve", "born", "iters", "total_s", "peak_MB", "rel_err");
   std::vector<Row> rows;
-  for (const auto& cs : split(cells_list)) {
-    p.cells = std::stoi(cs);
-    std::vector<Row> here;
-    for (const auto& solver : split(solvers_list)) {
-      if (solver != "cg" && p.cells > max_cholmod) continue;
-      here.push_back(run_case(p, solver, tol));
-    }
-    // The reference: the first successful CHOLMOD result, else the first successful row.
-    const Row* ref = nullptr;
-    for (const auto& r : here)
-      if (r.failure.empty() && r.solver != "cg" && !ref) ref = &r;
-    for (const auto& r : here)
-      if (r.failure.empty() && !ref) ref = &r;
-    for (auto& r : here) {
-      if (!r.failure.empty()) {
-        std::cout << fmt::format("{:>3} {:>13} failed: {}\n", r.cells, r.solver, r.failure);
-        continue;
+  std::vector<double> angle_values;
+  if (angles != "yes") angle_values.push_back(0.0);
+  if (angles != "no") angle_values.push_back(p.c_phi0);
+  for (const double cphi0 : angle_values) {
+    for (const auto& cs : split(cells_list)) {
+      qrl::QrlParameters q = p;
+      q.cells = std::stoi(cs);
+      q.c_phi0 = cphi0;
+      std::vector<Row> here;
+      for (const auto& solver : split(solvers_list)) {
+        const bool cholmod = solver.rfind("cholmod", 0) == 0;
+        if (cholmod && q.cells > max_cholmod) continue;
+        if (!cholmod && solver != "cg-two-level" && q.cells > max_slow) continue;
+        here.push_back(run_case(q, solver, tol));
       }
-      r.error = ref ? (r.result.C - ref->result.C).cwiseAbs().maxCoeff() / ref->result.C.cwiseAbs().maxCoeff() : 0;
-      const auto& t = r.result.timings;
-      const double total = r.generate + r.springs + t.total;
-      std::cout << fmt::format("{:>3} {:>13} {:>7} {:>8} {:>8} {:>9} {:>10} {:>6.3f} {:>6.3f} {:>6.3f} {:>7.3f} {:>7.2f} {:>7.2f} {:>6.3f} {:>5} {:>8.2f} {:>8.0f} {:>9.1e}\n",
-                               r.cells, r.solver, r.particles, r.bonds, r.angles,
-                               r.result.diagnostics.hessian_nonzeros, r.result.diagnostics.factor_nonzeros,
-                               r.generate, r.springs, t.assemble, t.analyse, t.factorize, t.solve, t.born,
-                               r.result.diagnostics.iterations, total, r.peak_mb, r.error);
-      std::cout.flush();
-      rows.push_back(r);
+      // The reference: the first successful CHOLMOD result, else two-level CG at 1e-13.
+      const Row* ref = nullptr;
+      for (const auto& r : here)
+        if (r.failure.empty() && r.solver.rfind("cholmod", 0) == 0 && !ref) ref = &r;
+      Row fallback;
+      if (!ref) {
+        fallback = run_case(q, "reference", tol);
+        if (fallback.failure.empty()) ref = &fallback;
+      }
+      for (auto& r : here) {
+        if (!r.failure.empty()) {
+          std::cout << fmt::format("{:>3} {:>15} failed: {}\n", r.cells, r.solver, r.failure);
+          continue;
+        }
+        if (ref) {
+          const Eigen::Vector3d a = paper_constants(r.result.C), b = paper_constants(ref->result.C);
+          r.error = (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+        }
+        const auto& t = r.result.timings;
+        const double total = r.generate + r.springs + t.total;
+        std::cout << fmt::format("{:>3} {:>15} {:>7} {:>8} {:>8} {:>9} {:>10} {:>6.3f} {:>6.3f} {:>6.3f} {:>7.3f} {:>7.2f} {:>7.2f} {:>6.3f} {:>6} {:>8.2f} {:>8.0f} {:>9.1e}\n",
+                                 r.cells, r.solver, r.particles, r.bonds, r.angles,
+                                 r.result.diagnostics.hessian_nonzeros, r.result.diagnostics.factor_nonzeros,
+                                 r.generate, r.springs, t.assemble, t.analyse, t.factorize, t.solve, t.born,
+                                 r.result.diagnostics.iterations, total, r.peak_mb, r.error);
+        std::cout.flush();
+        rows.push_back(r);
+      }
     }
   }
   if (!csv.empty()) {
     qrl::internal::write_file_atomically(csv, [&](std::ostream& out) {
-      out << "cells,solver,kdev,cphi0,lmin,particles,bonds,angles,hessian_nnz,factor_nnz,factor_flops,"
+      out << "cells,method,kdev,cphi0,lmin,particles,bonds,angles,hessian_nnz,factor_nnz,factor_flops,"
              "generate_s,springs_s,assemble_s,analyse_s,factorize_s,solve_s,born_s,total_s,"
-             "iterations,residual,peak_mb,rel_error_C\n";
+             "iterations_or_steps,residual,peak_mb,rel_error_C11_C12_C44\n";
       for (const auto& r : rows) {
         const auto& t = r.result.timings;
         const auto& d = r.result.diagnostics;
         out << fmt::format("{},{},{},{},{},{},{},{},{},{},{:g},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.3e},{:.1f},{:.3e}\n",
-                           r.cells, r.solver, p.kdev, p.c_phi0, p.L_min, r.particles, r.bonds, r.angles,
+                           r.cells, r.solver, p.kdev, r.angles > 0 ? p.c_phi0 : 0.0, p.L_min, r.particles, r.bonds, r.angles,
                            d.hessian_nonzeros, d.factor_nonzeros, d.factor_flops, r.generate, r.springs,
                            t.assemble, t.analyse, t.factorize, t.solve, t.born,
                            r.generate + r.springs + t.total, d.iterations, d.residual, r.peak_mb, r.error);

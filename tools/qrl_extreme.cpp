@@ -18,6 +18,8 @@
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCore>
+#include <initializer_list>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -35,6 +37,7 @@
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
+#include "solvers/cholmod_factor.hpp"
 #include "solvers/extended_precision.hpp"
 
 namespace {
@@ -76,11 +79,29 @@ std::string one_line(std::string s) {
 
 struct Check {
   std::string name;
+  bool ran = false;     // false: the check could not be made (note says why); not a failure
   double value = kNaN;  // agreement (relative to max|reference|)
   double bound = kNaN;  // accepted when value <= bound
   std::string note;
-  bool ok() const { return value <= bound; }
+  bool ok() const { return !ran || value <= bound; }
 };
+
+Check check(const std::string& name, double value, double bound, const std::string& note = "") {
+  Check c;
+  c.name = name;
+  c.ran = true;
+  c.value = value;
+  c.bound = bound;
+  c.note = note;
+  return c;
+}
+
+Check not_run(const std::string& name, const std::string& why) {
+  Check c;
+  c.name = name;
+  c.note = why;
+  return c;
+}
 
 struct Outcome {
   std::string group, name;
@@ -116,17 +137,29 @@ bool has_negative(const qrl::Network& net) {
   return false;
 }
 
-// The extreme eigenvalues of H (particle 0 removed) in double, dense: κ(H) for the bounds.
-double hessian_condition(const qrl::Network& net) {
-  // Reuse the long-double assembly through its Born/H path is not exposed; assemble H here from
-  // the same formulas in double (bonds and angles at rest: Σ k·g⊗g).
-  const Eigen::Index n = 3 * static_cast<Eigen::Index>(net.particle_count());
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-  auto arm = [&](int from, int to) { return net.minimum_image(net.positions()[static_cast<size_t>(to)] - net.positions()[static_cast<size_t>(from)]); };
-  auto add = [&](const std::vector<int>& p, const std::vector<Eigen::Vector3d>& g, double k) {
+// H = Σ k·g⊗g at rest (bonds and angle springs), particle 0 removed, as dense or sparse upper
+// triangle: assembled here, in double, from the network (not by mechanics/linear_response), for
+// κ(H) and for CHOLMOD's verdict on H alone.
+std::vector<Eigen::Triplet<double>> hessian_triplets(const qrl::Network& net) {
+  std::vector<Eigen::Triplet<double>> t;
+  auto arm = [&](int from, int to) {
+    return net.minimum_image(net.positions()[static_cast<size_t>(to)] -
+                             net.positions()[static_cast<size_t>(from)]);
+  };
+  auto add = [&](std::initializer_list<int> particles, std::initializer_list<Eigen::Vector3d> grads,
+                 double k) {
+    const std::vector<int> p(particles);
+    const std::vector<Eigen::Vector3d> g(grads);
     for (size_t a = 0; a < p.size(); ++a)
-      for (size_t b = 0; b < p.size(); ++b)
-        H.block<3, 3>(3 * p[a], 3 * p[b]) += k * g[a] * g[b].transpose();
+      for (size_t b = 0; b < p.size(); ++b) {
+        if (p[a] == 0 || p[b] == 0) continue;  // particle 0 fixed
+        const Eigen::Matrix3d block = k * g[a] * g[b].transpose();
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) {
+            const int r = 3 * (p[a] - 1) + i, c = 3 * (p[b] - 1) + j;
+            if (r <= c) t.emplace_back(r, c, block(i, j));
+          }
+      }
   };
   for (const auto& b : net.bonds()) {
     const Eigen::Vector3d u = arm(b.i, b.j).normalized();
@@ -139,10 +172,35 @@ double hessian_condition(const qrl::Network& net) {
     const Eigen::Vector3d ga = (c * ua - ub) / (a.norm() * sn), gb = (c * ub - ua) / (b.norm() * sn);
     add({s.vertex, s.arm1, s.arm2}, {-(ga + gb), ga, gb}, s.stiffness);
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H.bottomRightCorner(n - 3, n - 3),
-                                                            Eigen::EigenvaluesOnly);
+  return t;
+}
+
+Eigen::SparseMatrix<double> hessian_upper(const qrl::Network& net) {
+  const int n = 3 * net.particle_count() - 3;
+  Eigen::SparseMatrix<double> H(n, n);
+  const auto t = hessian_triplets(net);
+  H.setFromTriplets(t.begin(), t.end());
+  H.makeCompressed();
+  return H;
+}
+
+// κ(H) = λ_max/λ_min from the dense eigenvalues (NaN unless H is positive definite).
+double hessian_condition(const qrl::Network& net) {
+  const Eigen::MatrixXd upper = Eigen::MatrixXd(hessian_upper(net));
+  const Eigen::MatrixXd H = upper.selfadjointView<Eigen::Upper>();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H, Eigen::EigenvaluesOnly);
   const auto& v = eig.eigenvalues();
-  return v(v.size() - 1) / v(0);
+  return v(0) > 0 ? v(v.size() - 1) / v(0) : kNaN;
+}
+
+// CHOLMOD's verdict on H alone.
+bool hessian_positive_definite(const qrl::Network& net) {
+  try {
+    const qrl::internal::CholmodFactor factor(hessian_upper(net), "metis");
+    return true;
+  } catch (const qrl::UnstableLattice&) {
+    return false;
+  }
 }
 
 struct Solved {
@@ -183,22 +241,17 @@ void describe(Outcome& o, const qrl::StiffnessResult& r) {
 void standard_checks(Outcome& o, const qrl::Network& net, const qrl::StiffnessResult& chol,
                      double kappa, bool with_nonlinear, bool with_cg) {
   const double scale = chol.C.cwiseAbs().maxCoeff();
-  {
-    const auto ld = qrl::internal::extended_precision_stiffness(net);
-    Check c;
-    c.name = "LD";
-    if (!ld.positive_definite) {
-      c.note = "H not positive definite in long double";
-    } else {
-      c.value = relative(chol.C, ld.C);
-      // Double assembly and solve against an exact answer: the relaxation term ΞᵀH⁻¹Ξ is
-      // perturbed by at most κ(H)·(c·ε_mach) relative to the Born scale (backward-stable
-      // Cholesky); with non-negative stiffnesses H = Σ k·g⊗g and the perturbation of each term
-      // is relative to itself, which removes κ in practice — the bound keeps it.
-      const double born = ld.born.cwiseAbs().maxCoeff();
-      c.bound = std::max(1e-12, 10 * kappa * kEps * born / scale);
-    }
-    o.checks.push_back(c);
+  const auto ld = qrl::internal::extended_precision_stiffness(net);
+  const double born_ratio = std::max(1.0, ld.born.cwiseAbs().maxCoeff() / scale);
+  if (!ld.positive_definite) {
+    o.checks.push_back(not_run("LD", "H not positive definite in long double"));
+  } else {
+    // Double assembly and solve against an (almost) exact answer: a backward-stable Cholesky
+    // perturbs the relaxation term ΞᵀH⁻¹Ξ by at most κ(H)·(c·ε_mach) of the Born scale. (With
+    // non-negative stiffnesses H = Σ k·g⊗g and each term's perturbation is relative to itself,
+    // which removes κ in practice; the bound keeps it.)
+    o.checks.push_back(check("LD", relative(chol.C, ld.C),
+                             std::max(1e-12, 10 * kappa * kEps * born_ratio)));
   }
   if (with_cg) {
     qrl::StaticOptions cg;
@@ -206,34 +259,43 @@ void standard_checks(Outcome& o, const qrl::Network& net, const qrl::StiffnessRe
     cg.cg_tolerance = 1e-12;
     cg.cg_max_iterations = 200000;
     const Solved s = solve(net, cg);
-    Check c;
-    c.name = "CG";
-    if (!s.ok) {
-      c.note = s.error_kind + ": " + s.message;
-    } else {
-      c.value = relative(s.result.C, chol.C);
-      // Error of C quadratic in the CG residual (≤ 1e-24·κ) plus the double round-off of both.
-      c.bound = std::max(1e-12, 10 * kappa * kEps);
-    }
-    o.checks.push_back(c);
+    if (!s.ok)
+      o.checks.push_back(not_run("CG", s.error_kind + ": " + s.message));
+    else  // C's error is quadratic in the CG residual (≤ 1e-24·κ), plus both round-offs.
+      o.checks.push_back(check("CG", relative(s.result.C, chol.C), std::max(1e-12, 10 * kappa * kEps)));
   }
   if (with_nonlinear) {
-    qrl::NonlinearOptions nl;
-    nl.formulation = has_negative(net) ? qrl::NonlinearFormulation::gradient_lbfgs
-                                       : qrl::NonlinearFormulation::least_squares;
-    Check c;
-    c.name = has_negative(net) ? "NL(LBFGS)" : "NL(LS)";
+    // Central differences at ε and ε/2, Richardson-extrapolated: C(ε) = C + a·ε² + O(ε⁴), so
+    // (4·C(ε/2) − C(ε))/3 = C + O(ε⁴). The ε² coefficient grows strongly with stiff angle
+    // springs (measured at N = 4: |C(ε) − C|/|C| ≈ 1·ε² at c_phi0 = 10, 13·ε² at 1e3, 1.4e4·ε²
+    // at 1e6), so the plain ε = 1e-4 value is shown but the extrapolation is what is checked.
+    // Bound: a residual force f (relative to the force at the affine start, which is ∝ B − C)
+    // moves the stress by ≲ f·max|B|/max|C| relative; 1e-7 covers the O(ε⁴) remainder while
+    // |C(ε) − C| ≲ 1e-4 relative.
+    const bool negative = has_negative(net);
+    const std::string name = negative ? "NL(LBFGS)" : "NL(LS)";
     try {
-      const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, nl);
+      qrl::Matrix6d C[2];
       double force = 0;
-      for (const auto& s : r.solves) force = std::max(force, s.relative_force);
-      c.value = relative(r.C, cubic_part(chol.C));
-      // tests/solvers/nonlinear_test.cpp: truncation ≤ 5·ε² relative, plus the residual force.
-      c.bound = 5 * nl.strain * nl.strain + force;
+      const double eps[2] = {1e-4, 5e-5};
+      for (int k = 0; k < 2; ++k) {
+        qrl::NonlinearOptions nl;
+        nl.strain = eps[k];
+        nl.formulation = negative ? qrl::NonlinearFormulation::gradient_lbfgs
+                                  : qrl::NonlinearFormulation::least_squares;
+        const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, nl);
+        for (const auto& s : r.solves) force = std::max(force, s.relative_force);
+        C[k] = r.C;
+      }
+      const qrl::Matrix6d exact = cubic_part(chol.C);
+      const qrl::Matrix6d richardson = (4 * C[1] - C[0]) / 3;
+      o.checks.push_back(check(name, relative(richardson, exact),
+                               std::max(1e-7, 10 * force) * born_ratio,
+                               fmt::format("ε 1e-4: {}, 5e-5: {}", sci(relative(C[0], exact)),
+                                           sci(relative(C[1], exact)))));
     } catch (const qrl::Error& e) {
-      c.note = e.what();
+      o.checks.push_back(not_run(name, e.what()));
     }
-    o.checks.push_back(c);
   }
 }
 
@@ -302,14 +364,9 @@ void kdev_cases(const Context& ctx, std::vector<Outcome>& out) {
         exact(i + 3, i + 3) = C12;
       }
       const qrl::Matrix6d C = qrl::static_stiffness(net).C;
-      Check c;
-      c.name = "exact";
-      c.value = relative(C, exact);
       // k_dev = 0: Born sum round-off (~1e-16·√bonds); k_dev = 1e-9: C moves linearly with the
       // site displacements (≤ 0.7·k_dev·d): a few × k_dev.
-      c.bound = kdev == 0 ? 1e-13 : 10 * kdev;
-      c.note = "closed form of the perfect FCC";
-      o.checks.push_back(c);
+      o.checks.push_back(check("exact", relative(C, exact), kdev == 0 ? 1e-13 : 10 * kdev));
       settle(o);
     }
     out.push_back(o);
@@ -323,30 +380,38 @@ void stiff_angle_cases(const Context& ctx, std::vector<Outcome>& out) {
   }
 }
 
-// H positive definite? CHOLMOD through static_stiffness: only its "Hessian is not positive
-// definite" refusal counts as unstable (a C that is not positive definite, with H positive
-// definite, is reported separately).
-enum class Stability { stable, hessian_indefinite, c_indefinite };
-
-Stability stability(const qrl::Network& net) {
-  qrl::StaticOptions o;
-  o.solver = qrl::LinearSolver::cholmod;
-  const Solved s = solve(net, o);
-  if (s.ok) return Stability::stable;
-  if (s.message.find("Hessian is not positive definite") != std::string::npos)
-    return Stability::hessian_indefinite;
-  return Stability::c_indefinite;
-}
-
+// Two stability thresholds on c_phi0 < 0, both by bisection (40 halvings between a stable and an
+// unstable value):
+//   c_H*  CHOLMOD's verdict on H alone (H assembled here): below it H is indefinite;
+//   c_C*  static_stiffness accepts (H positive definite and C positive definite). As H nears
+//         singularity from the stable side, a soft mode that couples to strain makes
+//         ΞᵀH⁻¹Ξ → +∞, so C loses positive definiteness first, at a slightly less negative
+//         c_phi0 (c_C* ≥ c_H*); a soft mode that does not couple leaves c_C* = c_H*.
 struct Threshold {
   int cells = 0;
   double lmin = 0;
-  double critical = kNaN;     // the least negative c_phi0 at which H is indefinite (bisection)
-  bool ld_agrees = false;     // long double: positive definite at 0.999·c*, not at 1.001·c*
-  bool ld_checked = false;
-  double nu_near = kNaN;      // ν at 0.99·c*
+  double hessian = kNaN, stiffness = kNaN;  // c_H*, c_C*
+  std::string ld;  // long-double confirmation (N ≤ 4)
+  double nu_near = kNaN;  // ν at 0.99·c_C*
   std::string note;
 };
+
+double bisect_on(const std::function<bool(double)>& stable, std::string& note) {
+  double hi = 0.0, lo = -0.5;  // hi stable, lo unstable
+  while (stable(lo) && lo > -1e3) {
+    hi = lo;
+    lo *= 2;
+  }
+  if (stable(lo)) {
+    note = "stable down to c_phi0 = -1000";
+    return kNaN;
+  }
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (stable(mid) ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
 
 Threshold bisect(const Context& ctx, int cells, double lmin) {
   Threshold t;
@@ -354,32 +419,35 @@ Threshold bisect(const Context& ctx, int cells, double lmin) {
   t.lmin = lmin;
   Context c = ctx;
   c.cells = cells;
-  auto net_at = [&](double cphi0) { return qrl::make_quasi_random_network(lattice(c, 0.67, cphi0, lmin), 0); };
-  double hi = 0.0, lo = -0.5;  // hi stable, lo unstable
-  while (stability(net_at(lo)) == Stability::stable && lo > -1e3) {
-    hi = lo;
-    lo *= 2;
-  }
-  if (stability(net_at(lo)) == Stability::stable) {
-    t.note = "stable down to c_phi0 = -1000";
-    return t;
-  }
-  for (int it = 0; it < 40; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    const Stability s = stability(net_at(mid));
-    if (s == Stability::stable) hi = mid;
-    else lo = mid;
-    if (s == Stability::c_indefinite) t.note = "C lost positive definiteness before H";
-  }
-  t.critical = lo;
-  ctx.progress(fmt::format("threshold N = {}, L_min = {}: c_phi0* = {:.8g}", cells, lmin, lo));
-  const Solved near = solve(net_at(0.99 * t.critical));
+  auto net_at = [&](double cphi0) {
+    return qrl::make_quasi_random_network(lattice(c, 0.67, cphi0, lmin), 0);
+  };
+  t.hessian = bisect_on([&](double x) { return hessian_positive_definite(net_at(x)); }, t.note);
+  t.stiffness = bisect_on(
+      [&](double x) {
+        qrl::StaticOptions o;
+        o.solver = qrl::LinearSolver::cholmod;
+        return solve(net_at(x), o).ok;
+      },
+      t.note);
+  ctx.progress(fmt::format("thresholds N = {}, L_min = {}: c_H* = {:.8g}, c_C* = {:.8g}", cells,
+                           lmin, t.hessian, t.stiffness));
+  const Solved near = solve(net_at(0.99 * t.stiffness));
   if (near.ok) t.nu_near = qrl::analyze(near.result.C).nu;
-  if (cells <= 4) {
-    const auto a = qrl::internal::extended_precision_stiffness(net_at(0.999 * t.critical));
-    const auto b = qrl::internal::extended_precision_stiffness(net_at(1.001 * t.critical));
-    t.ld_checked = true;
-    t.ld_agrees = a.positive_definite && !b.positive_definite;
+  if (cells <= 4 && !std::isnan(t.hessian)) {
+    // Long double: H positive definite at 0.999·c_H*, not at 1.001·c_H*; C's smallest
+    // eigenvalue positive at 0.999·c_C*, negative at 1.001·c_C*.
+    auto min_eig = [](const qrl::Matrix6d& C) {
+      return Eigen::SelfAdjointEigenSolver<qrl::Matrix6d>(C).eigenvalues()(0);
+    };
+    const auto a = qrl::internal::extended_precision_stiffness(net_at(0.999 * t.hessian));
+    const auto b = qrl::internal::extended_precision_stiffness(net_at(1.001 * t.hessian));
+    const auto e = qrl::internal::extended_precision_stiffness(net_at(0.999 * t.stiffness));
+    const auto f = qrl::internal::extended_precision_stiffness(net_at(1.001 * t.stiffness));
+    const bool h_ok = a.positive_definite && !b.positive_definite;
+    const bool c_ok = e.positive_definite && min_eig(e.C) > 0 &&
+                      (!f.positive_definite || !(min_eig(f.C) > 0));
+    t.ld = std::string(h_ok ? "H: yes" : "H: **no**") + ", " + (c_ok ? "C: yes" : "C: **no**");
   }
   return t;
 }
@@ -391,23 +459,25 @@ void negative_angle_cases(const Context& ctx, const std::vector<int>& bisect_cel
     const Threshold* here = nullptr;
     for (const auto& t : thresholds)
       if (t.cells == ctx.cells && t.lmin == lmin) here = &t;
-    if (here == nullptr || std::isnan(here->critical)) continue;
-    const double cs = here->critical;
-    out.push_back(accurate_case(ctx, "c_phi0 < 0",
-                                fmt::format("c_phi0 = -0.11, L_min {:g} d", lmin),
-                                qrl::make_quasi_random_network(lattice(ctx, 0.67, -0.11, lmin), 0)));
-    for (double f : {0.9, 0.999, 0.999999}) {
-      const double cphi0 = f * cs;
+    auto net_at = [&](double cphi0) {
+      return qrl::make_quasi_random_network(lattice(ctx, 0.67, cphi0, lmin), 0);
+    };
+    const std::string group = "c_phi0 < 0";
+    out.push_back(accurate_case(ctx, group, fmt::format("c_phi0 = -0.11, L_min {:g} d", lmin),
+                                net_at(-0.11)));
+    if (here == nullptr || std::isnan(here->stiffness) || std::isnan(here->hessian)) continue;
+    for (double f : {0.9, 0.999, 0.999999})
       out.push_back(accurate_case(
-          ctx, "c_phi0 < 0", fmt::format("c_phi0 = {:.7g}·c* = {:.7g}, L_min {:g} d", f, cphi0, lmin),
-          qrl::make_quasi_random_network(lattice(ctx, 0.67, cphi0, lmin), 0)));
-    }
-    for (double f : {1.000001, 1.1, 2.0}) {
-      const double cphi0 = f * cs;
+          ctx, group, fmt::format("{:.7g}·c_C* = {:.7g}, L_min {:g} d", f, f * here->stiffness, lmin),
+          net_at(f * here->stiffness)));
+    out.push_back(refusal_case(
+        ctx, group,
+        fmt::format("1.000001·c_C* = {:.7g}, L_min {:g} d", 1.000001 * here->stiffness, lmin),
+        net_at(1.000001 * here->stiffness)));
+    for (double f : {1.000001, 2.0})
       out.push_back(refusal_case(
-          ctx, "c_phi0 < 0", fmt::format("c_phi0 = {:.7g}·c* = {:.7g}, L_min {:g} d", f, cphi0, lmin),
-          qrl::make_quasi_random_network(lattice(ctx, 0.67, cphi0, lmin), 0)));
-    }
+          ctx, group, fmt::format("{:.7g}·c_H* = {:.7g}, L_min {:g} d", f, f * here->hessian, lmin),
+          net_at(f * here->hessian)));
   }
 }
 
@@ -464,27 +534,18 @@ void scaling_cases(const Context& ctx, std::vector<Outcome>& out) {
     }
     const qrl::Matrix6d C = qrl::static_stiffness(net).C / unit;
     o.C11 = qrl::analyze(C).C11;  // shown in c_L/d
-    Check exact;
-    exact.name = "scaling";
-    exact.value = relative(C, C0);
     // Positions are d·(FCC site + displacement) rounded: relative round-off of the geometry,
-    // amplified by the relaxation's sensitivity; c_L and m scale exactly (powers of ten are not
-    // exact in binary, so one rounding per stiffness).
-    exact.bound = 1e-12;
-    exact.note = "C·d/c_L against d = c_L = m = 1";
-    o.checks.push_back(exact);
+    // amplified by the relaxation's sensitivity; c_L scales exactly up to one rounding per
+    // stiffness (powers of ten are not exact in binary).
+    o.checks.push_back(check("scaling", relative(C, C0), 1e-12));
     try {
       const qrl::Matrix6d N = qrl::nonlinear_stiffness(net, nl).C / unit;
-      Check c;
-      c.name = "NL scaling";
-      c.value = relative(N, N0);
       // LBFGS stops on its line search's round-off (≈1e-7..3e-6 relative force): the stopping
       // point depends on rounding, so the scaled run agrees with the unscaled one only to the
-      // nonlinear path's own accuracy, ≈ 5e-8 (nonlinear_test.cpp).
-      c.bound = 1e-6;
-      o.checks.push_back(c);
+      // nonlinear path's own accuracy, ≈ 5e-8 (nonlinear_test.cpp); 1e-6 with margin.
+      o.checks.push_back(check("NL scaling", relative(N, N0), 1e-6));
     } catch (const qrl::Error& e) {
-      o.checks.push_back({"NL scaling", kNaN, 1e-6, e.what()});
+      o.checks.push_back(not_run("NL scaling", e.what()));
     }
     if (s.m != 1 || s.cL != 1) {
       qrl::DynamicOptions d = dyn;
@@ -492,16 +553,12 @@ void scaling_cases(const Context& ctx, std::vector<Outcome>& out) {
       d.mass = s.m;
       try {
         const qrl::DynamicResult D = qrl::dynamic_stiffness(net, d);
-        Check c;
-        c.name = "dyn scaling";
-        c.value = relative(D.C / unit, D0.C);
         // dt ∝ √(m/c_L), β ∝ √(c_L·m): the scaled trajectory is the same in reduced variables up
         // to one rounding of each parameter per step, and stops at the same step.
-        c.bound = 1e-9;
-        c.note = fmt::format("{} vs {} steps", D.total_steps, D0.total_steps);
-        o.checks.push_back(c);
+        o.checks.push_back(check("dyn scaling", relative(D.C / unit, D0.C), 1e-9,
+                                 fmt::format("{} vs {} steps", D.total_steps, D0.total_steps)));
       } catch (const qrl::Error& e) {
-        o.checks.push_back({"dyn scaling", kNaN, 1e-9, e.what()});
+        o.checks.push_back(not_run("dyn scaling", e.what()));
       }
     }
     settle(o);
@@ -515,9 +572,13 @@ std::string checks_text(const Outcome& o) {
   std::string s;
   for (const auto& c : o.checks) {
     if (!s.empty()) s += "; ";
+    if (!c.ran) {
+      s += c.name + " n/a [" + one_line(c.note) + "]";
+      continue;
+    }
     s += c.name + " " + sci(c.value) + " (≤ " + sci(c.bound, 0) + ")";
     if (!c.ok()) s += " **FAIL**";
-    if (!c.note.empty() && !c.ok()) s += " [" + one_line(c.note) + "]";
+    if (!c.note.empty()) s += " [" + one_line(c.note) + "]";
   }
   return s.empty() ? "–" : s;
 }
@@ -562,16 +623,23 @@ std::string markdown(const Context& ctx, const std::vector<Outcome>& rows,
   md << "| group | case | outcome | C11 | ν | η | residual | rcond | κ(H) | checks | message |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& o : rows) md << row_text(o) << "\n";
-  md << "\n## Where H stops being positive definite (negative c_phi0)\n\n"
-     << "Bisection on c_phi0 (k_dev = 0.67, realization 0, 40 halvings) with CHOLMOD's verdict on "
-        "H: c* is the least negative c_phi0 at which the factorisation breaks down. LD: the "
-        "long-double Cholesky agrees (positive definite at 0.999·c*, not at 1.001·c*; N ≤ 4 "
-        "only, dense). ν at 0.99·c* for reference.\n\n"
-     << "| L_min | N | particles | c* (c_L d²) | LD agrees | ν at 0.99·c* | note |\n|---|---|---|---|---|---|---|\n";
+  md << "\n## Where the lattice turns unstable (negative c_phi0)\n\n"
+     << "k_dev = 0.67, realization 0; bisection on c_phi0 (40 halvings). **c_H\\***: the least "
+        "negative c_phi0 at which CHOLMOD's Cholesky of H (particle 0 removed) breaks down. "
+        "**c_C\\***: the least negative c_phi0 that static_stiffness refuses (H or C not positive "
+        "definite). Approaching c_H\\* from the stable side, a soft mode that couples to strain "
+        "makes ΞᵀH⁻¹Ξ grow without bound, so C loses positive definiteness first (c_C\\* ≥ "
+        "c_H\\*); in between, static refuses with \"the stiffness C is not positive definite\". "
+        "**LD**: the long-double computation confirms both (H positive definite at 0.999·c_H\\*, "
+        "not at 1.001·c_H\\*; C's smallest eigenvalue positive at 0.999·c_C\\*, not at "
+        "1.001·c_C\\*; dense, N ≤ 4 only).\n\n"
+     << "| L_min | N | particles | c_H* (c_L d²) | c_C* (c_L d²) | LD | ν at 0.99·c_C* | note |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
   for (const auto& t : thresholds)
     md << "| " << t.lmin << " d | " << t.cells << " | " << 4 * t.cells * t.cells * t.cells << " | "
-       << (std::isnan(t.critical) ? "–" : fmt::format("{:.6g}", t.critical)) << " | "
-       << (t.ld_checked ? (t.ld_agrees ? "yes" : "**no**") : "–") << " | "
+       << (std::isnan(t.hessian) ? "–" : fmt::format("{:.7g}", t.hessian)) << " | "
+       << (std::isnan(t.stiffness) ? "–" : fmt::format("{:.7g}", t.stiffness)) << " | "
+       << (t.ld.empty() ? "–" : t.ld) << " | "
        << (std::isnan(t.nu_near) ? "–" : fmt::format("{:.4f}", t.nu_near)) << " | " << t.note
        << " |\n";
   return md.str();

@@ -35,7 +35,8 @@ struct StaticOptions {
   int cg_max_iterations = 20000;
   // "two-level": block Jacobi plus a coarse correction on spatial aggregates of ~32 particles,
   // factorised by CHOLMOD (measured: ~27 iterations per strain column at N = 8 … 20, against
-  // 100–240 for block Jacobi); "block-jacobi": the 3×3 particle blocks alone.
+  // 100–240 for block Jacobi); "block-jacobi": the 3×3 particle blocks alone; "jacobi": the
+  // diagonal alone (for comparison).
   std::string cg_preconditioner = "two-level";
   // `automatic` picks CHOLMOD below cg_min_unknowns (3N − 3; measured: below this size the
   // factorisation is as fast as CG) and, when some stiffness is negative, up to

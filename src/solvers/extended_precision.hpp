@@ -20,6 +20,7 @@
 // (N = 4 cells, 256 particles: 765 unknowns, well under a second).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <vector>

@@ -7,6 +7,17 @@
 
 namespace qrl::internal {
 
+Jacobi::Jacobi(const BlockSparse3& H) : inverse_(H.rows()) {
+  for (Eigen::Index b = 0; b < H.rows() / 3; ++b) {
+    const Eigen::Vector3d d = H.diagonal_block(static_cast<int>(b)).diagonal();
+    for (int k = 0; k < 3; ++k) inverse_(3 * b + k) = d(k) > 0 ? 1.0 / d(k) : 1.0;
+  }
+}
+
+void Jacobi::apply(const MultiVector& R, MultiVector& Z) const {
+  Z = inverse_.asDiagonal() * R;
+}
+
 BlockJacobi::BlockJacobi(const BlockSparse3& H) : inverse_(static_cast<size_t>(H.rows() / 3)) {
   for (size_t b = 0; b < inverse_.size(); ++b) {
     const Eigen::Matrix3d d = H.diagonal_block(static_cast<int>(b));

@@ -1,5 +1,6 @@
 #pragma once
 // Preconditioners for the block CG of block_cg.hpp, acting on several right-hand sides at once.
+//   Jacobi       the inverse diagonal.
 //   BlockJacobi  the inverse 3×3 diagonal (particle) blocks.
 //   TwoLevel     BlockJacobi plus an additive coarse correction P·Ac⁻¹·Pᵀ, where P sums the
 //                particles of spatial aggregates (boxes of about two FCC cells) and
@@ -22,6 +23,17 @@ class Preconditioner {
   // Z = M⁻¹·R (Z is resized).
   virtual void apply(const MultiVector& R, MultiVector& Z) const = 0;
   virtual std::string name() const = 0;
+};
+
+// The inverse diagonal (scalar Jacobi), for comparison.
+class Jacobi : public Preconditioner {
+ public:
+  explicit Jacobi(const BlockSparse3& H);
+  void apply(const MultiVector& R, MultiVector& Z) const override;
+  std::string name() const override { return "jacobi"; }
+
+ private:
+  Eigen::VectorXd inverse_;
 };
 
 class BlockJacobi : public Preconditioner {

@@ -83,9 +83,10 @@ std::unique_ptr<internal::Preconditioner> make_preconditioner(const Network& net
                                                              const StaticOptions& options) {
   if (options.cg_preconditioner == "block-jacobi")
     return std::make_unique<internal::BlockJacobi>(H);
+  if (options.cg_preconditioner == "jacobi") return std::make_unique<internal::Jacobi>(H);
   if (options.cg_preconditioner != "two-level")
     throw InvalidInput("cg_preconditioner = '" + options.cg_preconditioner +
-                       "' is not known: allowed are two-level, block-jacobi");
+                       "' is not known: allowed are two-level, block-jacobi, jacobi");
   // Particle 0 is fixed: the unknowns are particles 1 … N−1.
   const std::vector<Eigen::Vector3d> kept(network.positions().begin() + 1, network.positions().end());
   int aggregates = 0;
