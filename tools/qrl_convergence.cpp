@@ -352,6 +352,122 @@ void render_png(const std::string& png, const std::vector<std::string>& series_n
   qrl::internal::write_file_atomically(png, [&](std::ostream& out) { out << in.rdbuf(); });
 }
 
+// The plotted series, one per method in order of first appearance: static CG per
+// preconditioner (the reference row left out), every dynamic variant, nonlinear. The CHOLMOD or
+// CG reference is drawn as a vertical line instead (its error against itself is zero).
+void plot_series(const std::vector<Row>& rows, std::vector<std::string>& names,
+                 std::vector<std::vector<const Row*>>& series) {
+  std::vector<std::string> methods;
+  for (const auto& r : rows)
+    if (std::find(methods.begin(), methods.end(), r.method) == methods.end()) methods.push_back(r.method);
+  for (const auto& m : methods) {
+    if (m == "static-cholmod") continue;
+    std::vector<const Row*> s;
+    bool any_value = false, failed = false;
+    for (const auto& r : rows) {
+      if (r.method != m || r.is_reference) continue;
+      if (r.detail.rfind("failed", 0) == 0) failed = true;
+      if (std::isnan(r.wall)) continue;
+      s.push_back(&r);
+      if (!std::isnan(r.max_err)) any_value = true;
+    }
+    if (s.empty()) continue;
+    std::string name = m;
+    if (m.rfind("static-cg-", 0) == 0)
+      name = fmt::format("static CG, {} ({} ... {})", m.substr(10), s.front()->setting, s.back()->setting);
+    else if (m == "nonlinear")
+      name = "nonlinear (Ceres LBFGS, defaults)";
+    if (failed) name += any_value ? " (failed at the end)" : ": failed, no value";
+    names.push_back(name);
+    series.push_back(s);
+  }
+}
+
+// Splits one CSV line (RFC 4180: fields with commas or quotes are quoted, "" is a quote).
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> f(1);
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        f.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        f.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      f.emplace_back();
+    } else {
+      f.back() += c;
+    }
+  }
+  return f;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+// One data row of this tool's CSV.
+Row parse_row(const std::string& line) {
+  const std::vector<std::string> f = split_csv(line);
+  if (f.size() != 13) throw qrl::InvalidInput("--from-csv: expected 13 fields, not " + std::to_string(f.size()) + ": " + line);
+  auto num = [](const std::string& t) { return t == "nan" ? kNaN : std::strtod(t.c_str(), nullptr); };
+  Row r;
+  r.method = f[0];
+  r.setting = f[1];
+  r.wall = num(f[2]);
+  r.err11 = num(f[3]);
+  r.err12 = num(f[4]);
+  r.err44 = num(f[5]);
+  r.max_err = num(f[6]);
+  r.cpu = num(f[7]);
+  r.C = {num(f[8]), num(f[9]), num(f[10])};
+  r.is_reference = r.setting.find("reference") != std::string::npos;
+  r.detail = f[12];
+  return r;
+}
+
+// --from-csv: redraw the PNG of an earlier run from its CSV.
+int replot(const std::string& csv, const std::string& png) {
+  std::ifstream in(csv);
+  if (!in) throw qrl::InvalidInput("--from-csv: cannot read " + csv);
+  std::string line, title;
+  std::vector<Row> rows;
+  bool header = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("# qrl-convergence: ", 0) == 0 && title.empty()) {
+      title = line.substr(19);
+    } else if (line.empty() || line[0] == '#') {
+      continue;
+    } else if (!header) {
+      header = true;  // the column names
+    } else {
+      rows.push_back(parse_row(line));
+    }
+  }
+  if (rows.empty()) throw qrl::InvalidInput("--from-csv: no rows in " + csv);
+  const Row* ref = nullptr;
+  for (const auto& r : rows)
+    if (r.is_reference && ref == nullptr) ref = &r;
+  const size_t at = title.find("reference: ");
+  const std::string reference_text = at == std::string::npos ? "reference" : title.substr(at + 11);
+  std::vector<std::string> names;
+  std::vector<std::vector<const Row*>> series;
+  plot_series(rows, names, series);
+  render_png(png, names, series, ref ? ref->wall : 0.0,
+             fmt::format("reference: {} ({:.2f} s)", reference_text, ref ? ref->wall : kNaN), title);
+  return 0;
+}
+
 int run(int argc, char** argv) {
   qrl::QrlParameters p;
   p.cells = 8;
@@ -395,7 +511,10 @@ int run(int argc, char** argv) {
   numbers.add_int(app, "--max-steps", max_steps, "dynamic: step limit per run", "integer >= 1000", 1000, 1000000000, false);
   app.add_flag("--no-nonlinear", no_nonlinear, "skip the nonlinear (Ceres) route");
   app.add_flag("--no-dynamic", no_dynamic, "skip the dynamic routes");
-  app.add_option("--csv", csv, "write the rows as CSV to FILE")->required();
+  app.add_option("--csv", csv, "write the rows as CSV to FILE (required unless --from-csv)");
+  std::string from_csv;
+  app.add_option("--from-csv", from_csv,
+                 "redraw --png from the CSV of an earlier run (nothing is computed)");
   app.add_option("--png", png, "write the log-log plot as PNG to FILE (gnuplot)");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   try {
@@ -407,6 +526,11 @@ int run(int argc, char** argv) {
     return 2;
   }
   numbers.convert();
+  if (!from_csv.empty()) {
+    if (png.empty()) throw qrl::InvalidInput("--from-csv needs --png");
+    return replot(from_csv, png);
+  }
+  if (csv.empty()) throw qrl::InvalidInput("--csv FILE is required");
   const std::vector<double> cg_tols = parse_list("--cg-tols", cg_list);
   std::vector<std::string> preconditioners;
   {
@@ -600,7 +724,7 @@ int run(int argc, char** argv) {
     Row row;
     row.method = "nonlinear";
     qrl::NonlinearOptions o;
-    row.setting = fmt::format("defaults (LBFGS, eps {:g}, gradient tol {:g})", o.strain,
+    row.setting = fmt::format("defaults (LBFGS; eps {:g}; gradient tol {:g})", o.strain,
                               o.gradient_tolerance);
     const auto t0 = Clock::now();
     const double c0 = cpu_seconds();
@@ -628,8 +752,6 @@ int run(int argc, char** argv) {
   for (auto& r : rows) compare(r, ref);
 
   // Series (in row order, which is time order within each method).
-  std::vector<std::string> names;
-  std::vector<std::vector<const Row*>> series;
   auto series_of = [&](const std::string& method, bool skip_reference) {
     std::vector<const Row*> s;
     for (const auto& r : rows)
@@ -637,18 +759,9 @@ int run(int argc, char** argv) {
         s.push_back(&r);
     return s;
   };
-  for (const auto& pre : preconditioners) {
-    names.push_back(fmt::format("static CG, {} (tol {:.0e} ... {:.0e})", pre, sweep.front(), sweep.back()));
-    series.push_back(series_of("static-cg-" + pre, true));
-  }
-  for (const auto& m : dynamic_methods) {
-    names.push_back(m);
-    series.push_back(series_of(m, false));
-  }
-  if (!no_nonlinear) {
-    names.push_back("nonlinear (Ceres LBFGS, defaults)");
-    series.push_back(series_of("nonlinear", false));
-  }
+  std::vector<std::string> names;
+  std::vector<std::vector<const Row*>> series;
+  plot_series(rows, names, series);
 
   // Times to thresholds and the key ratio.
   std::vector<const Row*> static_candidates;
@@ -692,10 +805,10 @@ int run(int argc, char** argv) {
     }
     summary << "\n";
   }
-  if (!no_nonlinear) {
-    const Row& r = *series.back().front();
-    summary << fmt::format("nonlinear: {:.3f} s (cpu {:.3f} s), max_rel_err {:.2e}\n", r.wall, r.cpu, r.max_err);
-  }
+  for (const auto& r : rows)
+    if (r.method == "nonlinear")
+      summary << fmt::format("nonlinear: {:.3f} s (cpu {:.3f} s), {}\n", r.wall, r.cpu,
+                             std::isnan(r.max_err) ? r.detail : fmt::format("max_rel_err {:.2e}", r.max_err));
   std::cout << summary.str();
 
   const std::string title = fmt::format(
@@ -729,13 +842,11 @@ int run(int argc, char** argv) {
       out << "# " << line << "\n";
     out << "method,setting,wall_time_s,rel_err_C11,rel_err_C12,rel_err_C44,max_rel_err,"
            "cpu_time_s,C11,C12,C44,reference,detail\n";
-    for (const auto& r : rows) {
-      std::string detail = r.detail;
-      std::replace(detail.begin(), detail.end(), '"', '\'');
-      out << fmt::format("{},{},{:.6f},{:.6e},{:.6e},{:.6e},{:.6e},{:.6f},{:.15g},{:.15g},{:.15g},{},\"{}\"\n",
-                         r.method, r.setting, r.wall, r.err11, r.err12, r.err44, r.max_err, r.cpu,
-                         r.C.C11, r.C.C12, r.C.C44, reference, detail);
-    }
+    for (const auto& r : rows)
+      out << fmt::format("{},{},{:.6f},{:.6e},{:.6e},{:.6e},{:.6e},{:.6f},{:.15g},{:.15g},{:.15g},{},{}\n",
+                         csv_field(r.method), csv_field(r.setting), r.wall, r.err11, r.err12,
+                         r.err44, r.max_err, r.cpu, r.C.C11, r.C.C12, r.C.C44, reference,
+                         csv_field(r.detail));
   });
   progress("wrote " + csv);
   if (!png.empty()) {

@@ -71,9 +71,10 @@ std::string sci(double v, int digits = 1) {
   return fmt::format("{:.{}e}", v, digits);
 }
 
-std::string one_line(std::string s) {
+std::string one_line(std::string s, size_t max_length = 400) {
   std::replace(s.begin(), s.end(), '\n', ' ');
   std::replace(s.begin(), s.end(), '|', '/');
+  if (s.size() > max_length) s = s.substr(0, max_length) + " …";
   return s;
 }
 
@@ -257,7 +258,9 @@ void standard_checks(Outcome& o, const qrl::Network& net, const qrl::StiffnessRe
     qrl::StaticOptions cg;
     cg.solver = qrl::LinearSolver::cg;
     cg.cg_tolerance = 1e-12;
-    cg.cg_max_iterations = 200000;
+    // The default limit: block_cg's condition estimate diagonalises a dense k×k Lanczos matrix
+    // (k = iterations), so a much larger limit costs O(k³) after a failure.
+    cg.cg_max_iterations = 20000;
     const Solved s = solve(net, cg);
     if (!s.ok)
       o.checks.push_back(not_run("CG", s.error_kind + ": " + s.message));
@@ -492,12 +495,24 @@ void cutoff_cases(const Context& ctx, std::vector<Outcome>& out) {
     qrl::QrlParameters p = lattice(ctx, 0.67, k.cphi0, k.cphi0 == 0 ? k.acut : k.lmin);
     p.a_cut = k.acut;
     const qrl::Network net = qrl::make_quasi_random_network(p, 0);
-    const std::string name = fmt::format("a_cut = {:g} d ({}){}", k.acut, k.why,
-                                         net.angles().empty() ? "" : fmt::format(", {} angle springs", net.angles().size()));
+    std::vector<int> count(static_cast<size_t>(net.particle_count()), 0);
+    for (const auto& b : net.bonds()) {
+      ++count[static_cast<size_t>(b.i)];
+      ++count[static_cast<size_t>(b.j)];
+    }
+    const long under = std::count_if(count.begin(), count.end(), [](int c) { return c < 3; });
+    const std::string name = fmt::format(
+        "a_cut = {:g} d ({}; mean {:.2f} bonds per particle, {} of {} with < 3){}", k.acut, k.why,
+        2.0 * static_cast<double>(net.bonds().size()) / net.particle_count(), under,
+        net.particle_count(),
+        net.angles().empty() ? "" : fmt::format(", {} angle springs", net.angles().size()));
     out.push_back(refusal_case(ctx, "a_cut", name, net));
     qrl::StaticOptions cg;
     cg.solver = qrl::LinearSolver::cg;
-    out.push_back(refusal_case(ctx, "a_cut", name + ", solver cg", net, cg));
+    // 2000, not the default 20000: if CG fails, block_cg's condition estimate diagonalises a
+    // dense k×k matrix (k = iterations): 3.2 GB and hours at k = 20000 (see the report).
+    cg.cg_max_iterations = 2000;
+    out.push_back(refusal_case(ctx, "a_cut", name + ", solver cg (max 2000 iterations)", net, cg));
   }
 }
 
@@ -573,7 +588,7 @@ std::string checks_text(const Outcome& o) {
   for (const auto& c : o.checks) {
     if (!s.empty()) s += "; ";
     if (!c.ran) {
-      s += c.name + " n/a [" + one_line(c.note) + "]";
+      s += c.name + " n/a [" + one_line(c.note, 200) + "]";
       continue;
     }
     s += c.name + " " + sci(c.value) + " (≤ " + sci(c.bound, 0) + ")";
@@ -623,6 +638,48 @@ std::string markdown(const Context& ctx, const std::vector<Outcome>& rows,
   md << "| group | case | outcome | C11 | ν | η | residual | rcond | κ(H) | checks | message |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& o : rows) md << row_text(o) << "\n";
+  int accurate = 0, refused = 0, wrong = 0;
+  double worst_ld = 0;
+  std::string worst_ld_case;
+  for (const auto& o : rows) {
+    if (o.outcome == "accurate") ++accurate;
+    else if (o.outcome == "refused") ++refused;
+    else ++wrong;
+    for (const auto& c : o.checks)
+      if (c.name == "LD" && c.ran && c.value > worst_ld) {
+        worst_ld = c.value;
+        worst_ld_case = o.name;
+      }
+  }
+  md << "\n" << rows.size() << " cases: " << accurate << " accurate, " << refused << " refused, "
+     << wrong << " wrong. Largest disagreement of an accepted C with the long-double computation: "
+     << sci(worst_ld) << " (" << worst_ld_case << ").\n\n"
+     << "Notes (measured with the defaults: N = 4, seed 1):\n"
+     << "- **No relaxation (k_dev = 0, 1e-9).** Static recognises Ξ below its threshold and "
+        "returns the Born term, exact to round-off. The nonlinear path refuses these lattices: "
+        "its acceptance test compares the final residual force with the force at the affine "
+        "start, which is itself round-off (k_dev = 0) or far below the energy's resolution "
+        "(k_dev = 1e-9), so it can never fall by the required 1e-5. A refusal, not a wrong "
+        "answer, but a spurious one.\n"
+     << "- **Stiff angle springs.** Static stays accurate up to c_phi0 = 1e6 (κ(H) ≈ 3.5e6, "
+        "rcond ≈ 6e-7, agreement with long double ≈ 4e-12, far inside κ·ε_mach·B/C ≈ 2e-6). "
+        "ν → −1: angle springs resist shape change, not dilation. The nonlinear path's O(ε²) "
+        "error has a coefficient that grows with c_phi0 (1.4e-4 at ε = 1e-4 for c_phi0 = 1e6, "
+        "not 1e-8): it is truncation — halving ε divides it by 4 and Richardson extrapolation "
+        "removes it. The paper's dynamic time step, set by the bond stiffness only, is not "
+        "resolved for the angle springs' frequencies at c_phi0 ≫ 1.\n"
+     << "- **Negative c_phi0.** C loses positive definiteness slightly before H does (table "
+        "below), and static refuses both with different messages; between the two thresholds the "
+        "answer would be a C with a negative eigenvalue. Accurate right up to the threshold "
+        "(0.999999·c_C*: long-double agreement ≈ 1e-14). c_H* and c_C* move towards zero as N "
+        "grows: larger lattices contain weaker local configurations.\n"
+     << "- **Under-coordinated (a_cut < d).** Refused before any solve when there are no angle "
+        "springs (\"fewer than 3 bonds\"). With angle springs the coordination test is skipped; "
+        "CHOLMOD then refuses (\"Hessian is not positive definite\"), CG only after its iteration "
+        "limit (\"did not reach the tolerance\", exit code 4, not 3).\n"
+     << "- **Units.** d, c_L and m scaled by 1e±9 give C·d/c_L equal to 5e-15 (static), the "
+        "nonlinear path to its own accuracy (≈5e-8), and the dynamic path to 4e-13 with the same "
+        "number of steps.\n";
   md << "\n## Where the lattice turns unstable (negative c_phi0)\n\n"
      << "k_dev = 0.67, realization 0; bisection on c_phi0 (40 halvings). **c_H\\***: the least "
         "negative c_phi0 at which CHOLMOD's Cholesky of H (particle 0 removed) breaks down. "

@@ -94,7 +94,7 @@ int run(int argc, char** argv) {
   qrl::internal::NumberOptions numbers;
   std::string param, range, values_text, csv_file, realizations_csv, plot_file, replot;
   std::string components = "all", solver_name = "auto";
-  std::string plot_x = "value", plot_y, plot_y2, title;
+  std::string plot_x = "value", plot_y, plot_y2, title, plot_xrange, plot_yrange;
   std::vector<std::string> hlines_text, crossing_text;
   int realizations = 10, threads = 0;
   bool quiet = false, stop_on_unstable = false;
@@ -157,6 +157,8 @@ int run(int argc, char** argv) {
   app.add_option("--plot-y2", plot_y2, "a second quantity on the right axis");
   app.add_option("--hline", hlines_text, "a horizontal reference line at this value of the y quantity (repeatable)");
   app.add_option("--title", title, "plot title (default: the fixed parameters)");
+  app.add_option("--plot-xrange", plot_xrange, "x range of the plot, LO:HI (default: all points)");
+  app.add_option("--plot-yrange", plot_yrange, "y range of the plot, LO:HI (default: automatic)");
   app.add_option("--crossing", crossing_text,
                  "report where the plotted quantity crosses this level (repeatable), with its "
                  "uncertainty");
@@ -261,6 +263,17 @@ int run(int argc, char** argv) {
     plot.y2 = plot_y2;
     plot.hlines = hlines;
     plot.title = title;
+    for (const auto* r : {&plot_xrange, &plot_yrange}) {
+      const std::string flag = r == &plot_xrange ? "--plot-xrange" : "--plot-yrange";
+      if (r->empty()) continue;
+      const auto parts = split(*r, ':');
+      if (parts.size() != 2)
+        throw qrl::InvalidInput(flag + " = '" + *r + "' is not LO:HI: allowed is two finite numbers");
+      const double lo = qrl::internal::parse_real(flag, parts[0], "LO:HI, two finite numbers");
+      const double hi = qrl::internal::parse_real(flag, parts[1], "LO:HI, two finite numbers");
+      if (!(lo < hi)) throw qrl::InvalidInput(flag + " = '" + *r + "': LO must be below HI");
+      (r == &plot_xrange ? plot.xrange : plot.yrange) = fmt::format("{:.12g}:{:.12g}", lo, hi);
+    }
     qrl::internal::plot_sweep_png(plot_file, result, plot);
     if (!quiet) std::cerr << "qrl-sweep: plot written to " << plot_file << "\n";
   }

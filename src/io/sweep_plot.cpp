@@ -105,9 +105,11 @@ std::string default_title(const SweepResult& r) {
   parts.push_back(fmt::format("{} realizations", r.realizations));
   if (r.parameter != SweepParameter::kdev) parts.push_back("k_{dev} = " + shortest_text(b.kdev));
   if (r.parameter != SweepParameter::acut) parts.push_back("a_{cut} = " + shortest_text(b.a_cut) + " d");
+  const bool angles = r.parameter == SweepParameter::cphi0 || b.c_phi0 != 0;
   if (r.parameter != SweepParameter::cphi0)
-    parts.push_back("c_{φ0} = " + shortest_text(b.c_phi0) + " c_L d^2");
-  if (r.parameter != SweepParameter::lmin && b.c_phi0 != 0)
+    parts.push_back(b.c_phi0 == 0 ? std::string("no angle springs")
+                                  : "c_{φ0} = " + shortest_text(b.c_phi0) + " c_L d^2");
+  if (r.parameter != SweepParameter::lmin && angles)
     parts.push_back("L_{min} = " + shortest_text(b.L_min) + " d");
   if (r.components == Components::cubic) parts.push_back("ε_{11}, ε_{12} columns");
   std::string out;
@@ -188,7 +190,12 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
      << " font ',11'\n";
   gp << "set xlabel " << dquoted(plot_label(x_name)) << "\n";
   gp << "set ylabel " << dquoted(plot_label(plot.y)) << "\n";
-  gp << "set grid\nset key below box\nset offsets graph 0.02, graph 0.02, graph 0.05, graph 0.05\n";
+  gp << "set grid\nset key below box\n";
+  if (plot.xrange.empty())
+    gp << "set autoscale xfix\nset offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05\n";
+  else
+    gp << "set xrange [" << plot.xrange << "]\n";
+  if (!plot.yrange.empty()) gp << "set yrange [" << plot.yrange << "]\n";
   if (!plot.y2.empty())
     gp << "set y2label " << dquoted(plot_label(plot.y2)) << "\nset ytics nomirror\nset y2tics\n";
   // A dashed line at each point where the lattice stops being stable.

@@ -18,6 +18,7 @@ struct SweepPlot {
   std::string y2;           // optional, on the right axis
   std::vector<double> hlines;  // horizontal reference lines of y
   std::string title;        // "" → a title from the sweep's fixed parameters
+  std::string xrange, yrange;  // gnuplot ranges, e.g. "0.6:0.8" ("" → automatic)
   int width = 900, height = 600;
 };
 
