@@ -1,35 +1,42 @@
 // qrl-convergence: error against run time for one lattice, for every route to C11, C12, C44
 // (issue 4 §4). One network (realization 0 of the given lattice) is solved by
 //   static-cholmod   the exact reference (sparse Cholesky), or with --reference cg CG at 1e-13;
-//   static-cg        block-Jacobi CG at the tolerances of --cg-tols (default 1e-2 … 1e-12);
+//   static-cg-<P>    CG at the tolerances of --cg-tols (default 1e-2 … 1e-12; with a CHOLMOD
+//                    reference also 1e-13), one series per preconditioner P of
+//                    --cg-preconditioners (where StaticOptions has cg_preconditioner:
+//                    block-jacobi, two-level; otherwise block Jacobi only);
 //   dynamic-*        the paper's dynamic relaxation, sampled at checkpoints (see below);
 //   nonlinear        Ceres LBFGS at ±ε, at its default settings;
 // and every result is compared with the reference: a CSV row per (method, setting) with the
-// wall time, the relative errors of C11, C12, C44 and their maximum, and a log–log PNG of the
-// maximum error against wall time (gnuplot).
+// wall time, the relative errors of C11, C12, C44 and their maximum, the CPU time, the values,
+// and a log–log PNG of the maximum error against wall time (gnuplot; --from-csv redraws it from
+// an earlier CSV without computing anything).
 //
 // Quantities. Everything uses the paper's two load cases, as static's Components::cubic does:
 // C11 = C_11, C12 = mean(C_21, C_31) (from e_1), C44 = C_66 (from e_6).
 //
-// Wall times (steady clock, the network already generated: generation is common to all methods):
+// Times (steady clock, and the process CPU time beside it — on a shared machine the CPU time is
+// the steadier measure; the network is generated before, generation is common to all methods):
 //   static   the whole static_stiffness call (assembly, analysis/factorisation or CG, Born term);
 //   nonlinear the whole nonlinear_stiffness call (four minimisations);
 //   dynamic  an estimate "stopped after s steps": every run the estimate uses is cut at step
-//            min(s, its final step), and the wall time is the sum of those runs' times up to
-//            there. A run's time starts when the previous run of the same dynamic_stiffness call
-//            ended (the first run's includes the call's setup). So for the paper's one-sided
-//            estimate at step s, t(s) = t_e1(s) + t_e6(s); for central differences
+//            min(s, its final step), and the time is the sum of those runs' times up to there.
+//            A run's time starts when the previous run of the same dynamic_stiffness call ended
+//            (the first run's includes the call's setup). So for the paper's one-sided estimate
+//            at step s, t(s) = t_e1(s) + t_e6(s); for central differences
 //            t(s) = t_e1+(s) + t_e1−(s) + t_e6+(s) + t_e6−(s). The last row of each dynamic series
-//            is every run at its own convergence (DynamicOptions::tolerance), i.e. what a
-//            dynamic_stiffness call returns and costs.
-// Dynamic variants: "dynamic-central" (±ε, error O(ε²)) and "dynamic-onesided" (the +ε runs of
-// the same call, error O(ε) — the paper's method) come from one central-differences call;
-// "dynamic-onesided-small" is a second call, one-sided at --small-strain (error O(ε_small)).
+//            ("(converged)") is every run at its own convergence (DynamicOptions::tolerance),
+//            i.e. what a dynamic_stiffness call returns and costs.
+// Dynamic variants: "dynamic-central-eps<ε>" (±ε, error O(ε²)) and "dynamic-onesided-eps<ε>"
+// (the +ε runs of the same call: the paper's method, error O(ε)) come from one
+// central-differences call; each strain of --small-strains adds a one-sided call
+// "dynamic-onesided-eps<ε'>" (error O(ε'): ~1.1·ε' relative, measured).
 //
-// Time to a threshold: for a dynamic series the first wall time after which max_rel_err stays
-// ≤ threshold; for static the fastest single run with max_rel_err ≤ threshold (the reference
-// counts when it is CHOLMOD, not when it is CG, whose error against itself is zero by
-// definition). The key ratio is t_dynamic(1e-6) / t_static(1e-10).
+// Time to a threshold: for a dynamic series the first time after which max_rel_err stays
+// ≤ threshold (an oracle stop: a real run cannot know it; its own stop is the last row); for
+// static the fastest single run with max_rel_err ≤ threshold (the reference counts when it is
+// CHOLMOD, not when it is CG, whose error against itself is zero by definition). The key ratio
+// t_dynamic(1e-6) / t_static(1e-10) is printed for wall and CPU time.
 //
 // Threads: dynamic relaxation is serial; CG multiplies in parallel above 8192 block rows and
 // CHOLMOD uses the BLAS's threads. For a like-for-like comparison run with OMP_NUM_THREADS=1 and
@@ -591,12 +598,36 @@ int run(int argc, char** argv) {
 
   qrl::StaticOptions base;
   base.components = qrl::Components::cubic;
-  // The reference first (its row is compared with itself).
+  // Unknown preconditioner names are refused by static_stiffness only when CG runs: probe each on
+  // a small lattice before the (possibly long) reference.
+  {
+    qrl::QrlParameters small = p;
+    small.cells = 3;
+    small.a_cut = 1.9;
+    small.L_min = std::min(small.L_min, small.a_cut);
+    const qrl::Network probe = qrl::make_quasi_random_network(small, 0);
+    for (const auto& pre : preconditioners) {
+      qrl::StaticOptions o = base;
+      o.solver = qrl::LinearSolver::cg;
+      o.cg_tolerance = 1e-2;
+      set_preconditioner(o, pre);
+      try {
+        qrl::static_stiffness(probe, o);
+      } catch (const qrl::InvalidInput& e) {
+        throw qrl::InvalidInput(std::string("--cg-preconditioners: ") + e.what());
+      } catch (const qrl::Error&) {
+        // an unstable or unconverged probe says nothing about the name
+      }
+    }
+  }
+  // The reference (its row is compared with itself).
   {
     qrl::StaticOptions o = base;
     o.solver = reference == "cholmod" ? qrl::LinearSolver::cholmod : qrl::LinearSolver::cg;
     o.cg_tolerance = reference_cg_tol;
-    o.cg_max_iterations = 200000;
+    // The default limit: a failing CG costs O(k³) in block_cg's condition estimate (a dense k×k
+    // Lanczos matrix, k = iterations), so a much larger limit would hang rather than fail.
+    o.cg_max_iterations = 20000;
     set_preconditioner(o, preconditioners.front());
     Row row = static_row(reference == "cholmod" ? "static-cholmod" : "static-cg-" + preconditioners.front(),
                          reference == "cholmod" ? "reference" : format_tolerance(reference_cg_tol) + " (reference)",
@@ -623,14 +654,15 @@ int run(int argc, char** argv) {
       qrl::StaticOptions o = base;
       o.solver = qrl::LinearSolver::cg;
       o.cg_tolerance = tol;
-      o.cg_max_iterations = 200000;
+      // The default limit: a failing CG costs O(k³) in block_cg's condition estimate (a dense k×k
+    // Lanczos matrix, k = iterations), so a much larger limit would hang rather than fail.
+    o.cg_max_iterations = 20000;
       set_preconditioner(o, pre);
       rows.push_back(static_row("static-cg-" + pre, format_tolerance(tol), o));
     }
 
   // Dynamic.
   std::vector<std::string> dynamic_methods;
-  std::vector<std::string> dynamic_notes;
   auto dynamic_call = [&](double eps, bool central) {
     std::vector<qrl::DynamicCheckpoint> history;
     std::vector<double> cpu;
@@ -692,7 +724,6 @@ int run(int argc, char** argv) {
       rows.push_back(row);
     }
     dynamic_methods.push_back(method);
-    dynamic_notes.push_back(note);
   };
   if (!no_dynamic) {
     progress(fmt::format("dynamic relaxation, central differences at eps = +-{:g}", strain));

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -188,13 +189,25 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
   gp << "set datafile missing 'nan'\n";
   gp << "set title " << dquoted(plot.title.empty() ? default_title(result) : plot.title)
      << " font ',11'\n";
-  gp << "set xlabel " << dquoted(plot_label(x_name)) << "\n";
+  gp << "set xlabel " << dquoted(plot_label(x_name)) << " offset 0,0.3\n";
   gp << "set ylabel " << dquoted(plot_label(plot.y)) << "\n";
   gp << "set grid\nset key below box\n";
-  if (plot.xrange.empty())
-    gp << "set autoscale xfix\nset offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05\n";
-  else
+  gp << "set offsets 0, 0, graph 0.05, graph 0.05\n";
+  // Every plotted x (and the instability markers), 3% padding on each side.
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& p : result.points) {
+    const double x = x_of(p, plot.x);
+    if (std::isfinite(x)) {
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+  }
+  if (plot.xrange.empty()) {
+    const double pad = hi > lo ? 0.03 * (hi - lo) : 0.5 * std::max(std::abs(lo), 1.0);
+    gp << fmt::format("set xrange [{:.12g}:{:.12g}]\n", lo - pad, hi + pad);
+  } else {
     gp << "set xrange [" << plot.xrange << "]\n";
+  }
   if (!plot.yrange.empty()) gp << "set yrange [" << plot.yrange << "]\n";
   if (!plot.y2.empty())
     gp << "set y2label " << dquoted(plot_label(plot.y2)) << "\nset ytics nomirror\nset y2tics\n";
@@ -206,10 +219,12 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
       const double x = x_of(b, plot.x);
       if (!std::isfinite(x)) continue;
       gp << fmt::format("set arrow from {0:.12g}, graph 0 to {0:.12g}, graph 1 nohead dt 2 lw 2 lc rgb '#c00000'\n", x);
-      gp << fmt::format("set label {} at {:.12g}, graph 0.06 offset 0.5,0 textcolor rgb '#c00000'\n",
+      // The label on the side of the line with more room.
+      const bool left = x > 0.5 * (lo + hi);
+      gp << fmt::format("set label {} at {:.12g}, graph 0.06 {} textcolor rgb '#c00000'\n",
                         dquoted(std::string(point_status_name(b.status)) + " from " +
                                 shortest_text(b.value)),
-                        x);
+                        x, left ? "right offset -0.5,0" : "left offset 0.5,0");
     }
   }
   const int n = result.realizations;
