@@ -234,8 +234,9 @@ void describe(Outcome& o, const qrl::StiffnessResult& r) {
   o.C11 = m.C11;
   o.nu = m.nu;
   o.eta = m.eta;
-  o.residual = r.diagnostics.residual;
-  o.rcond = r.diagnostics.rcond;
+  // Without relaxation nothing was solved: no residual, no factorisation.
+  o.residual = r.diagnostics.relaxed ? r.diagnostics.residual : kNaN;
+  o.rcond = r.diagnostics.relaxed ? r.diagnostics.rcond : kNaN;
 }
 
 // The independent checks of one accepted static (CHOLMOD) result. kappa: κ(H).
@@ -379,7 +380,25 @@ void kdev_cases(const Context& ctx, std::vector<Outcome>& out) {
 void stiff_angle_cases(const Context& ctx, std::vector<Outcome>& out) {
   for (double cphi0 : {10.0, 1e3, 1e6}) {
     const qrl::Network net = qrl::make_quasi_random_network(lattice(ctx, 0.67, cphi0, 1.7), 0);
-    out.push_back(accurate_case(ctx, "c_phi0", fmt::format("c_phi0 = {:g} c_L d^2, L_min 1.7 d", cphi0), net));
+    Outcome o = accurate_case(ctx, "c_phi0", fmt::format("c_phi0 = {:g} c_L d^2, L_min 1.7 d", cphi0), net);
+    if (o.outcome != "refused") {
+      // The dynamic path with the paper's scales: dt from the bonds only (0.02π·√(d_min/d)·
+      // √(m/c_L)), whatever the angle springs' stiffness. One-sided ε = 1e-4: bound 3·ε
+      // (tests/solvers/dynamic_test.cpp). 20000 steps per run (converged runs need ~4000).
+      qrl::DynamicOptions d;
+      d.bond_stiffness = 1.0;
+      d.dmin_over_d = 1 - 0.67;
+      d.max_steps = 20000;
+      try {
+        const qrl::DynamicResult r = qrl::dynamic_stiffness(net, d);
+        o.checks.push_back(check("dyn", relative(r.C, cubic_part(qrl::static_stiffness(net).C)),
+                                 3 * d.strain, fmt::format("{} steps", r.total_steps)));
+      } catch (const qrl::Error& e) {
+        o.checks.push_back(not_run("dyn", e.what()));
+      }
+      settle(o);
+    }
+    out.push_back(o);
   }
 }
 
@@ -628,8 +647,12 @@ std::string markdown(const Context& ctx, const std::vector<Outcome>& rows,
      << "- **CG** — static CG at tolerance 1e-12 (C's error is quadratic in the residual); bound "
         "max(1e-12, 10·κ(H)·ε_mach). Not run for negative stiffnesses (CG only checks curvature).\n"
      << "- **NL(LS)/NL(LBFGS)** — the nonlinear path (Ceres least squares, or LBFGS with negative "
-        "stiffnesses) at ε = ±1e-4 on the paper's load cases; bound 5·ε² + the largest relative "
-        "residual force (tests/solvers/nonlinear_test.cpp).\n"
+        "stiffnesses), central differences on the paper's load cases at ε = 1e-4 and 5e-5, "
+        "Richardson-extrapolated, (4·C(ε/2) − C(ε))/3, which removes the O(ε²) truncation; the "
+        "plain errors at both ε are shown in brackets. Bound max(1e-7, 10·f)·max|B|/max|C|, f the "
+        "largest relative residual force of the minimisations (a residual force f, relative to "
+        "the force at the affine start, which is ∝ B − C, moves the stress by ≲ f·B/C); 1e-7 "
+        "covers the O(ε⁴) remainder.\n"
      << "- **exact** — the closed form of the perfect FCC (SPEC §7); **scaling** — C·d/c_L against "
         "the unscaled lattice (static), **NL scaling** (nonlinear LBFGS), **dyn scaling** "
         "(dynamic relaxation, one-sided ε = 1e-4, paper's dt and friction).\n\n"
@@ -666,8 +689,11 @@ std::string markdown(const Context& ctx, const std::vector<Outcome>& rows,
         "ν → −1: angle springs resist shape change, not dilation. The nonlinear path's O(ε²) "
         "error has a coefficient that grows with c_phi0 (1.4e-4 at ε = 1e-4 for c_phi0 = 1e6, "
         "not 1e-8): it is truncation — halving ε divides it by 4 and Richardson extrapolation "
-        "removes it. The paper's dynamic time step, set by the bond stiffness only, is not "
-        "resolved for the angle springs' frequencies at c_phi0 ≫ 1.\n"
+        "removes it. The dynamic path (a cross-check, not part of the outcome) takes the paper's "
+        "time step from the bond stiffness alone: at c_phi0 = 1e3 and 1e6 the angle springs' "
+        "frequencies are not resolved and the run oscillates without converging (the stress "
+        "stays finite — angles are bounded — so it ends as \"did not converge\" at the step "
+        "limit, with advice to raise the limit, instead of naming the time step).\n"
      << "- **Negative c_phi0.** C loses positive definiteness slightly before H does (table "
         "below), and static refuses both with different messages; between the two thresholds the "
         "answer would be a C with a negative eigenvalue. Accurate right up to the threshold "

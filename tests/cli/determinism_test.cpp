@@ -108,13 +108,17 @@ std::string first_difference(const std::string& a, const std::string& b) {
 struct Path {
   const char* name;
   std::vector<std::string> args;
+  // The slow cross-checks: --threads 1, 2, 1 again, OMP_NUM_THREADS=1, 2 only (the
+  // OPENBLAS_NUM_THREADS variants matter for CHOLMOD, which they do not use).
+  bool fewer_variants = false;
 };
 std::ostream& operator<<(std::ostream& os, const Path& p) { return os << p.name; }
 
 class SameResults : public ::testing::TestWithParam<Path> {};
 
 TEST_P(SameResults, OnAnyThreadCountAndRepeated) {
-  const auto all = variants();
+  auto all = variants();
+  if (GetParam().fewer_variants) all = {all[0], all[1], all[2], all[4], all[5]};
   const Outputs reference = run(GetParam().args, all.front());
   ASSERT_NE(reference.network.find("bonds"), std::string::npos);
   ASSERT_NE(reference.json.find("\"stiffness_mean\""), std::string::npos) << reference.json;
@@ -148,14 +152,19 @@ INSTANTIATE_TEST_SUITE_P(
         Path{"StaticCholmod", with({"--solver", "cholmod"})},
         Path{"StaticCg", with({"--solver", "cg", "--cg-tol", "1e-8"})},
         Path{"StaticCubicComponents", with({"--solver", "cg", "--components", "cubic"})},
-        // The cross-checks: one realization after the other, kept small (a few seconds each).
-        Path{"Dynamic", with({"--method", "dynamic", "--tol", "1e-3", "--load-cases", "paper"},
-                             {"--cells", "3", "--realizations", "2", "--kdev", "0.5", "--seed", "7"})},
-        Path{"Nonlinear", with({"--method", "nonlinear"},
-                               {"--cells", "3", "--realizations", "2", "--kdev", "0.5", "--seed", "7"})}),
+        // The cross-checks (one realization after the other in the tool), kept small: one
+        // realization of N = 3, about a second each in Release.
+        Path{"Dynamic",
+             with({"--method", "dynamic", "--tol", "1e-3", "--load-cases", "paper"},
+                  {"--cells", "3", "--realizations", "1", "--kdev", "0.5", "--seed", "7"}),
+             true},
+        Path{"Nonlinear",
+             with({"--method", "nonlinear"},
+                  {"--cells", "3", "--realizations", "1", "--kdev", "0.5", "--seed", "7"}),
+             true}),
     [](const ::testing::TestParamInfo<Path>& info) { return std::string(info.param.name); });
 
-// Above 8192 particles the sparse products of CG run in OpenMP threads (solvers/block_sparse.cpp):
+// Above 8192 particles the sparse products of CG run in OpenMP threads (mechanics/block_sparse.cpp):
 // N = 13 (8788 particles), one realization, with one and two OpenMP threads.
 TEST(SameResults, WithThreadedSparseProducts) {
   const std::vector<std::string> args = {"--cells", "13", "--realizations", "1", "--kdev", "0.6",
