@@ -1,6 +1,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "qrl/elasticity.hpp"
@@ -28,8 +29,9 @@ Moduli analyze(const Matrix6d& C) {
   const Matrix6d sym = 0.5 * (C + C.transpose());
   const double min_eigenvalue = Eigen::SelfAdjointEigenSolver<Matrix6d>(sym).eigenvalues()(0);
   if (!(min_eigenvalue > 0.0)) {
-    throw UnstableLattice("the stiffness C is not positive definite (smallest eigenvalue " +
-                          std::to_string(min_eigenvalue) +
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", min_eigenvalue);
+    throw UnstableLattice(std::string("the stiffness C is not positive definite (smallest eigenvalue ") + value +
                           "): the network is mechanically unstable under some homogeneous strain");
   }
   Moduli m;

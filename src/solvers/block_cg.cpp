@@ -82,16 +82,18 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
     report->residuals.assign(size_t(m), 0.0);
     report->converged = std::none_of(active.begin(), active.end(), [](char a) { return a != 0; });
     for (Index j = 0; j < m; ++j) report->residuals[size_t(j)] = b_norm(j) > 0 ? r_norm(j) / b_norm(j) : 0.0;
-    // Lanczos tridiagonal of M⁻¹H from the CG coefficients (Saad, Iterative Methods, §6.7.3).
+    // Lanczos tridiagonal of M⁻¹H from the CG coefficients (Saad, Iterative Methods, §6.7.3),
+    // solved as a tridiagonal problem: O(k²) even when CG ran for thousands of iterations.
     const Index k = static_cast<Index>(alphas.size());
     if (k > 0) {
-      Eigen::MatrixXd T = Eigen::MatrixXd::Zero(k, k);
+      Eigen::VectorXd diagonal(k), off(std::max<Index>(k - 1, 1));
       for (Index i = 0; i < k; ++i) {
-        T(i, i) = 1.0 / alphas[size_t(i)] + (i > 0 ? betas[size_t(i - 1)] / alphas[size_t(i - 1)] : 0.0);
-        if (i + 1 < k) T(i, i + 1) = T(i + 1, i) = std::sqrt(betas[size_t(i)]) / alphas[size_t(i)];
+        diagonal(i) = 1.0 / alphas[size_t(i)] + (i > 0 ? betas[size_t(i - 1)] / alphas[size_t(i - 1)] : 0.0);
+        if (i + 1 < k) off(i) = std::sqrt(betas[size_t(i)]) / alphas[size_t(i)];
       }
-      const Eigen::VectorXd ritz =
-          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(T, Eigen::EigenvaluesOnly).eigenvalues();
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver;
+      solver.computeFromTridiagonal(diagonal, off.head(k - 1), Eigen::EigenvaluesOnly);
+      const Eigen::VectorXd& ritz = solver.eigenvalues();
       report->ritz_min = ritz(0);
       report->ritz_max = ritz(k - 1);
     }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <string>
@@ -24,6 +25,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using internal::SpringSystem;
+
+// %g: a tiny value stays visible (std::to_string would print -0.000000).
+std::string general(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -50,22 +58,27 @@ double hessian_scale(const SpringSystem& system) {
   return trace;
 }
 
-// A network without angle springs in which some particle has fewer than three bonds has a
-// zero-energy mode (moving that particle normal to its bonds): floppy, whatever the solver says.
-void require_bond_coordination(const Network& network) {
-  if (!network.angles().empty()) return;
+// A particle that fewer than three springs (bonds or angle springs) touch has a zero-energy mode
+// whatever the stiffnesses: each spring adds one direction k·g⊗g to its 3×3 block, so moving it
+// normal to those ≤ 2 directions, all else fixed, costs nothing. Floppy, whatever a solver says.
+void require_coordination(const Network& network) {
   std::vector<int> count(static_cast<size_t>(network.particle_count()), 0);
   for (const auto& b : network.bonds()) {
     ++count[static_cast<size_t>(b.i)];
     ++count[static_cast<size_t>(b.j)];
   }
+  for (const auto& a : network.angles()) {
+    ++count[static_cast<size_t>(a.vertex)];
+    ++count[static_cast<size_t>(a.arm1)];
+    ++count[static_cast<size_t>(a.arm2)];
+  }
   const long floppy = std::count_if(count.begin(), count.end(), [](int c) { return c < 3; });
   if (floppy > 0) {
     const int min_count = *std::min_element(count.begin(), count.end());
     throw UnstableLattice(std::to_string(floppy) + " of " + std::to_string(count.size()) +
-                          " particles have fewer than 3 bonds (the fewest: " +
+                          " particles are held by fewer than 3 springs (the fewest: " +
                           std::to_string(min_count) +
-                          "), so the lattice is floppy: each can move normal to its bonds at no "
+                          "), so the lattice is floppy: each can move normal to its springs at no "
                           "energy cost. Raise the cutoff a_cut or lower k_dev.");
   }
 }
@@ -110,7 +123,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
     throw InvalidInput("cg_tolerance must lie in (0, 1)");
   const SpringSystem system = internal::make_spring_system(network);
   internal::require_stress_free(system);
-  require_bond_coordination(network);
+  require_coordination(network);
 
   StiffnessResult result;
   StiffnessDiagnostics& diag = result.diagnostics;
@@ -207,7 +220,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
                                        : std::numeric_limits<double>::quiet_NaN();
       if (!report.converged)
         throw SolverFailure("conjugate gradients did not reach the tolerance " +
-                            std::to_string(options.cg_tolerance) + " in " +
+                            general(options.cg_tolerance) + " in " +
                             std::to_string(options.cg_max_iterations) +
                             " iterations: the lattice may be nearly floppy; try --solver cholmod");
     }
@@ -245,7 +258,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   time.born += seconds_since(t);
   if (!(diag.min_eigenvalue_C > 0))
     throw UnstableLattice("the stiffness C is not positive definite (smallest eigenvalue " +
-                          std::to_string(diag.min_eigenvalue_C) +
+                          general(diag.min_eigenvalue_C) +
                           "): the lattice is mechanically unstable");
   time.total = seconds_since(start);
   return result;

@@ -281,7 +281,7 @@ TEST_P(ShortCutoff, RefusedAsFloppyByEverySolver) {
       qrl::static_stiffness(net, o);
       ADD_FAILURE() << "a_cut = " << p.a_cut << " accepted";
     } catch (const qrl::UnstableLattice& e) {
-      EXPECT_NE(std::string(e.what()).find("fewer than 3 bonds"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("fewer than 3 springs"), std::string::npos) << e.what();
     }
   }
 }
