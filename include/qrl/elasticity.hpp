@@ -24,6 +24,9 @@ struct Moduli {
 // Throws qrl::UnstableLattice if C is not positive definite (the Reuss averages need C⁻¹).
 Moduli analyze(const Matrix6d& C);
 
+// The 6×6 stiffness of a cubic material with constants C11, C12, C44 (the one place qrl builds it).
+Matrix6d cubic_tensor(double C11, double C12, double C44);
+
 // Moduli from the cubic constants alone (C11, C12, C44 of a cubic material).
 Moduli analyze_cubic(double C11, double C12, double C44);
 

@@ -28,9 +28,14 @@ enum class LinearSolver {
 struct StaticOptions {
   Components components = Components::all;
   LinearSolver solver = LinearSolver::automatic;
-  // CG stops when ‖HU − Ξ‖ ≤ max(cg_tolerance·‖Ξ‖, absolute floor) column by column. C is
-  // computed in a variational form whose error is quadratic in the residual: measured on QRLs
-  // (k_dev 0.67, N = 10), the relative error of C is ≈ 30·cg_tolerance² (1e-6 → 3e-11).
+  // The accuracy promised: the estimated relative error of C, max|ΔC_ij| / max|C_ij|, is at most
+  // 100·cg_tolerance² (1e-6 → 1e-10; promised_relative_error()). CG stops when, column by column,
+  // ‖HU − Ξ‖ ≤ max(cg_tolerance·‖Ξ‖, absolute floor) and its estimate of the energy-norm error
+  // meets the promise; C is computed as a sum of relaxed spring energies (variational: its error
+  // is the energy norm of U's error, quadratic in the residual). A result whose error estimate
+  // exceeds the promise is never returned: `automatic` then falls back to CHOLMOD (up to
+  // cholmod_fallback_max_unknowns), otherwise qrl::SolverFailure names the estimate.
+  // Measured on QRLs (k_dev 0.67, N = 10) the error is ≈ 30·cg_tolerance².
   double cg_tolerance = 1e-6;
   int cg_max_iterations = 20000;
   // "two-level": block Jacobi plus a coarse correction on spatial aggregates of ~32 particles,
@@ -45,6 +50,9 @@ struct StaticOptions {
   // StiffnessDiagnostics::stability).
   long cg_min_unknowns = 3000;
   long cholmod_max_unknowns_negative = 60000;
+  // `automatic` falls back to CHOLMOD when CG cannot meet the promised accuracy (strong stiffness
+  // contrast) up to this many unknowns (N = 20: 95 997 unknowns, ~6 GB and ~70 s for the factor).
+  long cholmod_fallback_max_unknowns = 100000;
   // CHOLMOD fill-reducing ordering: "metis" or "amd".
   std::string ordering = "metis";
 };
@@ -68,6 +76,14 @@ struct StiffnessDiagnostics {
   long factor_nonzeros = 0;   // entries of the Cholesky factor (CHOLMOD only)
   double factor_flops = 0;
   double xi_norm = 0;         // ‖Ξ‖_F
+  // Evidence of accuracy, each relative to max|C_ij|: `solver_error` estimates the error of the
+  // linear solve (CG: max of its energy-tail estimate and rᵀM⁻¹r over the smallest Ritz value;
+  // CHOLMOD: rᵀH⁻¹r from one refinement step), `rounding_error` the round-off of the spring sum;
+  // `error_estimate` is their sum. A returned result has solver_error ≤ max(promised_relative_error(),
+  // 10·rounding_error) (a tolerance cannot buy more than double precision gives) and
+  // rounding_error ≤ 1e-8 (beyond that the springs' contributions cancel too much).
+  double error_estimate = 0, solver_error = 0, rounding_error = 0;
+  std::string fallback;       // why `automatic` left CG for CHOLMOD ("" if it did not)
 };
 
 struct StiffnessTimings {
@@ -84,5 +100,8 @@ struct StiffnessResult {
 // differs from its current value by more than 1e-9 relative), qrl::UnstableLattice if H is not
 // positive definite (floppy or unstable) or C is not, qrl::SolverFailure if CG does not converge.
 StiffnessResult static_stiffness(const Network& network, const StaticOptions& options = {});
+
+// The relative error of C that static_stiffness promises with these options: 100·cg_tolerance².
+double promised_relative_error(const StaticOptions& options);
 
 }  // namespace qrl

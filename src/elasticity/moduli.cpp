@@ -25,7 +25,27 @@ void cubic_engineering(Moduli& m) {
 
 }  // namespace
 
+namespace {
+
+Moduli analyze_near_one(const Matrix6d& C);
+
+}  // namespace
+
 Moduli analyze(const Matrix6d& C) {
+  // Computed on C over a power of two near its largest entry (exact), then scaled back: products
+  // such as (C11 − C12)(C11 + 2·C12) and the compliance would overflow or underflow for C near
+  // the ends of the double range.
+  const double largest = C.cwiseAbs().maxCoeff();
+  const double unit = (std::isfinite(largest) && largest > 0) ? std::ldexp(1.0, std::ilogb(largest)) : 1.0;
+  Moduli m = analyze_near_one(C / unit);
+  for (double* stress : {&m.C11, &m.C12, &m.C44, &m.E, &m.K_V, &m.G_V, &m.K_R, &m.G_R, &m.K_H, &m.G_H, &m.E_H})
+    *stress *= unit;
+  return m;
+}
+
+namespace {
+
+Moduli analyze_near_one(const Matrix6d& C) {
   const Matrix6d sym = 0.5 * (C + C.transpose());
   const double min_eigenvalue = Eigen::SelfAdjointEigenSolver<Matrix6d>(sym).eigenvalues()(0);
   if (!(min_eigenvalue > 0.0)) {
@@ -58,14 +78,18 @@ Moduli analyze(const Matrix6d& C) {
   return m;
 }
 
-Moduli analyze_cubic(double C11, double C12, double C44) {
+}  // namespace
+
+Matrix6d cubic_tensor(double C11, double C12, double C44) {
   Matrix6d C = Matrix6d::Zero();
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) C(i, j) = (i == j) ? C11 : C12;
     C(i + 3, i + 3) = C44;
   }
-  return analyze(C);
+  return C;
 }
+
+Moduli analyze_cubic(double C11, double C12, double C44) { return analyze(cubic_tensor(C11, C12, C44)); }
 
 }  // namespace qrl
 

@@ -6,6 +6,12 @@
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 
+namespace {
+
+constexpr double kMinScale = 1e-50, kMaxScale = 1e50, kMaxAngular = 1e8;
+
+}  // namespace
+
 namespace qrl {
 
 namespace {
@@ -28,14 +34,16 @@ void validate(const QrlParameters& p) {
   require(p.cells >= 1, "cells = " + std::to_string(p.cells) + " is out of range: allowed is an integer >= 1 with box side N*sqrt(2)*d >= 2*a_cut");
   require(std::isfinite(p.kdev) && p.kdev >= 0.0 && p.kdev < 1.0,
           "kdev = " + value_text(p.kdev) + " is out of range: allowed is 0 <= kdev < 1");
-  require(std::isfinite(p.d) && p.d > 0.0,
-          "d = " + value_text(p.d) + " is out of range: allowed is a finite d > 0");
+  // Scales: the generator squares and cubes lengths (cell lists, volumes) and the lattice's moduli
+  // are c_L/d, so the ranges keep every such intermediate far inside double precision.
+  require(std::isfinite(p.d) && p.d >= kMinScale && p.d <= kMaxScale,
+          "d = " + value_text(p.d) + " is out of range: allowed is 1e-50 <= d <= 1e50");
   require(std::isfinite(p.a_cut) && p.a_cut > 0.0,
           "acut = " + value_text(p.a_cut) + " is out of range: allowed is a finite a_cut > 0 (in units of d)");
-  require(std::isfinite(p.c_L) && p.c_L > 0.0,
-          "cL = " + value_text(p.c_L) + " is out of range: allowed is a finite c_L > 0");
-  require(std::isfinite(p.c_phi0),
-          "cphi0 = " + value_text(p.c_phi0) + " is out of range: allowed is any finite real (units of c_L*d^2)");
+  require(std::isfinite(p.c_L) && p.c_L >= kMinScale && p.c_L <= kMaxScale,
+          "cL = " + value_text(p.c_L) + " is out of range: allowed is 1e-50 <= cL <= 1e50");
+  require(std::isfinite(p.c_phi0) && std::abs(p.c_phi0) <= kMaxAngular,
+          "cphi0 = " + value_text(p.c_phi0) + " is out of range: allowed is -1e8 <= cphi0 <= 1e8 (units of c_L*d^2)");
   require(std::isfinite(p.L_min) && p.L_min >= 0.0 && p.L_min <= p.a_cut,
           "lmin = " + value_text(p.L_min) + " is out of range: allowed is 0 <= L_min <= a_cut = " +
               value_text(p.a_cut) + " (in units of d)");

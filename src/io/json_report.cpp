@@ -21,7 +21,11 @@ nlohmann::json diagnostics_json(const StiffnessDiagnostics& d) {
           {"hessian_nonzeros", d.hessian_nonzeros},
           {"factor_nonzeros", d.factor_nonzeros},
           {"factor_flops", number(d.factor_flops)},
-          {"xi_norm", number(d.xi_norm)}};
+          {"xi_norm", number(d.xi_norm)},
+          {"error_estimate", number(d.error_estimate)},
+          {"solver_error", number(d.solver_error)},
+          {"rounding_error", number(d.rounding_error)},
+          {"fallback", d.fallback}};
 }
 
 }  // namespace

@@ -168,6 +168,68 @@ Eigen::SparseMatrix<double> assemble_hessian_upper(const SpringSystem& system) {
   return assemble_hessian_blocks(system, -1).upper();
 }
 
+RelaxedStiffness relaxed_stiffness(const SpringSystem& system, const Eigen::Matrix<double, 6, Eigen::Dynamic>& S,
+                                   const MultiVector& U, int fixed) {
+  const Eigen::Index m = S.cols();
+  RelaxedStiffness out;
+  out.solved.setZero(m, m);
+  out.mixed.setZero(6, m);
+  Eigen::VectorXd magnitude_sum = Eigen::VectorXd::Zero(m), energy_sum = Eigen::VectorXd::Zero(m);
+  const Eigen::Matrix3d box = system.box.asDiagonal();
+  // Particle p's rows of U (zero for the fixed particle).
+  auto displacement = [&](int p, Eigen::Matrix<double, 3, Eigen::Dynamic>& u) {
+    if (p == fixed) {
+      u.setZero(3, m);
+      return;
+    }
+    const Eigen::Index row = 3 * static_cast<Eigen::Index>((fixed >= 0 && p > fixed) ? p - 1 : p);
+    u = U.middleRows(row, 3);
+  };
+  Eigen::Matrix<double, 3, Eigen::Dynamic> u(3, m);
+  Eigen::RowVectorXd delta(m), size(m);
+  auto add = [&](double k, const Vector6d& strain) {
+    out.solved.noalias() += k * delta.transpose() * delta;
+    out.mixed.noalias() += k * strain * delta;
+    magnitude_sum += (std::abs(k) * delta.cwiseAbs().cwiseProduct(size)).transpose();
+    energy_sum += (std::abs(k) * delta.cwiseAbs2()).transpose();
+  };
+  for (const PeriodicBond& bond : system.bonds) {
+    const Eigen::Vector3d a = arm(system.positions, box, bond.i, bond.j, bond.shift);
+    const Eigen::Vector3d n = length_gradient(a);
+    const Vector6d strain = strain_gradient(n * a.transpose());
+    delta.noalias() = strain.transpose() * S;
+    size = delta.cwiseAbs();
+    displacement(bond.j, u);
+    delta.noalias() -= n.transpose() * u;
+    size += n.cwiseAbs().transpose() * u.cwiseAbs();
+    displacement(bond.i, u);
+    delta.noalias() += n.transpose() * u;
+    size += n.cwiseAbs().transpose() * u.cwiseAbs();
+    add(bond.stiffness, strain);
+  }
+  for (const PeriodicAngle& spring : system.angles) {
+    const Eigen::Vector3d a = arm(system.positions, box, spring.vertex, spring.arm1, spring.shift1);
+    const Eigen::Vector3d b = arm(system.positions, box, spring.vertex, spring.arm2, spring.shift2);
+    const AngleParticleGradients g = angle_particle_gradients(spring, a, b);
+    const Vector6d strain =
+        strain_gradient(g.arms.head<3>() * a.transpose() + g.arms.tail<3>() * b.transpose());
+    delta.noalias() = strain.transpose() * S;
+    size = delta.cwiseAbs();
+    for (int p = 0; p < 3; ++p) {
+      displacement(g.particle[p], u);
+      delta.noalias() -= g.g[p].transpose() * u;
+      size += g.g[p].cwiseAbs().transpose() * u.cwiseAbs();
+    }
+    add(spring.stiffness, strain);
+  }
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  const double springs = static_cast<double>(system.bonds.size() + system.angles.size());
+  out.rounding = 4.0 * eps * magnitude_sum + eps * std::sqrt(std::max(springs, 1.0)) * energy_sum;
+  // Exactly symmetric (the rank-one updates round both triangles alike, but say so explicitly).
+  out.solved = 0.5 * (out.solved + out.solved.transpose()).eval();
+  return out;
+}
+
 void require_stress_free(const SpringSystem& system, double tolerance) {
   const Eigen::Matrix3d box = system.box.asDiagonal();
   const std::string why = "; qrl computes the stiffness of a stress-free reference";

@@ -30,6 +30,27 @@ BlockSparse3 assemble_hessian_blocks(const SpringSystem& system, int fixed_parti
 // Upper triangle of H (3N×3N, compressed column-major), all particles (translations not removed).
 Eigen::SparseMatrix<double> assemble_hessian_upper(const SpringSystem& system);
 
+// The stiffness of the relaxed lattice as a sum over springs (the energy form). For strain
+// directions S (6×m, column c a Voigt strain s_c) and U = H⁻¹·Ξ·S (3(N−1)×m, the rows of
+// `fixed_particle` removed as in assemble_hessian_blocks), the elongation (or angle change) of
+// spring s under the relaxed strain s_c is δ_s(c) = g_ε,s·s_c − g_u,s·U_c, and
+//   solved(c, c') = Σ_s k_s·δ_s(c)·δ_s(c')  = s_cᵀ(B − 2ΞᵀU + UᵀHU)s_c' -> V·s_cᵀC s_c',
+//   mixed(i, c)   = Σ_s k_s·g_ε,s(i)·δ_s(c)  = (B·S − ΞᵀU)(i, c)        -> V·(C·S)(i, c).
+// `solved` is variational: U's error e adds exactly e_cᵀH·e_c' to it (an error quadratic in e,
+// and ≥ 0 on the diagonal); `mixed` is linear in e. Summing spring energies avoids the
+// cancellation of B − ΞᵀH⁻¹Ξ, which loses the digits of B/C (stiffness contrast makes that ratio
+// as large as the contrast): each term k·δ² is computed to a few ulps of itself.
+struct RelaxedStiffness {
+  Eigen::MatrixXd solved;                          // m×m, symmetric
+  Eigen::Matrix<double, 6, Eigen::Dynamic> mixed;  // 6×m
+  // Per column c: an estimate of the round-off in solved(c, c) (4ε·Σ|k|·|δ|·(sum of the magnitudes
+  // δ was computed from) + ε·√M·Σ|k|·δ² for the summation of M springs; the √M is the usual
+  // statistical model of accumulated rounding, not the worst case M).
+  Eigen::VectorXd rounding;
+};
+RelaxedStiffness relaxed_stiffness(const SpringSystem& system, const Eigen::Matrix<double, 6, Eigen::Dynamic>& S,
+                                   const MultiVector& U, int fixed_particle);
+
 // Throws qrl::InvalidInput, naming the first spring not at rest in the reference configuration:
 // the expansion above assumes a stress-free reference. A bond is at rest when
 // |r − r0| ≤ tolerance·r0 (relative, so independent of the length unit), an angle spring when

@@ -1,5 +1,6 @@
 #include "mechanics/spring_system.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace qrl::internal {
@@ -30,6 +31,47 @@ SpringSystem make_spring_system(const Network& network) {
     system.angles.push_back({a.vertex, a.arm1, a.arm2, image_shift(network, a.vertex, a.arm1),
                              image_shift(network, a.vertex, a.arm2), a.rest_angle, a.stiffness});
   return system;
+}
+
+namespace {
+
+// The power of two at or below |x| (1 for 0 or non-finite x).
+double power_of_two(double x) {
+  if (!(std::isfinite(x) && x != 0.0)) return 1.0;
+  return std::ldexp(1.0, std::ilogb(x));
+}
+
+}  // namespace
+
+UnitScale natural_units(const SpringSystem& system) {
+  UnitScale unit;
+  if (!system.bonds.empty()) {
+    // A mean of numbers that may be near the largest double: average their scaled values.
+    const double first = power_of_two(system.bonds.front().rest_length);
+    double mean = 0.0;
+    for (const auto& b : system.bonds) mean += b.rest_length / first;
+    unit.length = power_of_two(first * (mean / static_cast<double>(system.bonds.size())));
+  } else if (system.particles > 0) {
+    unit.length = power_of_two(system.box.minCoeff() / std::cbrt(static_cast<double>(system.particles)));
+  }
+  double largest = 0.0;
+  for (const auto& b : system.bonds) largest = std::max(largest, std::abs(b.stiffness));
+  const double inverse_area = 1.0 / (unit.length * unit.length);  // exact: a power of two
+  for (const auto& a : system.angles)
+    largest = std::max(largest, std::abs(a.stiffness) * inverse_area);
+  unit.stiffness = power_of_two(largest);
+  return unit;
+}
+
+void rescale(SpringSystem& system, const UnitScale& unit) {
+  // Powers of two: every division below is exact (barring underflow of subnormal values).
+  system.box /= unit.length;
+  system.positions /= unit.length;
+  for (auto& b : system.bonds) {
+    b.rest_length /= unit.length;
+    b.stiffness /= unit.stiffness;
+  }
+  for (auto& a : system.angles) a.stiffness = a.stiffness / unit.stiffness / unit.length / unit.length;
 }
 
 Eigen::VectorXd reference_coordinates(const Network& network) {

@@ -37,6 +37,23 @@ struct SpringSystem {
 // passed validate(): indices in range and distinct within each spring.
 SpringSystem make_spring_system(const Network& network);
 
+// Units for the numerics: powers of two near the system's typical length and its largest
+// stiffness, so that dividing by them is exact and the solvers see numbers near 1 whatever the
+// user's units (a network scaled by 2^k in length or stiffness then gives bit-identical results,
+// scaled back, and 1e±300 neither overflows nor underflows in squares and sums).
+//   length:    2^⌊log2⌋ of the mean bond rest length (of the box side / ∛particles without bonds);
+//   stiffness: 2^⌊log2⌋ of the largest |k| of a bond, or of an angle spring divided by length²
+//              (an angle spring's k is an energy, a bond's an energy per length²).
+// C in the user's units is C in these units times stiffness/length.
+struct UnitScale {
+  double length = 1.0;
+  double stiffness = 1.0;  // energy per length², as a bond's k
+};
+UnitScale natural_units(const SpringSystem& system);
+// Expresses the system in `unit`: lengths / unit.length, bond k / unit.stiffness, angle k /
+// (unit.stiffness·unit.length²).
+void rescale(SpringSystem& system, const UnitScale& unit);
+
 // Reference positions as one vector (x0, y0, z0, x1, ...).
 Eigen::VectorXd reference_coordinates(const Network& network);
 

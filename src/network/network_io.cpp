@@ -266,7 +266,8 @@ class NetworkParser {
 
   double current_length(int from, int to) const {
     const auto& x = network_.positions();
-    return network_.minimum_image(x[to] - x[from]).norm();
+    // stableNorm: a plain norm squares first and overflows for lengths beyond ~1e154.
+    return network_.minimum_image(x[to] - x[from]).stableNorm();
   }
 
   void read_box() {

@@ -121,7 +121,8 @@ class Validator {
       fail(where, "stiffness k = " + number(bond.stiffness) + ": allowed is a finite k");
     }
     check_within_half_box(bond.rest_length, "rest length r0", where);
-    const double length = separation(bond.i, bond.j).norm();
+    // stableNorm: a plain norm squares first and overflows (underflows) for lengths beyond 1e±154.
+    const double length = separation(bond.i, bond.j).stableNorm();
     check_within_half_box(length, "current length", where);
     if (length == 0.0) {
       fail(where, "particles " + std::to_string(bond.i) + " and " + std::to_string(bond.j) +
@@ -151,14 +152,16 @@ class Validator {
     }
     const Eigen::Vector3d arm1 = separation(angle.vertex, angle.arm1);
     const Eigen::Vector3d arm2 = separation(angle.vertex, angle.arm2);
-    check_within_half_box(arm1.norm(), "length of arm 1", where);
-    check_within_half_box(arm2.norm(), "length of arm 2", where);
-    if (arm1.norm() == 0.0 || arm2.norm() == 0.0) {
+    const double length1 = arm1.stableNorm(), length2 = arm2.stableNorm();
+    check_within_half_box(length1, "length of arm 1", where);
+    check_within_half_box(length2, "length of arm 2", where);
+    if (length1 == 0.0 || length2 == 0.0) {
       fail(where,
            "an arm particle is at the position of the vertex, so the angle is undefined: "
            "allowed are arms of length > 0");
     }
-    const double current = std::atan2(arm1.cross(arm2).norm(), arm1.dot(arm2));
+    const Eigen::Vector3d unit1 = arm1 / length1, unit2 = arm2 / length2;  // scale-free
+    const double current = std::atan2(unit1.cross(unit2).norm(), unit1.dot(unit2));
     if (!is_regular_angle(current)) {
       fail(where, "current angle " + number(current) +
                       " rad: allowed is 1e-6 < angle < pi - 1e-6 (the gradient is singular at 0 "

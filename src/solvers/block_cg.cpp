@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "qrl/error.hpp"
 
@@ -22,11 +23,16 @@ Eigen::VectorXd column_dots(const MultiVector& A, const MultiVector& B) {
 }  // namespace
 
 MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const MultiVector& B,
-                     const BlockCgOptions& options, BlockCgReport* report) {
+                     const BlockCgOptions& options, BlockCgReport* report, const MultiVector* initial) {
   const Index n = H.rows(), m = B.cols();
 
   MultiVector X = MultiVector::Zero(n, m);
   MultiVector R = B, Z(n, m), P(n, m), Q(n, m);
+  if (initial != nullptr) {
+    X = *initial;
+    H.multiply(X, Q);
+    R = B - Q;
+  }
   M.apply(R, Z);
   P = Z;
   Eigen::VectorXd rz = column_dots(R, Z);
@@ -41,6 +47,42 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
 
   std::vector<double> alphas, betas;  // column 0's Lanczos coefficients
   Eigen::RowVectorXd alpha(m), beta(m);
+
+  // Energy-norm error control (BlockCgOptions::energy_tolerance): per column the running sum of
+  // the energy terms α_i·r_iᵀz_i (= b_jᵀx_k), the last few terms, and the tail estimate.
+  const bool control_energy = options.energy_tolerance > 0;
+  constexpr int kRatioTerms = 5;
+  // b_jᵀx_k: from the start, plus α_i·r_iᵀz_i per step (exactly so from x_0 = 0; from a start
+  // close to the solution, b_jᵀx_0 is as good as a scale for the target).
+  std::vector<double> energy_sum(size_t(m), 0.0);
+  if (initial != nullptr)
+    for (Index j = 0; j < m; ++j) energy_sum[size_t(j)] = B.col(j).dot(X.col(j));
+  std::vector<double> tail(size_t(m), std::numeric_limits<double>::infinity());
+  std::vector<std::vector<double>> last_terms(static_cast<size_t>(m));
+  std::vector<double> best_tail(size_t(m), std::numeric_limits<double>::infinity());
+  std::vector<int> best_at(size_t(m), 0);
+  std::vector<char> residual_met(size_t(m), 0), stagnated(size_t(m), 0);
+  // A right-hand side already below its threshold keeps x = 0: its whole error is round-off.
+  for (Index j = 0; j < m; ++j)
+    if (!active[size_t(j)]) residual_met[size_t(j)] = 1, tail[size_t(j)] = 0.0;
+  auto energy_target = [&]() {
+    double scale = 0.0;
+    for (Index j = 0; j < m; ++j) {
+      const double offset = size_t(j) < options.energy_offset.size() ? options.energy_offset[size_t(j)] : 0.0;
+      scale = std::max(scale, std::abs(offset - energy_sum[size_t(j)]));
+    }
+    return options.energy_tolerance * scale;
+  };
+  // ‖x − x_{k+1}‖²_H = Σ_{i>k} t_i ≈ t_k·ρ/(1 − ρ), with ρ the largest of the last one-step ratios
+  // t_i/t_{i−1} (the largest, not their mean, so that a slowing convergence is not extrapolated
+  // as a fast one). Infinite while the terms do not decrease.
+  auto tail_estimate = [&](const std::vector<double>& t) {
+    if (t.size() < 2) return std::numeric_limits<double>::infinity();
+    double rho = 0.0;
+    for (size_t i = 1; i < t.size(); ++i) rho = std::max(rho, t[i] / t[i - 1]);
+    if (!(rho < 1.0)) return std::numeric_limits<double>::infinity();
+    return t.back() * rho / (1.0 - rho);
+  };
 
   for (int it = 0; it < options.max_iterations; ++it) {
     if (std::none_of(active.begin(), active.end(), [](char a) { return a != 0; })) break;
@@ -71,8 +113,30 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
         alphas.push_back(alpha(j));
         betas.push_back(beta(j));
       }
+      const double term = alpha(j) * rz(j);  // α_k·r_kᵀz_k, with the r_k, z_k before this step
+      energy_sum[size_t(j)] += term;
+      auto& t = last_terms[size_t(j)];
+      t.push_back(term);
+      if (t.size() > size_t(kRatioTerms) + 1) t.erase(t.begin());
+      tail[size_t(j)] = tail_estimate(t);
       rz(j) = rz_new(j);
-      if (r_norm(j) <= threshold(j)) active[size_t(j)] = 0;
+      residual_met[size_t(j)] = r_norm(j) <= threshold(j);
+    }
+    const double target = control_energy ? energy_target() : 0.0;
+    for (Index j = 0; j < m; ++j) {
+      if (!active[size_t(j)] || !residual_met[size_t(j)]) continue;
+      if (!control_energy || tail[size_t(j)] <= target) {
+        active[size_t(j)] = 0;
+        continue;
+      }
+      // Still above the energy target with the residual met: stop once it stagnates.
+      if (tail[size_t(j)] < 0.5 * best_tail[size_t(j)]) {
+        best_tail[size_t(j)] = tail[size_t(j)];
+        best_at[size_t(j)] = it;
+      } else if (it - best_at[size_t(j)] > options.stagnation_window) {
+        active[size_t(j)] = 0;
+        stagnated[size_t(j)] = 1;
+      }
     }
     for (Index i = 0; i < n; ++i) P.row(i) = Z.row(i) + beta.cwiseProduct(P.row(i));
   }
@@ -81,6 +145,9 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
     report->iterations = iterations;
     report->residuals.assign(size_t(m), 0.0);
     report->converged = std::none_of(active.begin(), active.end(), [](char a) { return a != 0; });
+    report->stagnated = std::any_of(stagnated.begin(), stagnated.end(), [](char a) { return a != 0; });
+    report->error_energy = tail;
+    report->solution_energy = energy_sum;
     for (Index j = 0; j < m; ++j) report->residuals[size_t(j)] = b_norm(j) > 0 ? r_norm(j) / b_norm(j) : 0.0;
     // Lanczos tridiagonal of M⁻¹H from the CG coefficients (Saad, Iterative Methods, §6.7.3),
     // solved as a tridiagonal problem: O(k²) even when CG ran for thousands of iterations.

@@ -58,17 +58,9 @@ std::vector<int> relevant_components(LoadCases cases, int J) {
 }
 
 Matrix6d assemble_stiffness(LoadCases cases, const Matrix6d& columns, double* asymmetry) {
-  Matrix6d C = Matrix6d::Zero();
   if (asymmetry != nullptr) *asymmetry = 0;
-  if (cases == LoadCases::paper) {
-    const double C11 = columns(0, 0), C12 = 0.5 * (columns(1, 0) + columns(2, 0));
-    const double C44 = columns(5, 5);
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) C(i, j) = i == j ? C11 : C12;
-      C(i + 3, i + 3) = C44;
-    }
-    return C;
-  }
+  if (cases == LoadCases::paper)
+    return cubic_tensor(columns(0, 0), 0.5 * (columns(1, 0) + columns(2, 0)), columns(5, 5));
   if (asymmetry != nullptr) *asymmetry = (columns - columns.transpose()).cwiseAbs().maxCoeff();
   return 0.5 * (columns + columns.transpose());
 }

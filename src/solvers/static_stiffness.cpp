@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -83,6 +84,22 @@ void require_coordination(const Network& network) {
   }
 }
 
+// max|k| / median|k| over the springs (in the units of natural_units, where an angle spring's k
+// compares with a bond's). Assembling H rounds each 3×3 block to ε of its largest spring, which
+// perturbs the soft springs beside a stiff one by ≈ ε·contrast of their own size; the energy form
+// of C turns that into a relative error ≈ (ε·contrast)² (quadratic: C is stationary in U).
+double stiffness_contrast(const SpringSystem& system) {
+  std::vector<double> k;
+  k.reserve(system.bonds.size() + system.angles.size());
+  for (const auto& b : system.bonds) k.push_back(std::abs(b.stiffness));
+  for (const auto& a : system.angles) k.push_back(std::abs(a.stiffness));
+  if (k.empty()) return 1.0;
+  const double largest = *std::max_element(k.begin(), k.end());
+  auto middle = k.begin() + static_cast<std::ptrdiff_t>(k.size() / 2);
+  std::nth_element(k.begin(), middle, k.end());
+  return *middle > 0 ? largest / *middle : std::numeric_limits<double>::infinity();
+}
+
 bool has_negative_stiffness(const SpringSystem& system) {
   for (const auto& b : system.bonds)
     if (b.stiffness < 0) return true;
@@ -111,6 +128,62 @@ std::unique_ptr<internal::Preconditioner> make_preconditioner(const Network& net
   return std::make_unique<internal::TwoLevel>(H, std::move(aggregate), aggregates);
 }
 
+using StrainDirections = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+
+// Round-off in C beyond this relative size (springs whose contributions cancel) is refused: C would
+// have fewer than eight good digits.
+constexpr double kMaxRounding = 1e-8;
+
+StrainDirections strain_directions(Components components) {
+  if (components == Components::all) return Matrix6d::Identity();
+  StrainDirections S = StrainDirections::Zero(6, 3);
+  S(0, 0) = 1.0;               // ε_11
+  S(1, 1) = S(2, 1) = 1.0;     // ε_22 + ε_33
+  S(5, 2) = 1.0;               // ε_12 (engineering)
+  return S;
+}
+
+// V·C (or the cubic tensor of C11, C12, C44) from the products of the solved strains.
+Matrix6d stiffness_from_directions(Components components, const internal::RelaxedStiffness& r) {
+  if (components == Components::all) return r.solved;
+  // solved(0, 1) = s_0ᵀC s_1 = C_21 + C_31.
+  return cubic_tensor(r.solved(0, 0), 0.5 * r.solved(0, 1), r.solved(2, 2));
+}
+
+// Particles joined by springs, as a graph: more than one connected part means parts that move
+// against each other at no energy cost (a zero mode whatever the stiffnesses), which CHOLMOD
+// refuses as a singular H and CG would silently average over. Refused alike for every solver.
+void require_connected(const Network& network) {
+  const int n = network.particle_count();
+  std::vector<int> parent(static_cast<size_t>(n));
+  for (int p = 0; p < n; ++p) parent[size_t(p)] = p;
+  auto find = [&](int p) {
+    while (parent[size_t(p)] != p) p = parent[size_t(p)] = parent[size_t(parent[size_t(p)])];
+    return p;
+  };
+  auto join = [&](int a, int b) { parent[size_t(find(a))] = find(b); };
+  for (const auto& b : network.bonds()) join(b.i, b.j);
+  for (const auto& a : network.angles()) {
+    join(a.vertex, a.arm1);
+    join(a.vertex, a.arm2);
+  }
+  std::vector<int> size(static_cast<size_t>(n), 0);
+  for (int p = 0; p < n; ++p) ++size[size_t(find(p))];
+  std::vector<int> parts;
+  for (int p = 0; p < n; ++p)
+    if (size[size_t(p)] > 0) parts.push_back(size[size_t(p)]);
+  if (parts.size() <= 1) return;
+  std::sort(parts.begin(), parts.end(), std::greater<int>());
+  std::string sizes;
+  for (size_t k = 0; k < std::min<size_t>(parts.size(), 5); ++k)
+    sizes += (k ? ", " : "") + std::to_string(parts[k]);
+  if (parts.size() > 5) sizes += ", …";
+  throw UnstableLattice("the network falls apart into " + std::to_string(parts.size()) +
+                        " parts not joined by any spring (particles per part: " + sizes +
+                        "), so the lattice is floppy: the parts move against each other at no "
+                        "energy cost");
+}
+
 }  // namespace
 
 StiffnessResult static_stiffness(const Network& network, const StaticOptions& options) {
@@ -121,36 +194,45 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
                        " particles: the stiffness needs at least 2");
   if (!(options.cg_tolerance > 0 && options.cg_tolerance < 1))
     throw InvalidInput("cg_tolerance must lie in (0, 1)");
-  const SpringSystem system = internal::make_spring_system(network);
+  // Everything below works in units near 1 (powers of two: exact), whatever the network's units.
+  SpringSystem system = internal::make_spring_system(network);
+  const internal::UnitScale unit = internal::natural_units(system);
+  internal::rescale(system, unit);
   internal::require_stress_free(system);
   require_coordination(network);
+  require_connected(network);
 
   StiffnessResult result;
   StiffnessDiagnostics& diag = result.diagnostics;
   StiffnessTimings& time = result.timings;
-  const double volume = network.volume();
+  const double volume = system.box.prod();
+  const double promise = promised_relative_error(options);
 
   auto t = Clock::now();
   const internal::StrainResponse strain = internal::assemble_strain_response(system);
   time.born = seconds_since(t);
 
-  const std::vector<int> columns =
-      options.components == Components::all ? std::vector<int>{0, 1, 2, 3, 4, 5}
-                                            : std::vector<int>{0, 5};
-  Eigen::MatrixXd xi(strain.xi.rows() - 3, static_cast<Eigen::Index>(columns.size()));
-  for (size_t c = 0; c < columns.size(); ++c)
-    xi.col(static_cast<Eigen::Index>(c)) = strain.xi.col(columns[c]).tail(xi.rows());
+  // The strains solved for (columns of S). Cubic: ε_11, ε_22 + ε_33 and ε_12, so that C11 = C_11,
+  // C12 = (C_21 + C_31)/2 and C44 = C_66 all come from products of two solved strains
+  // (variational, error quadratic in the solver's), three right-hand sides instead of six.
+  const StrainDirections S = strain_directions(options.components);
+  const Eigen::Index m = S.cols();
+  Eigen::MatrixXd xi = (strain.xi * S).bottomRows(strain.xi.rows() - 3);  // particle 0 fixed
   diag.xi_norm = xi.norm();
 
-  const double scale = std::sqrt(hessian_scale(system) * std::max(strain.born.trace(), 0.0));
-  Eigen::MatrixXd relaxation = Eigen::MatrixXd::Zero(6, static_cast<Eigen::Index>(columns.size()));
-
+  const double scale = std::sqrt(hessian_scale(system)) * std::sqrt(std::max(strain.born.trace(), 0.0));
   const bool negative = has_negative_stiffness(system);
   const bool needs_relaxation = scale > 0 && diag.xi_norm > kNoRelaxation * scale;
+  internal::RelaxedStiffness relaxed;
+  Eigen::VectorXd solver_error = Eigen::VectorXd::Zero(m);  // estimated ‖e_c‖²_H per column
+  double promise_met = promise;  // the promise, raised to what double precision allows
   if (!needs_relaxation) {
     diag.relaxed = false;
     diag.solver = "none";
     diag.stability = "construction";
+    relaxed.solved = S.transpose() * strain.born * S;
+    relaxed.mixed = strain.born * S;
+    relaxed.rounding = 4.0 * std::numeric_limits<double>::epsilon() * relaxed.solved.diagonal().cwiseAbs();
     if (negative) {
       // Nothing to solve, but with negative stiffnesses only a factorisation shows that the
       // lattice is stable at all.
@@ -169,16 +251,111 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
     const internal::BlockSparse3 blocks = internal::assemble_hessian_blocks(system, 0);
     time.assemble = seconds_since(t);
     diag.hessian_nonzeros = 9 * blocks.blocks();
+    const long unknowns = static_cast<long>(blocks.rows());
 
     LinearSolver solver = options.solver;
     if (solver == LinearSolver::automatic) {
-      const long unknowns = static_cast<long>(blocks.rows());
       const bool small = unknowns < options.cg_min_unknowns;
       const bool prove = negative && unknowns <= options.cholmod_max_unknowns_negative;
       solver = (small || prove) ? LinearSolver::cholmod : LinearSolver::cg;
     }
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> born_columns = strain.born * S;
+    const Eigen::VectorXd born_diagonal = (S.transpose() * born_columns).diagonal();
 
-    Eigen::MatrixXd U, HU;
+    auto relative_solver_error = [&](const internal::RelaxedStiffness& r) {
+      const double c_scale = r.solved.diagonal().cwiseAbs().maxCoeff();
+      return c_scale > 0 ? solver_error.maxCoeff() / c_scale : std::numeric_limits<double>::infinity();
+    };
+    // The promise, or ten times the round-off of C itself where a tolerance asks for more than
+    // double precision can give.
+    auto achievable = [&](const internal::RelaxedStiffness& r) {
+      const double c_scale = r.solved.diagonal().cwiseAbs().maxCoeff();
+      return std::max(promise, c_scale > 0 ? 10.0 * r.rounding.maxCoeff() / c_scale : 0.0);
+    };
+    internal::MultiVector U, HU;
+    std::string cg_shortfall;  // why CG's answer was not good enough, when `auto` falls back
+    if (solver == LinearSolver::cg) {
+      diag.solver = "cg";
+      diag.stability = negative ? "cg-curvature" : "construction";
+      internal::BlockCgOptions cg;
+      cg.tolerance = options.cg_tolerance;
+      cg.absolute_floor = std::numeric_limits<double>::epsilon() * scale;
+      cg.max_iterations = options.cg_max_iterations;
+      // A quarter of the promise for CG's own estimate: the final check below also takes the
+      // residual bound, which can be the larger of the two.
+      cg.energy_tolerance = 0.25 * promise;
+      cg.energy_offset.assign(born_diagonal.data(), born_diagonal.data() + m);
+      t = Clock::now();
+      const std::unique_ptr<internal::Preconditioner> M = make_preconditioner(network, blocks, options);
+      time.analyse = seconds_since(t);
+      t = Clock::now();
+      const internal::MultiVector rhs = xi;
+      // CG, then the estimates of the error of its answer; while they exceed the promise and CG
+      // has not stagnated, CG goes on from its answer with tolerances ten times tighter.
+      constexpr int kRounds = 3;
+      for (int round = 0; round < kRounds; ++round) {
+        internal::BlockCgReport report;
+        U = internal::block_cg(blocks, *M, rhs, cg, &report, round > 0 ? &U : nullptr);
+        blocks.multiply(U, HU);
+        for (int i : report.iterations) diag.iterations += i;
+        diag.rcond = report.ritz_max > 0 ? report.ritz_min / report.ritz_max
+                                         : std::numeric_limits<double>::quiet_NaN();
+        // ‖e‖²_H = rᵀH⁻¹r ≤ rᵀM⁻¹r / λ_min(M⁻¹H) for the true residual r = Ξ − HU; λ_min is taken
+        // as Lanczos's smallest Ritz value (an upper estimate of it, close once CG has run a few
+        // dozen steps). Taken with CG's own tail estimate, which sees only the recurrence.
+        const internal::MultiVector residual = rhs - HU;
+        internal::MultiVector z;
+        M->apply(residual, z);
+        for (Eigen::Index c = 0; c < m; ++c) {
+          const double rz = residual.col(c).dot(z.col(c));
+          const double bound = report.ritz_min > 0 ? rz / report.ritz_min
+                                                   : std::numeric_limits<double>::infinity();
+          double tail = size_t(c) < report.error_energy.size() ? report.error_energy[size_t(c)]
+                                                              : std::numeric_limits<double>::infinity();
+          // Stagnated: the recurrence's terms are round-off and no longer extrapolate; the true
+          // residual's bound then carries the estimate alone.
+          if (report.stagnated && !std::isfinite(tail)) tail = 0.0;
+          solver_error(c) = std::max(bound, tail);
+        }
+        if (!report.converged) {
+          cg_shortfall = "conjugate gradients did not reach the tolerance " + general(cg.tolerance) +
+                         " and the promised accuracy of C in " + std::to_string(diag.iterations) +
+                         " iterations (summed over " + std::to_string(m) + " strains)";
+          break;
+        }
+        relaxed = internal::relaxed_stiffness(system, S, U, 0);
+        const double estimate = relative_solver_error(relaxed);
+        if (estimate <= achievable(relaxed)) break;
+        if (report.stagnated) {
+          cg_shortfall = "conjugate gradients stagnated at an estimated relative error of C of " +
+                         general(estimate) + ", above the promised " + general(achievable(relaxed)) +
+                         " (after " + std::to_string(diag.iterations) + " iterations summed over " +
+                         std::to_string(m) + " strains)";
+          break;
+        }
+        cg.tolerance *= 0.1;
+        cg.energy_tolerance *= 0.1;
+        if (round + 1 == kRounds)
+          cg_shortfall = "the estimated relative error of C from conjugate gradients, " + general(estimate) +
+                         ", is above the promised " + general(achievable(relaxed));
+      }
+      time.solve = seconds_since(t);
+    }
+    if (solver == LinearSolver::cg) {
+      if (!cg_shortfall.empty()) {
+        const bool fallback = options.solver == LinearSolver::automatic &&
+                              unknowns <= options.cholmod_fallback_max_unknowns;
+        if (!fallback)
+          throw SolverFailure(cg_shortfall + (options.solver == LinearSolver::automatic
+                                                  ? "; the lattice is too large (" + std::to_string(unknowns) +
+                                                        " unknowns) for the CHOLMOD fallback (at most " +
+                                                        std::to_string(options.cholmod_fallback_max_unknowns) + ")"
+                                                  : std::string("; try --solver cholmod")) +
+                              " (strong stiffness contrast or a nearly floppy lattice slows CG)");
+        diag.fallback = cg_shortfall;
+        solver = LinearSolver::cholmod;
+      }
+    }
     if (solver == LinearSolver::cholmod) {
       diag.solver = "cholmod";
       diag.stability = "cholesky";
@@ -187,71 +364,63 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
       time.assemble += seconds_since(t);
       internal::CholmodFactor factor(H, options.ordering);
       const auto& s = factor.statistics();
-      time.analyse = s.analyse_seconds;
+      time.analyse += s.analyse_seconds;
       time.factorize = s.factorize_seconds;
       diag.rcond = s.rcond;
       diag.factor_nonzeros = static_cast<long>(s.factor_nonzeros);
       diag.factor_flops = s.flops;
       t = Clock::now();
-      U = factor.solve(xi);
-      HU = H.selfadjointView<Eigen::Upper>() * U;
+      Eigen::MatrixXd X = factor.solve(xi);
+      // Iterative refinement: the correction D = H⁻¹r solves for the error itself, so rᵀD =
+      // ‖e‖²_H is the error of U before the correction (an upper estimate after it). Up to four
+      // steps, until that is far below the promise (one suffices unless H is very ill-conditioned).
+      const double c_scale = (born_diagonal - (xi.transpose() * X).diagonal()).cwiseAbs().maxCoeff();
+      for (int step = 0; step < 4; ++step) {
+        const Eigen::MatrixXd r = xi - H.selfadjointView<Eigen::Upper>() * X;
+        const Eigen::MatrixXd D = factor.solve(r);
+        for (Eigen::Index c = 0; c < m; ++c) solver_error(c) = std::abs(r.col(c).dot(D.col(c)));
+        X += D;
+        if (solver_error.maxCoeff() <= 1e-3 * promise * c_scale) break;
+      }
+      U = X;
+      blocks.multiply(U, HU);
       time.solve = seconds_since(t);
-    } else {
-      diag.solver = "cg";
-      diag.stability = negative ? "cg-curvature" : "construction";
-      internal::BlockCgOptions cg;
-      cg.tolerance = options.cg_tolerance;
-      cg.absolute_floor = std::numeric_limits<double>::epsilon() * scale;
-      cg.max_iterations = options.cg_max_iterations;
-      internal::BlockCgReport report;
-      t = Clock::now();
-      const std::unique_ptr<internal::Preconditioner> M = make_preconditioner(network, blocks, options);
-      time.analyse = seconds_since(t);
-      t = Clock::now();
-      const internal::MultiVector rhs = xi;
-      const internal::MultiVector solution = internal::block_cg(blocks, *M, rhs, cg, &report);
-      internal::MultiVector product;
-      blocks.multiply(solution, product);
-      U = solution;
-      HU = product;
-      time.solve = seconds_since(t);
-      for (int i : report.iterations) diag.iterations += i;
-      diag.rcond = report.ritz_max > 0 ? report.ritz_min / report.ritz_max
-                                       : std::numeric_limits<double>::quiet_NaN();
-      if (!report.converged)
-        throw SolverFailure("conjugate gradients did not reach the tolerance " +
-                            general(options.cg_tolerance) + " in " +
-                            std::to_string(options.cg_max_iterations) +
-                            " iterations: the lattice may be nearly floppy; try --solver cholmod");
+      relaxed = internal::relaxed_stiffness(system, S, U, 0);
+      const double estimate = relative_solver_error(relaxed);
+      if (!(estimate <= achievable(relaxed)))
+        throw SolverFailure("the estimated relative error of C after CHOLMOD and iterative refinement, " +
+                            general(estimate) + ", is above the promised " + general(achievable(relaxed)) +
+                            ": H is too ill-conditioned for double precision (rcond " + general(s.rcond) + ")");
     }
     diag.residual = (HU - xi).norm() / diag.xi_norm;
-    // Column b of ΞᵀH⁻¹Ξ is Ξᵀ·U_b. Between solved strains use 2ΞᵀU − Uᵀ(HU) instead: it equals
-    // the same with an error quadratic in the error of U (the relaxation energy is stationary at
-    // the exact U), where ΞᵀU alone is linear in it.
-    const Eigen::MatrixXd xi_all = strain.xi.bottomRows(xi.rows());
-    relaxation = xi_all.transpose() * U;
-    const Eigen::MatrixXd variational = 2.0 * xi.transpose() * U - U.transpose() * HU;
-    for (size_t a = 0; a < columns.size(); ++a)
-      for (size_t b = 0; b < columns.size(); ++b)
-        relaxation(columns[a], static_cast<Eigen::Index>(b)) =
-            variational(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+    promise_met = achievable(relaxed);
   }
 
   t = Clock::now();
-  Matrix6d C;
-  if (options.components == Components::all) {
-    C = (strain.born - relaxation) / volume;
-  } else {
-    // Columns ε_11 and ε_12 (engineering): C11 = C_11, C12 = mean(C_21, C_31), C44 = C_66.
-    const Eigen::VectorXd c1 = (strain.born.col(0) - relaxation.col(0)) / volume;
-    const Eigen::VectorXd c6 = (strain.born.col(5) - relaxation.col(1)) / volume;
-    const double C11 = c1(0), C12 = 0.5 * (c1(1) + c1(2)), C44 = c6(5);
-    C.setZero();
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) C(i, j) = (i == j) ? C11 : C12;
-      C(i + 3, i + 3) = C44;
-    }
+  // Back to the network's units: C scales as stiffness/length (powers of two: exact).
+  const double to_user = unit.stiffness / unit.length / volume;
+  Matrix6d C = stiffness_from_directions(options.components, relaxed) * to_user;
+  const double c_scale = relaxed.solved.diagonal().cwiseAbs().maxCoeff();
+  diag.solver_error = c_scale > 0 ? solver_error.maxCoeff() / c_scale : 0.0;
+  if (diag.relaxed) {
+    const double assembly = 4.0 * std::numeric_limits<double>::epsilon() * stiffness_contrast(system);
+    diag.solver_error += assembly * assembly;
+    if (!(diag.solver_error <= promise_met))
+      throw SolverFailure("the stiffness contrast of the springs (largest/median " +
+                          general(stiffness_contrast(system)) + ") limits C in double precision to a relative "
+                          "accuracy of about " + general(diag.solver_error) + ", above the promised " +
+                          general(promise_met));
   }
+  diag.rounding_error = c_scale > 0 ? relaxed.rounding.maxCoeff() / c_scale : 0.0;
+  diag.error_estimate = diag.solver_error + diag.rounding_error;
+  diag.xi_norm *= unit.stiffness * unit.length;
+  if (!C.allFinite())
+    throw InvalidInput("the stiffness C overflows double precision in the network's units (stiffness "
+                       "scale " + general(unit.stiffness) + ", length scale " + general(unit.length) +
+                       "): choose units nearer 1");
+  if (!(diag.rounding_error <= kMaxRounding))
+    throw SolverFailure("round-off limits C to a relative accuracy of " + general(diag.rounding_error) +
+                        " (above " + general(kMaxRounding) + "): the springs' contributions cancel");
   diag.asymmetry = (C - C.transpose()).cwiseAbs().maxCoeff();
   result.C = 0.5 * (C + C.transpose());
   diag.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<Matrix6d>(result.C).eigenvalues()(0);
@@ -262,6 +431,10 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
                           "): the lattice is mechanically unstable");
   time.total = seconds_since(start);
   return result;
+}
+
+double promised_relative_error(const StaticOptions& options) {
+  return 100.0 * options.cg_tolerance * options.cg_tolerance;
 }
 
 }  // namespace qrl

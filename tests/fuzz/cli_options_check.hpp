@@ -59,12 +59,12 @@ struct StiffnessCli {
     numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
                      "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
     numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
-    numbers.add_real(app, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", "cL > 0", [](double v) { return v > 0; }, true);
-    numbers.add_real(app, "--d", lattice.d, "nearest-neighbour distance d (length unit)", "d > 0", [](double v) { return v > 0; }, true);
+    numbers.add_real(app, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", "1e-50 <= cL <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
+    numbers.add_real(app, "--d", lattice.d, "nearest-neighbour distance d (length unit)", "1e-50 <= d <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
     numbers.add_real(app, "--mass", mass, "particle mass m (dynamic method)", "mass > 0", [](double v) { return v > 0; }, false);
     numbers.add_real(app, "--cphi0", lattice.c_phi0,
                      "angular stiffness c_phi0, in units of cL*d^2 (0: no angle springs)",
-                     "any finite real", [](double) { return true; }, true);
+                     "-1e8 <= cphi0 <= 1e8", [](double v) { return std::abs(v) <= 1e8; }, true);
     numbers.add_real(app, "--lmin", lattice.L_min,
                      "angle springs on triangles with all sides in (lmin, acut), in units of d",
                      "0 <= lmin <= acut", [](double v) { return v >= 0; }, true);
