@@ -27,8 +27,10 @@
 #include <Eigen/IterativeLinearSolvers>
 
 #include "io/atomic_file.hpp"
+#include "io/output_paths.hpp"
 #include "mechanics/linear_response.hpp"
 #include "qrl/cross_checks.hpp"
+#include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
 
@@ -248,6 +250,13 @@ int main(int argc, char** argv) {
   app.add_option("--max-cholmod-cells", max_cholmod, "skip CHOLMOD above this N")->capture_default_str();
   app.add_option("--csv", csv, "write the rows as CSV");
   CLI11_PARSE(app, argc, argv);
+  try {
+    qrl::internal::check_file_options(app, {}, {"--csv"});
+  } catch (const qrl::InvalidInput& e) {
+    std::cerr << "qrl-bench: invalid input: " << e.what() << "\n";
+    return 2;
+  }
+  qrl::internal::remove_temporaries_on_signals();
 
   std::cout << "BLAS in use: " << blas_in_use() << "\n";
   std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, tol, p.c_phi0);

@@ -8,23 +8,18 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <csignal>
 #include <iostream>
 #include <string>
 #include <unistd.h>
 
 #include "io/atomic_file.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/output_paths.hpp"
 #include "qrl/calibration.hpp"
 #include "qrl/error.hpp"
 #include "solvers/sweep_table.hpp"
 
 namespace {
-
-extern "C" void on_signal(int signal) {
-  qrl::internal::remove_pending_temporaries();
-  ::_exit(128 + signal);
-}
 
 nlohmann::json statistic_json(const qrl::Statistic& s) {
   return {{"mean", s.mean}, {"std", s.std}, {"sem", s.sem}};
@@ -107,6 +102,7 @@ int run(int argc, char** argv) {
     std::cerr << "qrl-calibrate: " << e.what() << " (see --help for every option and its allowed range)\n";
     return 2;
   }
+  qrl::internal::check_file_options(app, {}, {"--json"});
   numbers.convert();
   if (app.count("--nu") == 0) throw qrl::InvalidInput("--nu is required: the target Poisson's ratio, -1 < nu < 0.5");
   if (app.count("--E") > 0 && app.count("--cL") > 0)
@@ -190,8 +186,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  qrl::internal::remove_temporaries_on_signals();
   try {
     return run(argc, argv);
   } catch (const qrl::InvalidInput& e) {

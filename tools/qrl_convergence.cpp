@@ -51,7 +51,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
@@ -67,6 +66,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/output_paths.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -76,11 +76,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-extern "C" void on_signal(int signal) {
-  qrl::internal::remove_pending_temporaries();
-  ::_exit(128 + signal);
-}
 
 // CG preconditioner choice, where StaticOptions has one (cg_preconditioner); otherwise CG is
 // block Jacobi.
@@ -532,6 +527,7 @@ int run(int argc, char** argv) {
     std::cerr << "qrl-convergence: " << e.what() << " (see --help)\n";
     return 2;
   }
+  qrl::internal::check_file_options(app, {"--from-csv"}, {"--csv", "--png"});
   numbers.convert();
   if (!from_csv.empty()) {
     if (png.empty()) throw qrl::InvalidInput("--from-csv needs --png");
@@ -891,8 +887,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  qrl::internal::remove_temporaries_on_signals();
   try {
     return run(argc, argv);
   } catch (const qrl::InvalidInput& e) {

@@ -23,7 +23,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -33,6 +32,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/output_paths.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -44,11 +44,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-
-extern "C" void on_signal(int signal) {
-  qrl::internal::remove_pending_temporaries();
-  ::_exit(128 + signal);
-}
 
 double relative(const qrl::Matrix6d& a, const qrl::Matrix6d& b) {
   return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
@@ -749,6 +744,7 @@ int run(int argc, char** argv) {
     std::cerr << "qrl-extreme: " << e.what() << " (see --help)\n";
     return 2;
   }
+  qrl::internal::check_file_options(app, {}, {"--markdown"});
   numbers.convert();
   std::vector<int> bisect_cells;
   {
@@ -798,8 +794,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  qrl::internal::remove_temporaries_on_signals();
   try {
     return run(argc, argv);
   } catch (const qrl::InvalidInput& e) {

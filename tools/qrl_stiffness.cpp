@@ -9,7 +9,6 @@
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <climits>
-#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -22,6 +21,7 @@
 #include "io/export_vtk.hpp"
 #include "io/export_xyz.hpp"
 #include "io/json_report.hpp"
+#include "io/output_paths.hpp"
 #include "io/table.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/ensemble.hpp"
@@ -30,11 +30,6 @@
 #include "qrl/network_io.hpp"
 
 namespace {
-
-extern "C" void on_signal(int signal) {
-  qrl::internal::remove_pending_temporaries();
-  ::_exit(128 + signal);
-}
 
 // --method dynamic|nonlinear: the cross-checks of qrl/cross_checks.hpp, one realization after the
 // other, in the shape of a static ensemble result (so the table and the JSON keys are the same).
@@ -199,6 +194,9 @@ int run(int argc, char** argv) {
     std::cerr << "qrl-stiffness: " << e.what() << " (see --help for every option and its allowed range)\n";
     return 2;
   }
+  qrl::internal::check_file_options(app, {"--network"},
+                                    {"--json", "--write-network", "--write-lammps", "--write-xyz",
+                                     "--write-vtk", "--history"});
 
   numbers.convert();  // throws qrl::InvalidInput naming the option and its range
   solver.components = components == "cubic" ? qrl::Components::cubic : qrl::Components::all;
@@ -369,8 +367,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  qrl::internal::remove_temporaries_on_signals();
   try {
     return run(argc, argv);
   } catch (const qrl::InvalidInput& e) {

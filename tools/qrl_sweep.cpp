@@ -6,7 +6,6 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -16,17 +15,13 @@
 
 #include "io/atomic_file.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/output_paths.hpp"
 #include "io/sweep_plot.hpp"
 #include "qrl/error.hpp"
 #include "qrl/sweep.hpp"
 #include "solvers/sweep_table.hpp"
 
 namespace {
-
-extern "C" void on_signal(int signal) {
-  qrl::internal::remove_pending_temporaries();
-  ::_exit(128 + signal);
-}
 
 std::vector<std::string> split(const std::string& text, char by) {
   std::vector<std::string> parts;
@@ -174,6 +169,7 @@ int run(int argc, char** argv) {
     std::cerr << "qrl-sweep: " << e.what() << " (see --help for every option and its allowed range)\n";
     return 2;
   }
+  qrl::internal::check_file_options(app, {"--replot"}, {"--csv", "--realizations-csv", "--plot"});
   numbers.convert();
 
   std::vector<double> hlines, crossings;
@@ -283,8 +279,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  qrl::internal::remove_temporaries_on_signals();
   try {
     return run(argc, argv);
   } catch (const qrl::InvalidInput& e) {

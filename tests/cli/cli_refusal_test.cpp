@@ -3,8 +3,15 @@
 // message that names the option (or the file and its line) and what is allowed, and no output:
 // --json and --write-network files that already exist keep their content, nothing new appears in
 // the folder (no temporary file either). Values exactly at a boundary are accepted.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -220,6 +227,136 @@ TEST(RefusesNetworkFile, WritesNoExportEither) {
   for (const char* f : {"out.json", "net.txt", "out.lammps", "out.xyz", "out.vtk"})
     EXPECT_EQ(slurp(dir / f), kOldJson) << f;
   EXPECT_EQ(names_in(dir.path()).size(), 6u);
+}
+
+// Outputs never destroy (issue 11): an output that is an input or another output, an empty name,
+// a value that looks like an option, a directory or a missing folder is refused with exit code 2
+// before any work, by every tool, and every file in the folder stays as it was. The folder holds
+// in.qrl (a network), old.json, old.csv and link.qrl -> in.qrl.
+struct PathRefusal {
+  const char* name;
+  const char* tool;
+  std::vector<std::string> args;
+  std::string message;
+};
+std::ostream& operator<<(std::ostream& os, const PathRefusal& r) { return os << r.name; }
+
+class RefusesFilePath : public ::testing::TestWithParam<PathRefusal> {};
+
+TEST_P(RefusesFilePath, WithExitCode2BeforeAnyWorkAndTouchesNothing) {
+  const PathRefusal& r = GetParam();
+  TempDir dir;
+  const std::string network = network_with(0, "");
+  spit(dir / "in.qrl", network);
+  spit(dir / "old.json", kOldJson);
+  spit(dir / "old.csv", "old,csv\n");
+  std::filesystem::create_symlink("in.qrl", dir / "link.qrl");
+  // A tool that did not refuse would compute (seconds to minutes): the limit ends it.
+  const auto o = run_tool(r.args, dir.path().string(), {}, std::chrono::seconds(60),
+                          qrl_cli_test::tool_path(r.tool));
+  ASSERT_TRUE(o.exited && o.exit_code == 2) << o.describe();
+  EXPECT_NE(o.err.find(r.message), std::string::npos) << r.message << "\n" << o.err;
+  EXPECT_EQ(o.out, "");
+  EXPECT_EQ(slurp(dir / "in.qrl"), network);
+  EXPECT_EQ(slurp(dir / "old.json"), kOldJson);
+  EXPECT_EQ(slurp(dir / "old.csv"), "old,csv\n");
+  EXPECT_TRUE(std::filesystem::is_symlink(dir / "link.qrl"));
+  EXPECT_EQ(names_in(dir.path()), (std::set<std::string>{"in.qrl", "old.json", "old.csv", "link.qrl"}));
+}
+
+const std::vector<std::string> kSweep = {"--param", "kdev", "--values", "0.3", "--cells", "3",
+                                         "--realizations", "1", "-q"};
+std::vector<std::string> sweep(std::vector<std::string> extra) {
+  std::vector<std::string> args = kSweep;
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Outputs, RefusesFilePath,
+    ::testing::Values(
+        PathRefusal{"StiffnessJsonIsTheNetwork", "qrl-stiffness", {"--network", "in.qrl", "--json", "in.qrl"},
+                    "--json = 'in.qrl' is the input --network 'in.qrl': writing it would destroy the input"},
+        PathRefusal{"StiffnessDotSlashIsTheSameFile", "qrl-stiffness", {"--network", "in.qrl", "--write-network", "./in.qrl"},
+                    "--write-network = './in.qrl' is the input --network 'in.qrl'"},
+        PathRefusal{"StiffnessALinkToTheNetwork", "qrl-stiffness", {"--network", "in.qrl", "--write-vtk", "link.qrl"},
+                    "--write-vtk = 'link.qrl' is the input --network 'in.qrl'"},
+        PathRefusal{"StiffnessTwoOutputsTheSame", "qrl-stiffness", small({"--json", "old.json", "--write-xyz", "old.json"}),
+                    "--write-xyz = 'old.json' is the same file as --json 'old.json'"},
+        PathRefusal{"StiffnessTwoOutputsTheSameFile", "qrl-stiffness", small({"--json", "old.json", "--history", "./old.json", "--method", "dynamic"}),
+                    "--history = './old.json' is the same file as --json 'old.json'"},
+        PathRefusal{"StiffnessEmptyNetwork", "qrl-stiffness", {"--network", "", "-q"}, "--network is empty: allowed is a file name"},
+        PathRefusal{"StiffnessEmptyJson", "qrl-stiffness", small({"--json", ""}), "--json is empty: allowed is a file name"},
+        PathRefusal{"StiffnessEmptyWriteNetwork", "qrl-stiffness", small({"--write-network", ""}), "--write-network is empty"},
+        PathRefusal{"StiffnessJsonLooksLikeAnOption", "qrl-stiffness", small({"--json", "-q"}),
+                    "--json = '-q' looks like an option, not a file name: allowed is a file name (write ./-q"},
+        PathRefusal{"StiffnessJsonDash", "qrl-stiffness", small({"--json", "-"}), "--json = '-': allowed is a file name"},
+        PathRefusal{"StiffnessJsonIsADirectory", "qrl-stiffness", small({"--json", "."}), "--json = '.' is a directory"},
+        PathRefusal{"StiffnessJsonInAMissingFolder", "qrl-stiffness", small({"--json", "no/such/out.json"}),
+                    "--json = 'no/such/out.json': the folder 'no/such' does not exist"},
+        PathRefusal{"SweepCsvLooksLikeAnOption", "qrl-sweep", sweep({"--csv", "--quiet"}), "--csv = '--quiet' looks like an option"},
+        PathRefusal{"SweepTwoOutputsTheSame", "qrl-sweep", sweep({"--csv", "old.csv", "--realizations-csv", "./old.csv"}),
+                    "--realizations-csv = './old.csv' is the same file as --csv 'old.csv'"},
+        PathRefusal{"SweepPlotIsTheReplot", "qrl-sweep", {"--replot", "old.csv", "--plot", "./old.csv"},
+                    "--plot = './old.csv' is the input --replot 'old.csv'"},
+        PathRefusal{"SweepEmptyPlot", "qrl-sweep", sweep({"--plot", ""}), "--plot is empty"},
+        PathRefusal{"ConvergencePngIsTheCsv", "qrl-convergence", {"--from-csv", "old.csv", "--png", "old.csv"},
+                    "--png = 'old.csv' is the input --from-csv 'old.csv'"},
+        PathRefusal{"ConvergenceCsvAndPngTheSame", "qrl-convergence", {"--cells", "3", "--csv", "old.csv", "--png", "./old.csv"},
+                    "--png = './old.csv' is the same file as --csv 'old.csv'"},
+        PathRefusal{"ConvergenceEmptyCsv", "qrl-convergence", {"--cells", "3", "--csv", ""}, "--csv is empty"},
+        PathRefusal{"CalibrateJsonLooksLikeAnOption", "qrl-calibrate", {"--nu", "0.1", "--cells", "3", "--json", "-q"},
+                    "--json = '-q' looks like an option"},
+        PathRefusal{"ExtremeEmptyMarkdown", "qrl-extreme", {"--markdown", ""}, "--markdown is empty"},
+        PathRefusal{"BenchCsvIsADirectory", "qrl-bench", {"--cells", "3", "--csv", "."}, "--csv = '.' is a directory"}),
+    [](const ::testing::TestParamInfo<PathRefusal>& info) { return std::string(info.param.name); });
+
+// The same checks let distinct files through: a network read and written under other names (and
+// a second run with the written file as input), with both outputs new.
+TEST(FilePaths, DistinctFilesAreAccepted) {
+  TempDir dir;
+  auto o = run_tool(small({"--write-network", "a.qrl", "-q"}), dir.path().string());
+  ASSERT_TRUE(o.exited && o.exit_code == 0) << o.describe();
+  o = run_tool({"--network", "a.qrl", "--json", "./b.json", "--write-network", "b.qrl", "-q"},
+               dir.path().string());
+  ASSERT_TRUE(o.exited && o.exit_code == 0) << o.describe();
+  EXPECT_EQ(slurp(dir / "b.qrl"), slurp(dir / "a.qrl"));
+  EXPECT_NE(slurp(dir / "b.json").find("\"realizations\""), std::string::npos);
+  EXPECT_EQ(names_in(dir.path()), (std::set<std::string>{"a.qrl", "b.json", "b.qrl"}));
+}
+
+// A FIFO or device as output is written in place (never replaced by a regular file), and a write
+// error names the file, the system's reason and the outputs already written. The FIFO comes
+// first: only a tool that writes it in place is given /dev/full of the system.
+TEST(FilePaths, AFifoIsWrittenInPlaceAndAWriteErrorSaysWhatWasWritten) {
+  TempDir dir;
+  const std::string fifo = dir / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  // Held open for reading and writing, so that the tool's open does not wait for a reader; the
+  // JSON of one N = 3 realization (a few kB) fits the pipe's buffer.
+  const int fd = ::open(fifo.c_str(), O_RDWR | O_NONBLOCK);
+  ASSERT_GE(fd, 0);
+  auto o = run_tool(small({"--json", "pipe", "-q"}), dir.path().string());
+  std::string piped;
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(fd, buffer, sizeof buffer)) > 0;) piped.append(buffer, static_cast<size_t>(n));
+  ::close(fd);
+  ASSERT_TRUE(o.exited && o.exit_code == 0) << o.describe();
+  struct stat st {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  ASSERT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
+  EXPECT_NE(piped.find("\"realizations\""), std::string::npos) << piped;
+
+  if (::stat("/dev/full", &st) != 0 || !S_ISCHR(st.st_mode)) GTEST_SKIP() << "no /dev/full here";
+  o = run_tool(small({"--json", "a.json", "--write-network", "/dev/full", "-q"}), dir.path().string());
+  EXPECT_TRUE(o.exited && o.exit_code == 1) << o.describe();
+  EXPECT_NE(o.err.find("cannot write '/dev/full': " + std::string(std::strerror(ENOSPC)) +
+                       " (already written: a.json)"),
+            std::string::npos)
+      << o.err;
+  ASSERT_EQ(::stat("/dev/full", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  EXPECT_NE(slurp(dir / "a.json").find("\"realizations\""), std::string::npos);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// An interrupted qrl-stiffness (SIGINT, SIGTERM) leaves what was there: output files that existed
+// An interrupted qrl-stiffness (SIGINT, SIGTERM, SIGHUP) leaves what was there: output files that existed
 // keep their content, no temporary file (.out.json.tmp.*) remains, and the exit status is not 0.
 // The run is long (N = 14, 50 realizations: minutes), so the signal arrives while it computes;
 // an interruption inside a write is tested on the library level (tests/io/atomic_file_test.cpp),
@@ -50,9 +50,13 @@ TEST_P(Interrupted, LeavesTheOldFilesAndNoTemporaries) {
   EXPECT_EQ(names_in(dir.path()), (std::set<std::string>{"out.json", "net.txt"}));
 }
 
-INSTANTIATE_TEST_SUITE_P(Signals, Interrupted, ::testing::Values(SIGINT, SIGTERM),
+// SIGHUP: the terminal closed (the tools install one handler, qrl::internal::
+// remove_temporaries_on_signals, for all three).
+INSTANTIATE_TEST_SUITE_P(Signals, Interrupted, ::testing::Values(SIGINT, SIGTERM, SIGHUP),
                          [](const ::testing::TestParamInfo<int>& info) {
-                           return std::string(info.param == SIGINT ? "SIGINT" : "SIGTERM");
+                           return std::string(info.param == SIGINT    ? "SIGINT"
+                                              : info.param == SIGTERM ? "SIGTERM"
+                                                                      : "SIGHUP");
                          });
 
 // Without any output file given, an interrupted run also just stops with a non-zero status.

@@ -1,6 +1,6 @@
 #pragma once
-// Runs the built qrl-stiffness (QRL_BINARY_DIR "/qrl-stiffness") as a user would, for the tests in
-// tests/cli/: fork + execv with the arguments given (no shell), optional environment changes and
+// Runs the built qrl-stiffness (QRL_BINARY_DIR "/qrl-stiffness", or another tool of the build) as a
+// user would, for the tests in tests/cli/: fork + execv with the arguments given (no shell), optional environment changes and
 // working directory, stdout and stderr captured to files, a wall-clock limit. Also a temporary
 // folder that removes itself, and small file helpers.
 #include <fcntl.h>
@@ -25,6 +25,9 @@
 namespace qrl_cli_test {
 
 inline const std::string kTool = QRL_BINARY_DIR "/qrl-stiffness";
+
+// The built tool of that name, e.g. tool_path("qrl-sweep") (tests/CMakeLists.txt builds it first).
+inline std::string tool_path(const std::string& name) { return QRL_BINARY_DIR "/" + name; }
 
 inline std::string slurp(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -87,11 +90,11 @@ struct Outcome {
   }
 };
 
-// A running qrl-stiffness; its output goes to files in a private folder.
+// A running qrl-stiffness (or `tool`); its output goes to files in a private folder.
 class Process {
  public:
   Process(const std::vector<std::string>& args, const std::string& cwd = "",
-          const Environment& env = {})
+          const Environment& env = {}, const std::string& tool = kTool)
       : capture_() {
     out_path_ = capture_ / "stdout";
     err_path_ = capture_ / "stderr";
@@ -109,10 +112,10 @@ class Process {
       for (const auto& name : env.unset) ::unsetenv(name.c_str());
       if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(126);
       std::vector<char*> argv;
-      argv.push_back(const_cast<char*>(kTool.c_str()));
+      argv.push_back(const_cast<char*>(tool.c_str()));
       for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
       argv.push_back(nullptr);
-      ::execv(kTool.c_str(), argv.data());
+      ::execv(tool.c_str(), argv.data());
       ::_exit(127);
     }
   }
@@ -188,8 +191,9 @@ class Process {
 
 inline Outcome run_tool(const std::vector<std::string>& args, const std::string& cwd = "",
                         const Environment& env = {},
-                        std::chrono::duration<double> limit = std::chrono::seconds(300)) {
-  Process p(args, cwd, env);
+                        std::chrono::duration<double> limit = std::chrono::seconds(300),
+                        const std::string& tool = kTool) {
+  Process p(args, cwd, env, tool);
   return p.wait(limit);
 }
 

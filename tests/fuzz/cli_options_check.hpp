@@ -25,6 +25,7 @@
 
 #include "fuzz/violation.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/output_paths.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
@@ -126,8 +127,11 @@ inline CliOutcome check_cli_arguments(const std::vector<std::string>& args) {
     return CliOutcome::parse_error;
   }
 
-  // The checks after parsing, in the tool's order.
+  // The checks after parsing, in the tool's order (the file options' only look at the file system).
   try {
+    qrl::internal::check_file_options(app, {"--network"},
+                                      {"--json", "--write-network", "--write-lammps", "--write-xyz",
+                                       "--write-vtk", "--history"});
     try {
       numbers.convert();
     } catch (const qrl::InvalidInput& e) {
@@ -178,6 +182,10 @@ inline CliOutcome check_cli_arguments(const std::vector<std::string>& args) {
   require(solver_name == "auto" || solver_name == "cholmod" || solver_name == "cg", "solver not in its set");
   require(method == "static" || method == "dynamic" || method == "nonlinear", "method not in its set");
   require(load_cases == "paper" || load_cases == "all", "load-cases not in its set");
+  for (const char* flag : {"--network", "--json", "--write-network", "--write-lammps", "--write-xyz",
+                           "--write-vtk", "--history"})
+    for (const auto& value : app.get_option(flag)->results())
+      require(!value.empty() && value[0] != '-', std::string(flag) + " accepted an empty or option-like name");
   return CliOutcome::accepted;
 }
 

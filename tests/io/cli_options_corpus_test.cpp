@@ -75,6 +75,12 @@ TEST(CliOptionsRules, OutcomesOfTypicalArguments) {
   EXPECT_EQ(check_cli_arguments({"--method", "dynamic", "--strain", "0.01"}), CliOutcome::accepted);
   EXPECT_EQ(check_cli_arguments({"--seed", "18446744073709551615"}), CliOutcome::accepted);
   EXPECT_EQ(check_cli_arguments({"--seed", "18446744073709551616"}), CliOutcome::invalid_input);
+  // File names (issue 11): empty, option-like, a directory, an output that is the input.
+  EXPECT_EQ(check_cli_arguments({"--json", ""}), CliOutcome::invalid_input);
+  EXPECT_EQ(check_cli_arguments({"--json", "-q"}), CliOutcome::invalid_input);
+  EXPECT_EQ(check_cli_arguments({"--write-vtk", "/"}), CliOutcome::invalid_input);
+  EXPECT_EQ(check_cli_arguments({"--network", "x", "--json", "./x"}), CliOutcome::invalid_input);
+  EXPECT_EQ(check_cli_arguments({"--network", "x", "--json", "y"}), CliOutcome::accepted);
 }
 
 TEST(CliOptionsRules, ArgumentsAreLinesOfTheInput) {
