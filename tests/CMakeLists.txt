@@ -19,9 +19,10 @@ foreach(src ${test_sources})
   endif()
   target_compile_definitions(${name} PRIVATE
     QRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" QRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  # tests/cli/ run the built qrl-stiffness (QRL_BINARY_DIR "/qrl-stiffness").
+  # tests/cli/ run the built tools (QRL_BINARY_DIR "/qrl-stiffness", ...).
   if(stage STREQUAL "cli")
-    add_dependencies(${name} qrl-stiffness)
+    # (homogenization-example is defined later, by cmake/install.cmake; its test skips without it.)
+    add_dependencies(${name} qrl-stiffness qrl-sweep qrl-convergence qrl-bench qrl-bench-lattice)
   endif()
   if(stage STREQUAL "slow")
     set(label slow)

@@ -55,7 +55,6 @@
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -66,7 +65,9 @@
 #include <vector>
 
 #include "io/atomic_file.hpp"
+#include "io/child_process.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/gnuplot.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -78,6 +79,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 extern "C" void on_signal(int signal) {
+  qrl::internal::kill_child_processes();  // gnuplot first: it writes into the plot folder
+  qrl::internal::remove_plot_folder();
   qrl::internal::remove_pending_temporaries();
   ::_exit(128 + signal);
 }
@@ -267,42 +270,18 @@ double fastest_below(const std::vector<const Row*>& rows, double threshold, bool
   return t;
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string gnuplot_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out;
-}
-
-// Renders the plot with gnuplot in a private temporary folder, then copies the PNG into place
-// through write_file_atomically. Throws qrl::Error when gnuplot fails.
+// Renders the plot with gnuplot (io/gnuplot.hpp: every text quoted, no shell), then writes the
+// PNG through write_file_atomically. Throws qrl::Error when gnuplot fails.
 void render_png(const std::string& png, const std::vector<std::string>& series_names,
                 const std::vector<std::vector<const Row*>>& series, double reference_wall,
                 const std::string& reference_label, const std::string& title) {
-  char dir_template[] = "/tmp/qrl-convergence-XXXXXX";
-  if (mkdtemp(dir_template) == nullptr) throw qrl::Error("cannot create a temporary folder for gnuplot");
-  const std::filesystem::path dir(dir_template);
-  struct Cleanup {
-    std::filesystem::path dir;
-    ~Cleanup() {
-      std::error_code ec;
-      std::filesystem::remove_all(dir, ec);
-    }
-  } cleanup{dir};
-  const auto data = dir / "series.dat", script = dir / "plot.gp", image = dir / "plot.png",
-             log = dir / "gnuplot.log";
+  using qrl::internal::gnuplot_quoted;
+  qrl::internal::GnuplotFolder folder;
+  const std::string data = "series.dat";
   {
-    std::ofstream out(data);
+    std::ostringstream out;
     for (size_t s = 0; s < series.size(); ++s) {
-      out << "# " << series_names[s] << "\n";
+      out << "# series " << s << "\n";
       for (const Row* r : series[s]) {
         // log scale: a zero error (a value equal to the reference) cannot be drawn.
         if (r->max_err > 0 && r->wall > 0)
@@ -312,51 +291,38 @@ void render_png(const std::string& png, const std::vector<std::string>& series_n
       }
       out << "\n\n";
     }
-    if (!out) throw qrl::Error("cannot write the gnuplot data file " + data.string());
+    folder.write(data, out.str());
   }
-  {
-    std::ofstream out(script);
-    out << "set terminal pngcairo size 1100,750 enhanced font 'sans,11'\n"
-        << "set output '" << image.string() << "'\n"
-        << "set logscale xy\n"
-        << "set format x '10^{%L}'\nset format y '10^{%L}'\n"
-        << "set xlabel 'wall time (s)'\n"
-        << "set ylabel 'max relative error of C11, C12, C44 vs reference'\n"
-        << "set title \"" << gnuplot_escape(title) << "\" noenhanced\n"
-        << "set grid xtics ytics mxtics mytics lc rgb '#dddddd'\n"
-        << "set key bmargin center horizontal maxcols 2 noenhanced\n"
-        << "set yrange [1e-16:10]\n"
-        << "set arrow from graph 0, first 1e-6 to graph 1, first 1e-6 nohead dt 3 lc rgb 'gray30'\n"
-        << "set label '1e-6' at graph 0.005, first 1.6e-6 tc rgb 'gray30'\n"
-        << "set arrow from graph 0, first 1e-10 to graph 1, first 1e-10 nohead dt 3 lc rgb 'gray30'\n"
-        << "set label '1e-10' at graph 0.005, first 1.6e-10 tc rgb 'gray30'\n";
-    if (reference_wall > 0)
-      out << fmt::format("set arrow from {:.9e}, graph 0 to {:.9e}, graph 1 nohead dt 2 lc rgb 'black'\n",
-                         reference_wall, reference_wall)
-          << fmt::format("set label \"{}\" at {:.9e}, graph 0.03 rotate by 90 left offset -0.8,0 noenhanced\n",
-                         gnuplot_escape(reference_label), reference_wall);
-    out << "plot ";
-    for (size_t s = 0; s < series.size(); ++s) {
-      const char* style = series_names[s].rfind("static", 0) == 0 ? "linespoints pt 7 ps 0.9 lw 2"
-                          : series[s].size() == 1                 ? "points pt 5 ps 1.8"
-                                                                  : "lines lw 2";
-      out << (s == 0 ? "" : ", ") << "'" << data.string() << "' index " << s << " using 1:2 with "
-          << style << " title \"" << gnuplot_escape(series_names[s]) << "\"";
-    }
-    out << "\n";
-    if (!out) throw qrl::Error("cannot write the gnuplot script " + script.string());
+  std::ostringstream out;
+  out << "set terminal pngcairo size 1100,750 enhanced font 'sans,11'\n"
+      << "set output " << gnuplot_quoted(qrl::internal::GnuplotFolder::kImage) << "\n"
+      << "set logscale xy\n"
+      << "set format x '10^{%L}'\nset format y '10^{%L}'\n"
+      << "set xlabel 'wall time (s)'\n"
+      << "set ylabel 'max relative error of C11, C12, C44 vs reference'\n"
+      << "set title " << gnuplot_quoted(title) << " noenhanced\n"
+      << "set grid xtics ytics mxtics mytics lc rgb '#dddddd'\n"
+      << "set key bmargin center horizontal maxcols 2 noenhanced\n"
+      << "set yrange [1e-16:10]\n"
+      << "set arrow from graph 0, first 1e-6 to graph 1, first 1e-6 nohead dt 3 lc rgb 'gray30'\n"
+      << "set label '1e-6' at graph 0.005, first 1.6e-6 tc rgb 'gray30'\n"
+      << "set arrow from graph 0, first 1e-10 to graph 1, first 1e-10 nohead dt 3 lc rgb 'gray30'\n"
+      << "set label '1e-10' at graph 0.005, first 1.6e-10 tc rgb 'gray30'\n";
+  if (reference_wall > 0 && std::isfinite(reference_wall))
+    out << fmt::format("set arrow from {:.9e}, graph 0 to {:.9e}, graph 1 nohead dt 2 lc rgb 'black'\n",
+                       reference_wall, reference_wall)
+        << "set label " << gnuplot_quoted(reference_label)
+        << fmt::format(" at {:.9e}, graph 0.03 rotate by 90 left offset -0.8,0 noenhanced\n", reference_wall);
+  out << "plot ";
+  for (size_t s = 0; s < series.size(); ++s) {
+    const char* style = series_names[s].rfind("static", 0) == 0 ? "linespoints pt 7 ps 0.9 lw 2"
+                        : series[s].size() == 1                 ? "points pt 5 ps 1.8"
+                                                                : "lines lw 2";
+    out << (s == 0 ? "" : ", ") << gnuplot_quoted(data) << " index " << s << " using 1:2 with "
+        << style << " title " << gnuplot_quoted(series_names[s]);
   }
-  const std::string command = "gnuplot " + shell_quote(script.string()) + " > " +
-                              shell_quote(log.string()) + " 2>&1";
-  const int rc = std::system(command.c_str());
-  std::ifstream in(image, std::ios::binary);
-  if (rc != 0 || !in) {
-    std::ifstream l(log);
-    std::stringstream msg;
-    msg << l.rdbuf();
-    throw qrl::Error("gnuplot failed (status " + std::to_string(rc) + "): " + msg.str());
-  }
-  qrl::internal::write_file_atomically(png, [&](std::ostream& out) { out << in.rdbuf(); });
+  out << "\n";
+  folder.render_png(out.str(), png);
 }
 
 // The plotted series, one per method in order of first appearance: static CG per

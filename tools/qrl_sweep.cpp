@@ -15,7 +15,9 @@
 #include <unistd.h>
 
 #include "io/atomic_file.hpp"
+#include "io/child_process.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/gnuplot.hpp"
 #include "io/sweep_plot.hpp"
 #include "qrl/error.hpp"
 #include "qrl/sweep.hpp"
@@ -24,6 +26,8 @@
 namespace {
 
 extern "C" void on_signal(int signal) {
+  qrl::internal::kill_child_processes();  // gnuplot first: it writes into the plot folder
+  qrl::internal::remove_plot_folder();
   qrl::internal::remove_pending_temporaries();
   ::_exit(128 + signal);
 }

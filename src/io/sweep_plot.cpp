@@ -1,99 +1,19 @@
 #include "io/sweep_plot.hpp"
 
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <cstring>
-#include <algorithm>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
 
-#include "io/atomic_file.hpp"
+#include "io/gnuplot.hpp"
 #include "qrl/error.hpp"
 #include "solvers/sweep_table.hpp"
 
 namespace qrl::internal {
 
 namespace {
-
-namespace fs = std::filesystem;
-
-// A temporary folder that removes itself.
-class TemporaryFolder {
- public:
-  TemporaryFolder() {
-    const char* base = std::getenv("TMPDIR");
-    std::string pattern = std::string(base && *base ? base : "/tmp") + "/qrl-plot-XXXXXX";
-    std::vector<char> name(pattern.begin(), pattern.end());
-    name.push_back('\0');
-    if (!::mkdtemp(name.data()))
-      throw Error("cannot create a temporary folder for the plot (" + pattern + "): " + std::strerror(errno));
-    path_ = name.data();
-  }
-  ~TemporaryFolder() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TemporaryFolder(const TemporaryFolder&) = delete;
-  TemporaryFolder& operator=(const TemporaryFolder&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// gnuplot single-quoted string: a quote is doubled.
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
-// gnuplot double-quoted string (enhanced text): escape \ and ".
-std::string dquoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
-int run_gnuplot(const fs::path& script, const fs::path& log) {
-  const pid_t pid = ::fork();
-  if (pid < 0) throw Error(std::string("cannot start gnuplot: fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      ::close(fd);
-    }
-    const std::string s = script.string();
-    char* argv[] = {const_cast<char*>("gnuplot"), const_cast<char*>(s.c_str()), nullptr};
-    ::execvp("gnuplot", argv);
-    ::_exit(127);
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw Error(std::string("waiting for gnuplot: ") + std::strerror(errno));
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-}
 
 double x_of(const SweepPoint& p, const std::string& x) {
   return x == "value" ? p.value : sweep_quantity(p, x).mean;
@@ -116,6 +36,20 @@ std::string default_title(const SweepResult& r) {
   std::string out;
   for (const auto& p : parts) out += (out.empty() ? "" : ", ") + p;
   return out;
+}
+
+// "[LO:HI]" from "LO:HI", rewritten from the two numbers: the text itself never reaches gnuplot.
+std::string range_text(const std::string& range) {
+  const auto colon = range.find(':');
+  const auto number = [&](const std::string& t) {
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(v))
+      throw InvalidInput("plot range '" + range + "' is not LO:HI: allowed is two finite numbers");
+    return v;
+  };
+  if (colon == std::string::npos) number("");
+  return fmt::format("[{:.12g}:{:.12g}]", number(range.substr(0, colon)), number(range.substr(colon + 1)));
 }
 
 // The short symbol of a quantity for legends.
@@ -153,16 +87,13 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
     return q == "bonds_per_particle" || q == "angles_per_particle";
   }(plot.y);
 
-  TemporaryFolder tmp;
-  const fs::path data = tmp.path() / "data.txt";
-  const fs::path script = tmp.path() / "plot.gp";
-  const fs::path png = tmp.path() / "plot.png";
-  const fs::path log = tmp.path() / "gnuplot.log";
+  GnuplotFolder folder;
+  const std::string data = "data.txt";
 
   // Block 0: stable points (x, mean, sem) of y; block 1: y2 at every point that has it.
   int stable = 0;
   {
-    std::ofstream out(data);
+    std::ostringstream out;
     for (const auto& p : result.points) {
       if (p.status != PointStatus::stable && !spring_count) continue;
       const Statistic& s = sweep_quantity(p, plot.y);
@@ -177,7 +108,7 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
           out << fmt::format("{:.12g} {:.12g} {:.12g}\n", x_of(p, plot.x), s.mean, s.sem);
       }
     out << "0 nan nan\n";  // a block gnuplot can read even when empty
-    if (!out) throw Error("cannot write the plot data in " + tmp.path().string());
+    folder.write(data, out.str());
   }
   if (stable == 0) throw Error("nothing to plot: no point of the sweep is stable");
 
@@ -185,12 +116,13 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
   std::ostringstream gp;
   gp << "set terminal pngcairo enhanced size " << plot.width << "," << plot.height
      << " font 'DejaVu Sans,12'\n";
-  gp << "set output " << quoted(png.string()) << "\n";
+  gp << "set output " << gnuplot_quoted(GnuplotFolder::kImage) << "\n";
   gp << "set datafile missing 'nan'\n";
-  gp << "set title " << dquoted(plot.title.empty() ? default_title(result) : plot.title)
-     << " font ',11'\n";
-  gp << "set xlabel " << dquoted(plot_label(x_name)) << " offset 0,0.3\n";
-  gp << "set ylabel " << dquoted(plot_label(plot.y)) << "\n";
+  // The user's title is plain text; the default one uses enhanced-text subscripts.
+  gp << "set title " << gnuplot_quoted(plot.title.empty() ? default_title(result) : plot.title)
+     << (plot.title.empty() ? "" : " noenhanced") << " font ',11'\n";
+  gp << "set xlabel " << gnuplot_quoted(plot_label(x_name)) << " offset 0,0.3\n";
+  gp << "set ylabel " << gnuplot_quoted(plot_label(plot.y)) << "\n";
   gp << "set grid\nset key below box\n";
   gp << "set offsets 0, 0, graph 0.05, graph 0.05\n";
   // Every plotted x (and the instability markers), 3% padding on each side.
@@ -206,11 +138,11 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
     const double pad = hi > lo ? 0.03 * (hi - lo) : 0.5 * std::max(std::abs(lo), 1.0);
     gp << fmt::format("set xrange [{:.12g}:{:.12g}]\n", lo - pad, hi + pad);
   } else {
-    gp << "set xrange [" << plot.xrange << "]\n";
+    gp << "set xrange " << range_text(plot.xrange) << "\n";
   }
-  if (!plot.yrange.empty()) gp << "set yrange [" << plot.yrange << "]\n";
+  if (!plot.yrange.empty()) gp << "set yrange " << range_text(plot.yrange) << "\n";
   if (!plot.y2.empty())
-    gp << "set y2label " << dquoted(plot_label(plot.y2)) << "\nset ytics nomirror\nset y2tics\n";
+    gp << "set y2label " << gnuplot_quoted(plot_label(plot.y2)) << "\nset ytics nomirror\nset y2tics\n";
   // A dashed line at each point where the lattice stops being stable.
   for (size_t i = 1; i < result.points.size(); ++i) {
     const auto& a = result.points[i - 1];
@@ -222,34 +154,24 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
       // The label on the side of the line with more room.
       const bool left = x > 0.5 * (lo + hi);
       gp << fmt::format("set label {} at {:.12g}, graph 0.06 {} textcolor rgb '#c00000'\n",
-                        dquoted(std::string(point_status_name(b.status)) + " from " +
+                        gnuplot_quoted(std::string(point_status_name(b.status)) + " from " +
                                 shortest_text(b.value)),
                         x, left ? "right offset -0.5,0" : "left offset 0.5,0");
     }
   }
   const int n = result.realizations;
-  gp << "plot " << quoted(data.string()) << " index 0 using 1:2:3 with yerrorlines pt 7 ps 0.9 lw 2 lc rgb '#1f4e9c' title "
-     << dquoted(plot_label(plot.y).substr(0, plot_label(plot.y).find(" =")) +
+  gp << "plot " << gnuplot_quoted(data) << " index 0 using 1:2:3 with yerrorlines pt 7 ps 0.9 lw 2 lc rgb '#1f4e9c' title "
+     << gnuplot_quoted(plot_label(plot.y).substr(0, plot_label(plot.y).find(" =")) +
                 fmt::format(", mean ± standard error ({} realizations)", n));
   for (double h : plot.hlines)
     gp << ", \\\n  " << fmt::format("{:.12g}", h) << " with lines dt 3 lw 1.5 lc rgb 'black' title "
-       << dquoted(symbol(plot.y) + " = " + fmt::format("{:.12g}", h));
+       << gnuplot_quoted(symbol(plot.y) + " = " + fmt::format("{:.12g}", h));
   if (!plot.y2.empty())
-    gp << ", \\\n  " << quoted(data.string())
+    gp << ", \\\n  " << gnuplot_quoted(data)
        << " index 1 using 1:2 axes x1y2 with linespoints pt 6 ps 0.7 lw 1 dt 4 lc rgb '#2e8b57' title "
-       << dquoted(plot_label(plot.y2) + " (right axis)");
+       << gnuplot_quoted(plot_label(plot.y2) + " (right axis)");
   gp << "\nset output\n";
-  {
-    std::ofstream out(script);
-    out << gp.str();
-    if (!out) throw Error("cannot write the gnuplot script in " + tmp.path().string());
-  }
-  const int rc = run_gnuplot(script, log);
-  if (rc == 127) throw Error("cannot run gnuplot (is it installed and on PATH?)");
-  if (rc != 0 || !fs::exists(png) || fs::file_size(png) == 0)
-    throw Error("gnuplot failed (exit " + std::to_string(rc) + "): " + slurp(log));
-  const std::string bytes = slurp(png);
-  write_file_atomically(path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+  folder.render_png(gp.str(), path);
 }
 
 }  // namespace qrl::internal

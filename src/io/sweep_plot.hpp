@@ -2,8 +2,8 @@
 // A sweep plotted with gnuplot (pngcairo) into a PNG: the mean of a quantity against the swept
 // parameter (or against another quantity, e.g. angle springs per particle), error bars of one
 // standard error, optionally a second quantity on the right axis, horizontal reference lines and
-// a dashed line where the lattice turns unstable. The data and the gnuplot script go to a
-// temporary folder (removed afterwards); the PNG is rendered there and then written with
+// a dashed line where the lattice turns unstable. gnuplot runs as io/gnuplot.hpp runs it (every
+// text quoted, a private temporary folder, no shell); the PNG is written with
 // write_file_atomically, so the target is either the old file or the complete new one.
 #include <string>
 #include <vector>
@@ -17,7 +17,7 @@ struct SweepPlot {
   std::string y = "eta";    // a quantity of sweep_quantities()
   std::string y2;           // optional, on the right axis
   std::vector<double> hlines;  // horizontal reference lines of y
-  std::string title;        // "" → a title from the sweep's fixed parameters
+  std::string title;        // plain text (no enhanced markup); "" → from the fixed parameters
   std::string xrange, yrange;  // gnuplot ranges, e.g. "0.6:0.8" ("" → automatic)
   int width = 900, height = 600;
 };

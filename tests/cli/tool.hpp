@@ -1,6 +1,6 @@
 #pragma once
-// Runs the built qrl-stiffness (QRL_BINARY_DIR "/qrl-stiffness") as a user would, for the tests in
-// tests/cli/: fork + execv with the arguments given (no shell), optional environment changes and
+// Runs the built qrl-stiffness (QRL_BINARY_DIR "/qrl-stiffness", or another program given) as a
+// user would, for the tests in tests/cli/: fork + execv with the arguments given (no shell), optional environment changes and
 // working directory, stdout and stderr captured to files, a wall-clock limit. Also a temporary
 // folder that removes itself, and small file helpers.
 #include <fcntl.h>
@@ -91,7 +91,7 @@ struct Outcome {
 class Process {
  public:
   Process(const std::vector<std::string>& args, const std::string& cwd = "",
-          const Environment& env = {})
+          const Environment& env = {}, const std::string& program = kTool)
       : capture_() {
     out_path_ = capture_ / "stdout";
     err_path_ = capture_ / "stderr";
@@ -109,10 +109,10 @@ class Process {
       for (const auto& name : env.unset) ::unsetenv(name.c_str());
       if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(126);
       std::vector<char*> argv;
-      argv.push_back(const_cast<char*>(kTool.c_str()));
+      argv.push_back(const_cast<char*>(program.c_str()));
       for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
       argv.push_back(nullptr);
-      ::execv(kTool.c_str(), argv.data());
+      ::execv(program.c_str(), argv.data());
       ::_exit(127);
     }
   }
@@ -140,6 +140,7 @@ class Process {
   }
 
   void send(int signal) { ::kill(pid_, signal); }
+  pid_t pid() const { return pid_; }
 
   // Waits for the end (killing it after `limit`) and returns what happened.
   Outcome wait(std::chrono::duration<double> limit = std::chrono::seconds(300)) {
@@ -188,8 +189,9 @@ class Process {
 
 inline Outcome run_tool(const std::vector<std::string>& args, const std::string& cwd = "",
                         const Environment& env = {},
-                        std::chrono::duration<double> limit = std::chrono::seconds(300)) {
-  Process p(args, cwd, env);
+                        std::chrono::duration<double> limit = std::chrono::seconds(300),
+                        const std::string& program = kTool) {
+  Process p(args, cwd, env, program);
   return p.wait(limit);
 }
 
