@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -27,7 +28,10 @@
 #include <Eigen/IterativeLinearSolvers>
 
 #include "io/atomic_file.hpp"
+#include "io/child_process.hpp"
+#include "io/cli_numbers.hpp"
 #include "mechanics/linear_response.hpp"
+#include "qrl/error.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
@@ -35,6 +39,12 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+extern "C" void on_signal(int signal) {
+  qrl::internal::kill_child_processes();  // the worker measuring the current case
+  qrl::internal::remove_pending_temporaries();
+  ::_exit(128 + signal);
+}
 
 struct Row {
   int cells = 0;
@@ -165,7 +175,7 @@ Row run_case(const qrl::QrlParameters& p, const std::string& solver, double tol)
   row.solver = solver;
   int fd[2];
   if (pipe(fd) != 0) throw std::runtime_error("pipe failed");
-  const pid_t pid = fork();
+  const pid_t pid = qrl::internal::fork_child();  // killed with this process (on_signal)
   if (pid == 0) {
     close(fd[0]);
     std::string msg;
@@ -190,9 +200,8 @@ Row run_case(const qrl::QrlParameters& p, const std::string& solver, double tol)
   ssize_t n;
   while ((n = read(fd[0], buf, sizeof buf)) > 0) msg.append(buf, static_cast<size_t>(n));
   close(fd[0]);
-  int status = 0;
   rusage usage{};
-  wait4(pid, &status, 0, &usage);
+  const int status = qrl::internal::wait_child(pid, &usage);
   row.peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
   std::istringstream in(msg);
   std::string tag;
@@ -216,20 +225,68 @@ std::vector<std::string> split(const std::string& s) {
   std::stringstream in(s);
   std::string item;
   while (std::getline(in, item, ',')) out.push_back(item);
+  if (!s.empty() && s.back() == ',') out.emplace_back();
   return out;
 }
 
-}  // namespace
+// --solvers: each name known, dynamic-<tol> with 0 < tol < 1.
+std::vector<std::string> parse_solvers(const std::string& list) {
+  const std::set<std::string> known = {"cholmod-metis",   "cholmod-amd", "cg-two-level",
+                                       "cg-block-jacobi", "cg-jacobi",   "cg-ic"};
+  const std::string allowed =
+      "comma-separated cholmod-metis, cholmod-amd, cg-two-level, cg-block-jacobi, cg-jacobi, "
+      "cg-ic, dynamic-<tol> with 0 < tol < 1";
+  std::vector<std::string> out;
+  for (const auto& name : split(list)) {
+    if (name.rfind("dynamic-", 0) == 0) {
+      const double tol = qrl::internal::parse_real("--solvers", name.substr(8), allowed);
+      if (!(tol > 0 && tol < 1))
+        throw qrl::InvalidInput("--solvers = '" + name + "' is out of range: allowed is " + allowed);
+    } else if (known.count(name) == 0) {
+      throw qrl::InvalidInput("--solvers = '" + name + "' is not a solver: allowed is " + allowed);
+    }
+    out.push_back(name);
+  }
+  if (out.empty()) throw qrl::InvalidInput("--solvers is empty: allowed is " + allowed);
+  return out;
+}
 
-int main(int argc, char** argv) {
+// --cells: integers, each lattice valid (N*sqrt(2) >= 2*acut) with and without angle springs.
+std::vector<int> parse_cells(const std::string& list, const qrl::QrlParameters& p) {
+  const std::string allowed = "comma-separated integers N >= 1 with N*sqrt(2) >= 2*acut";
+  std::vector<int> out;
+  for (const auto& text : split(list)) {
+    const long long n = qrl::internal::parse_integer("--cells", text, allowed);
+    if (n < 1 || n > 100000)
+      throw qrl::InvalidInput("--cells = '" + text + "' is out of range: allowed is " + allowed);
+    for (const double cphi0 : {0.0, p.c_phi0}) {
+      qrl::QrlParameters q = p;
+      q.cells = static_cast<int>(n);
+      q.c_phi0 = cphi0;
+      try {
+        qrl::validate(q);
+      } catch (const qrl::InvalidInput& e) {
+        throw qrl::InvalidInput("--cells = '" + text + "': " + e.what());
+      }
+    }
+    out.push_back(static_cast<int>(n));
+  }
+  if (out.empty()) throw qrl::InvalidInput("--cells is empty: allowed is " + allowed);
+  return out;
+}
+
+int run(int argc, char** argv) {
   std::string cells_list = "5,10,20,30,40,60", angles = "both", csv;
   std::string solvers_list =
       "cholmod-metis,cholmod-amd,cg-two-level,cg-block-jacobi,cg-jacobi,cg-ic,dynamic-1e-6,dynamic-1e-8";
   qrl::QrlParameters p;
   double tol = 1e-6;
   int max_cholmod = 15, max_slow = 20;
+  qrl::internal::NumberOptions numbers;
   CLI::App app{"qrl-bench: static solver stages side by side (each case in its own process)"};
-  app.add_option("--cells", cells_list, "comma-separated N")->capture_default_str();
+  app.set_help_flag("-h,--help", "Print this help and exit");
+  app.add_option("--cells", cells_list, "comma-separated N, each an integer >= 1 with N*sqrt(2) >= 2*acut")
+      ->capture_default_str();
   app.add_option("--solvers", solvers_list,
                  "comma-separated: cholmod-metis, cholmod-amd, cg-two-level, cg-block-jacobi, "
                  "cg-jacobi, cg-ic, dynamic-<tol>")
@@ -237,17 +294,32 @@ int main(int argc, char** argv) {
   app.add_option("--angles", angles, "no: c_phi0 = 0; yes: --cphi0 (default 1) at --lmin; both")
       ->check(CLI::IsMember({"no", "yes", "both"}))
       ->capture_default_str();
-  app.add_option("--max-slow-cells", max_slow,
-                 "skip block-Jacobi, Jacobi, incomplete Cholesky and dynamic above this N")
-      ->capture_default_str();
-  app.add_option("--kdev", p.kdev)->capture_default_str();
+  numbers.add_int(app, "--max-slow-cells", max_slow,
+                  "skip block-Jacobi, Jacobi, incomplete Cholesky and dynamic above this N",
+                  "integer >= 0", 0, 100000, false);
+  numbers.add_real(app, "--kdev", p.kdev, "displacement amplitude k_dev", "0 <= kdev < 1",
+                   [](double v) { return v >= 0 && v < 1; }, false);
   p.c_phi0 = 1.0;
-  app.add_option("--cphi0", p.c_phi0, "in units of cL*d^2, for the runs with angles")->capture_default_str();
-  app.add_option("--lmin", p.L_min, "in units of d")->capture_default_str();
-  app.add_option("--cg-tol", tol)->capture_default_str();
-  app.add_option("--max-cholmod-cells", max_cholmod, "skip CHOLMOD above this N")->capture_default_str();
+  numbers.add_real(app, "--cphi0", p.c_phi0, "in units of cL*d^2, for the runs with angles",
+                   "any finite real", [](double) { return true; }, false);
+  numbers.add_real(app, "--lmin", p.L_min, "in units of d", "0 <= lmin <= acut",
+                   [](double v) { return v >= 0; }, false);
+  numbers.add_real(app, "--cg-tol", tol, "CG relative residual tolerance", "0 < cg-tol < 1",
+                   [](double v) { return v > 0 && v < 1; }, false);
+  numbers.add_int(app, "--max-cholmod-cells", max_cholmod, "skip CHOLMOD above this N",
+                  "integer >= 0", 0, 100000, false);
   app.add_option("--csv", csv, "write the rows as CSV");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "qrl-bench: " << e.what() << " (see --help for every option and its allowed range)\n";
+    return 2;
+  }
+  numbers.convert();
+  const std::vector<std::string> solvers = parse_solvers(solvers_list);
+  const std::vector<int> cells = parse_cells(cells_list, p);
 
   std::cout << "BLAS in use: " << blas_in_use() << "\n";
   std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, tol, p.c_phi0);
@@ -259,12 +331,12 @@ int main(int argc, char** argv) {
   if (angles != "yes") angle_values.push_back(0.0);
   if (angles != "no") angle_values.push_back(p.c_phi0);
   for (const double cphi0 : angle_values) {
-    for (const auto& cs : split(cells_list)) {
+    for (const int n : cells) {
       qrl::QrlParameters q = p;
-      q.cells = std::stoi(cs);
+      q.cells = n;
       q.c_phi0 = cphi0;
       std::vector<Row> here;
-      for (const auto& solver : split(solvers_list)) {
+      for (const auto& solver : solvers) {
         const bool cholmod = solver.rfind("cholmod", 0) == 0;
         if (cholmod && q.cells > max_cholmod) continue;
         if (!cholmod && solver != "cg-two-level" && q.cells > max_slow) continue;
@@ -317,4 +389,27 @@ int main(int argc, char** argv) {
     });
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);
+  try {
+    return run(argc, argv);
+  } catch (const qrl::InvalidInput& e) {
+    std::cerr << "qrl-bench: invalid input: " << e.what() << "\n";
+    return 2;
+  } catch (const qrl::UnstableLattice& e) {
+    std::cerr << "qrl-bench: unstable lattice: " << e.what() << "\n";
+    return 3;
+  } catch (const qrl::SolverFailure& e) {
+    std::cerr << "qrl-bench: solver failure: " << e.what() << "\n";
+    return 4;
+  } catch (const std::exception& e) {
+    std::cerr << "qrl-bench: error: " << e.what() << "\n";
+    return 1;
+  }
 }

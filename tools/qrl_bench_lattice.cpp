@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <fmt/core.h>
+#include <iostream>
 #include <limits>
 #include <vector>
 
+#include "io/cli_numbers.hpp"
+#include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 
 namespace {
@@ -27,14 +30,27 @@ double best_seconds(int repeats, Stage stage, Result& out) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   CLI::App app{"Times quasi-random lattice generation, bond search and angle springs."};
+  app.set_help_flag("-h,--help", "Print this help and exit");
   qrl::QrlParameters parameters;
   int repeats = 3;
-  app.add_option("--cells", parameters.cells, "FCC cells per box side")->capture_default_str();
-  app.add_option("--kdev", parameters.kdev, "displacement amplitude")->capture_default_str();
-  app.add_option("--repeats", repeats, "runs per stage; the best is reported")->capture_default_str()->check(CLI::PositiveNumber);
-  CLI11_PARSE(app, argc, argv);
+  qrl::internal::NumberOptions numbers;
+  numbers.add_int(app, "--cells", parameters.cells, "FCC cells per box side",
+                  "integer >= 1 with N*sqrt(2) >= 2*acut", 1, 100000, false);
+  numbers.add_real(app, "--kdev", parameters.kdev, "displacement amplitude", "0 <= kdev < 1",
+                   [](double v) { return v >= 0 && v < 1; }, false);
+  numbers.add_int(app, "--repeats", repeats, "runs per stage; the best is reported",
+                  "integer >= 1", 1, 1000000, false);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "qrl-bench-lattice: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  numbers.convert();
 
   qrl::validate(parameters);
   const Eigen::Vector3d box = qrl::lattice_box(parameters);
@@ -60,4 +76,16 @@ int main(int argc, char** argv) {
              with_angles.L_min, bonds_and_angles.bonds().size(), bonds_and_angles.angles().size(),
              bonds_and_angles.angles().size() / 3, angles);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const qrl::InvalidInput& e) {
+    std::cerr << "qrl-bench-lattice: invalid input: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "qrl-bench-lattice: error: " << e.what() << "\n";
+    return 1;
+  }
 }
