@@ -2,7 +2,8 @@
 // ensemble of realizations at each point; CSV of the moduli (mean and standard error), a PNG plot
 // with error bars (gnuplot), and where a quantity crosses a level. A point whose lattice is
 // unstable is recorded as such and the sweep goes on. A thin layer over qrl/sweep.hpp.
-// Exit codes: 0 done (unstable points included), 2 invalid input, 1 any other failure.
+// Exit codes: 0 done (unstable points included), 2 invalid input, 3 no value gives a stable lattice
+// (4 when every value's solver failed; the CSV is still written), 1 any other failure.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -260,7 +261,13 @@ int run(int argc, char** argv) {
   if (plot_y.empty())
     plot_y = (result.parameter == qrl::SweepParameter::kdev || result.parameter == qrl::SweepParameter::acut) ? "eta" : "nu";
   for (double level : crossings) print_crossings(report, result, plot_y, level);
-  if (!plot_file.empty()) {
+  // Without a stable point there is no sweep to report (only the CSV saying why, written above):
+  // exit 3, or 4 when every point's solver failed; a plot of spring counts is still made.
+  const qrl::SweepPoint* first_stable = nullptr;
+  for (const auto& p : result.points)
+    if (p.status == qrl::PointStatus::stable && !first_stable) first_stable = &p;
+  const bool spring_count = plot_y == "bonds_per_particle" || plot_y == "angles_per_particle";
+  if (!plot_file.empty() && (first_stable || spring_count)) {
     qrl::internal::SweepPlot plot;
     plot.x = plot_x;
     plot.y = plot_y;
@@ -281,6 +288,14 @@ int run(int argc, char** argv) {
     qrl::internal::plot_sweep_png(plot_file, result, plot);
     if (!quiet) std::cerr << "qrl-sweep: plot written to " << plot_file << "\n";
   }
+  if (!first_stable && !result.points.empty()) {
+    bool any_unstable = false;
+    for (const auto& p : result.points) any_unstable |= p.status == qrl::PointStatus::unstable;
+    const std::string why = "no value of the sweep gives a stable lattice (the first: " +
+                            result.points.front().message + ")";
+    if (any_unstable) throw qrl::UnstableLattice(why);
+    throw qrl::SolverFailure(why);
+  }
   return 0;
 }
 
@@ -294,6 +309,12 @@ int main(int argc, char** argv) {
   } catch (const qrl::InvalidInput& e) {
     std::cerr << "qrl-sweep: invalid input: " << e.what() << "\n";
     return 2;
+  } catch (const qrl::UnstableLattice& e) {
+    std::cerr << "qrl-sweep: unstable lattice: " << e.what() << "\n";
+    return 3;
+  } catch (const qrl::SolverFailure& e) {
+    std::cerr << "qrl-sweep: solver failure: " << e.what() << "\n";
+    return 4;
   } catch (const std::exception& e) {
     std::cerr << "qrl-sweep: error: " << e.what() << "\n";
     return 1;
