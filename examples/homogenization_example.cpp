@@ -6,6 +6,7 @@
 //                                          angle springs, 3 realizations averaged
 //   homogenization-example NETWORK_FILE    any periodic network in qrl-network v1 (written e.g. by
 //                                          `qrl-stiffness --write-network`)
+//   homogenization-example --help          usage
 //
 // What a macroscopic solver needs, and where it comes from:
 //   1. the microstructure, a qrl::Network: generated (qrl/lattice.hpp), read (qrl/network_io.hpp)
@@ -72,12 +73,36 @@ void print_matrix(const char* title, const qrl::Matrix6d& C) {
   }
 }
 
+const char* const kUsage =
+    "usage: homogenization-example [NETWORK_FILE]\n"
+    "  without NETWORK_FILE: a quasi-random lattice (N = 5, k_dev = 0.67, 3 realizations);\n"
+    "  with it: that periodic network in qrl-network v1 (\"--\" before a name that starts with -)\n";
+
 int run(int argc, char** argv) {
+  // The one argument is a file name; anything that looks like an option is not read as one.
+  std::string file;
+  bool names_only = false;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (!names_only && (arg == "-h" || arg == "--help")) {
+      std::printf("%s", kUsage);
+      return 0;
+    }
+    if (!names_only && arg == "--") {
+      names_only = true;
+    } else if (!names_only && arg.size() > 1 && arg[0] == '-') {
+      throw qrl::InvalidInput("unknown option '" + arg + "'\n" + kUsage);
+    } else if (file.empty()) {
+      file = arg;
+    } else {
+      throw qrl::InvalidInput("more than one network file ('" + file + "', '" + arg + "')\n" + kUsage);
+    }
+  }
   qrl::Matrix6d C;
-  if (argc > 1) {
+  if (!file.empty()) {
     // A given microstructure: one network, one solve.
-    const qrl::Network network = qrl::read_network_file(argv[1]);
-    std::printf("%s: %d particles, %zu bonds, %zu angle springs, box %g x %g x %g\n", argv[1],
+    const qrl::Network network = qrl::read_network_file(file);
+    std::printf("%s: %d particles, %zu bonds, %zu angle springs, box %g x %g x %g\n", file.c_str(),
                 network.particle_count(), network.bonds().size(), network.angles().size(),
                 network.box().x(), network.box().y(), network.box().z());
     const qrl::StiffnessResult result = qrl::static_stiffness(network);
