@@ -22,6 +22,7 @@
 #include "io/export_vtk.hpp"
 #include "io/export_xyz.hpp"
 #include "io/json_report.hpp"
+#include "io/network_file.hpp"
 #include "io/table.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/ensemble.hpp"
@@ -240,7 +241,7 @@ int run(int argc, char** argv) {
                               ": a network read from a file is one realization, its springs are "
                               "those in the file");
     progress("reading " + network_file);
-    first = qrl::read_network_file(network_file);
+    first = qrl::internal::read_network_to_solve(network_file);
     progress(fmt::format("{} particles, {} bonds, {} angle springs; solving", first.particle_count(),
                          first.bonds().size(), first.angles().size()));
     if (method == "static") {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mechanics/spring_terms.hpp"
+#include "network/network_source.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -176,7 +177,7 @@ void require_stress_free(const SpringSystem& system, double tolerance) {
     const double r = length(arm(system.positions, box, bond.i, bond.j, bond.shift));
     // Written so that a NaN length fails too.
     if (!(std::abs(r - bond.rest_length) <= tolerance * bond.rest_length))
-      throw InvalidInput("bond " + std::to_string(s) + " (" + std::to_string(bond.i) + "-" +
+      throw NetworkItemError("bond", s, "bond " + std::to_string(s) + " (" + std::to_string(bond.i) + "-" +
                          std::to_string(bond.j) + ") is not at rest: length " + describe(r) +
                          " vs rest length " + describe(bond.rest_length) + " (relative tolerance " +
                          describe(tolerance) + ")" + why);
@@ -187,7 +188,7 @@ void require_stress_free(const SpringSystem& system, double tolerance) {
         angle(arm(system.positions, box, spring.vertex, spring.arm1, spring.shift1),
               arm(system.positions, box, spring.vertex, spring.arm2, spring.shift2));
     if (!(std::abs(theta - spring.rest_angle) <= tolerance))
-      throw InvalidInput("angle spring " + std::to_string(s) + " (vertex " +
+      throw NetworkItemError("angle", s, "angle spring " + std::to_string(s) + " (vertex " +
                          std::to_string(spring.vertex) + ", arms " + std::to_string(spring.arm1) +
                          " and " + std::to_string(spring.arm2) + ") is not at rest: angle " +
                          describe(theta) + " rad vs rest angle " + describe(spring.rest_angle) +

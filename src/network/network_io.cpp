@@ -12,7 +12,8 @@
 //   - Checks that belong to one record (indices, repeated particles, non-finite or non-positive
 //     numbers, rest angles at 0 or pi, a bond or arm too long for the box) are made on its line;
 //     validate() then checks the whole network (duplicates, degenerate current geometry) and its
-//     message is prefixed with the source.
+//     message is prefixed with the source and the line of the spring it names (the reader keeps
+//     every record's line: network/network_source.hpp).
 #include "qrl/network_io.hpp"
 
 #include <algorithm>
@@ -31,6 +32,7 @@
 #include <system_error>
 #include <vector>
 
+#include "network/network_source.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl {
@@ -164,7 +166,8 @@ bool parse_integer(std::string_view token, long long& value) {
 
 class NetworkParser {
  public:
-  NetworkParser(std::istream& in, const std::string& source) : reader_(in, source) {}
+  NetworkParser(std::istream& in, const std::string& source, internal::NetworkLines& lines)
+      : reader_(in, source), lines_(lines) {}
 
   Network parse() {
     read_box();
@@ -290,6 +293,7 @@ class NetworkParser {
                               finite_number(tokens[1], {"y", "particle", p}),
                               finite_number(tokens[2], {"z", "particle", p}));
       network_.add_particle(x);
+      internal::NetworkLines::record(lines_.particles, reader_.line_number());
     }
   }
 
@@ -309,6 +313,7 @@ class NetworkParser {
       check_within_half_box(rest_length, {"rest length r0", "bond", b});
       check_within_half_box(current_length(i, j), {"current length", "bond", b});
       network_.add_bond(i, j, rest_length, stiffness);
+      internal::NetworkLines::record(lines_.bonds, reader_.line_number());
     }
   }
 
@@ -336,10 +341,12 @@ class NetworkParser {
       check_within_half_box(current_length(vertex, arm1), {"length of arm j", "angle", a});
       check_within_half_box(current_length(vertex, arm2), {"length of arm k", "angle", a});
       network_.add_angle(vertex, arm1, arm2, rest_angle, stiffness);
+      internal::NetworkLines::record(lines_.angles, reader_.line_number());
     }
   }
 
   RecordReader reader_;
+  internal::NetworkLines& lines_;
   Network network_;
   long long section_line_ = 0;
 };
@@ -384,17 +391,22 @@ class LineWriter {
 
 }  // namespace
 
-Network read_network(std::istream& in, const std::string& source) {
-  Network network = NetworkParser(in, source).parse();
+namespace internal {
+
+Network read_network(std::istream& in, const std::string& source, NetworkLines& lines) {
+  lines = NetworkLines{};
+  Network network = NetworkParser(in, source, lines).parse();
   try {
     validate(network);
+  } catch (const NetworkItemError& error) {
+    throw InvalidInput(located_message(source, lines, error));
   } catch (const InvalidInput& error) {
     throw InvalidInput(source + ": " + error.what());
   }
   return network;
 }
 
-Network read_network_file(const std::string& path) {
+Network read_network_file(const std::string& path, NetworkLines& lines) {
   std::ifstream in(path);
   if (!in) {
     throw InvalidInput("cannot open network file '" + path + "': " + std::strerror(errno));
@@ -404,7 +416,19 @@ Network read_network_file(const std::string& path) {
   if (std::filesystem::is_directory(path, ignored)) {
     throw InvalidInput("cannot read network file '" + path + "': it is a directory");
   }
-  return read_network(in, path);
+  return read_network(in, path, lines);
+}
+
+}  // namespace internal
+
+Network read_network(std::istream& in, const std::string& source) {
+  internal::NetworkLines lines;
+  return internal::read_network(in, source, lines);
+}
+
+Network read_network_file(const std::string& path) {
+  internal::NetworkLines lines;
+  return internal::read_network_file(path, lines);
 }
 
 void write_network(std::ostream& out, const Network& network) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "network/network_source.hpp"
 #include "qrl/error.hpp"
 #include "qrl/network.hpp"
 
@@ -39,8 +40,10 @@ struct Where {
   throw InvalidInput(where + ": " + what);
 }
 
+// Says which item it is, so that a reader can name the item's file line.
 [[noreturn]] void fail(Where where, const std::string& what) {
-  fail(std::string(where.kind) + " " + std::to_string(where.index), what);
+  throw internal::NetworkItemError(
+      where.kind, where.index, std::string(where.kind) + " " + std::to_string(where.index) + ": " + what);
 }
 
 class Validator {

@@ -147,13 +147,13 @@ INSTANTIATE_TEST_SUITE_P(
         Refusal{"NegativeRestLength", {"--network", "in.qrl"}, {"in.qrl:9: expected rest length r0 of bond 1 > 0, got '-1'"}, network_with(9, "0 2 -1 1")},
         Refusal{"ZeroRestLength", {"--network", "in.qrl"}, {"in.qrl:9: expected rest length r0 of bond 1 > 0, got '0'"}, network_with(9, "0 2 0 1")},
         // Both ends at one place: a bond of current length 0 has no direction.
-        Refusal{"ZeroCurrentLength", {"--network", "in.qrl"}, {"in.qrl: bond 0: particles 0 and 1 are at the same position"}, network_with(5, "1 1 1")},
+        Refusal{"ZeroCurrentLength", {"--network", "in.qrl"}, {"in.qrl:8: bond 0: particles 0 and 1 are at the same position"}, network_with(5, "1 1 1")},
         Refusal{"NaNPosition", {"--network", "in.qrl"}, {"in.qrl:5: expected a finite number", "y of particle 1, got 'nan'"}, network_with(5, "2 nan 1")},
         Refusal{"InfBox", {"--network", "in.qrl"}, {"in.qrl:2: expected a finite number", "box side Lz, got 'inf'"}, network_with(2, "box 10 10 inf")},
         Refusal{"NaNBondStiffness", {"--network", "in.qrl"}, {"in.qrl:8: expected a finite number", "stiffness k of bond 0, got 'NaN'"}, network_with(8, "0 1 1 NaN")},
         Refusal{"InfAngleStiffness", {"--network", "in.qrl"}, {"in.qrl:12: expected a finite number", "stiffness kphi of angle 0, got '-inf'"}, network_with(12, "0 1 2 1.5 -inf")},
         Refusal{"NaNRestAngle", {"--network", "in.qrl"}, {"in.qrl:12: expected a finite number", "rest angle theta0 of angle 0, got 'nan'"}, network_with(12, "0 1 2 nan 1")},
-        Refusal{"DuplicateBond", {"--network", "in.qrl"}, {"in.qrl: bond 1: joins particles 0 and 1 like bond 0: allowed is one bond per pair"}, network_with(9, "1 0 1 1")},
+        Refusal{"DuplicateBond", {"--network", "in.qrl"}, {"in.qrl:9: bond 1: joins particles 0 and 1 like bond 0: allowed is one bond per pair"}, network_with(9, "1 0 1 1")},
         Refusal{"BondLongerThanHalfTheBox", {"--network", "in.qrl"}, {"in.qrl:10: expected rest length r0 of bond 2 < 5 (half the smallest box side"}, network_with(10, "1 2 5 1")},
         // Particle 2 at (1, 6.5, 5) is 6.02 from particle 0 (minimum image (0, -4.5, 4)).
         Refusal{"BondCurrentlyLongerThanHalfTheBox", {"--network", "in.qrl"}, {"in.qrl:9: expected current length of bond 1 < 5", "got 6.020797289396148"}, network_with(6, "1 6.5 5")},
@@ -161,8 +161,12 @@ INSTANTIATE_TEST_SUITE_P(
         Refusal{"BondInASmallBox", {"--network", "in.qrl"}, {"in.qrl:8: expected rest length r0 of bond 0 < 0.95"}, network_with(2, "box 10 10 1.9")},
         // Arms that coincide: the same particle twice, or two particles in the same direction.
         Refusal{"AngleArmsSameParticle", {"--network", "in.qrl"}, {"in.qrl:12: expected three different particles in angle 0, got i = 0, j = 2, k = 2"}, network_with(12, "0 2 2 1.5 0.5")},
-        Refusal{"AngleArmsSameDirection", {"--network", "in.qrl"}, {"in.qrl: angle 0: current angle 0 rad", "allowed is 1e-6 < angle < pi - 1e-6"}, network_with(6, "3 1 1")},
+        Refusal{"AngleArmsSameDirection", {"--network", "in.qrl"}, {"in.qrl:12: angle 0: current angle 0 rad", "allowed is 1e-6 < angle < pi - 1e-6"}, network_with(6, "3 1 1")},
         Refusal{"RestAngleZero", {"--network", "in.qrl"}, {"in.qrl:12: expected rest angle theta0 of angle 0 in radians with 1e-6 < theta0 < pi - 1e-6"}, network_with(12, "0 1 2 0 0.5")},
+        // Springs not at rest: found after reading, still named by their line (issue 11 §5).
+        Refusal{"BondNotAtRest", {"--network", "in.qrl"}, {"in.qrl:8: bond 0 (0-1) is not at rest: length 1 vs rest length 1.5"}, network_with(8, "0 1 1.5 1")},
+        Refusal{"BondNotAtRestAfterAComment", {"--network", "in.qrl"}, {"in.qrl:12: bond 2 (1-2) is not at rest"}, network_with(10, "# a comment\n\n1 2 1.5 0.7")},
+        Refusal{"AngleNotAtRest", {"--network", "in.qrl"}, {"in.qrl:12: angle spring 0 (vertex 0, arms 1 and 2) is not at rest"}, network_with(12, "0 1 2 1.2 0.5")},
         Refusal{"BinaryGarbage", {"--network", "in.qrl"}, {"in.qrl:1: expected 'box Lx Ly Lz'"}, std::string("\x7f" "ELF\x01\x02\x01", 7) + "\n"},
         Refusal{"EmptyFile", {"--network", "in.qrl"}, {"in.qrl:1: expected 'box Lx Ly Lz', got the end of the file"}, "\n"}),
     [](const ::testing::TestParamInfo<Refusal>& info) { return std::string(info.param.name); });

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "network/network_source.hpp"
 #include "qrl/error.hpp"
 #include "qrl/network.hpp"
 
@@ -408,12 +409,32 @@ TEST(NetworkIo, RefusesABoxSmallerThanTwiceTheLongestBond) {
             std::string::npos);
 }
 
-TEST(NetworkIo, PrefixesWholeNetworkProblemsWithTheSource) {
+TEST(NetworkIo, PrefixesWholeNetworkProblemsWithTheSourceAndTheSpringsLine) {
   EXPECT_EQ(read_error(with_line(9, "1 0 1 1")),
-            "net.txt: bond 1: joins particles 0 and 1 like bond 0: allowed is one bond per pair");
+            "net.txt:9: bond 1: joins particles 0 and 1 like bond 0: allowed is one bond per pair");
   EXPECT_EQ(read_error(with_line(6, "3 1 1")),
-            "net.txt: angle 0: current angle 0 rad: allowed is 1e-6 < angle < pi - 1e-6 (the "
+            "net.txt:12: angle 0: current angle 0 rad: allowed is 1e-6 < angle < pi - 1e-6 (the "
             "gradient is singular at 0 and pi)");
+  // Comment and blank lines between the records move the lines, not the records.
+  EXPECT_EQ(read_error(with_line(9, "# a comment\n\n1 0 1 1")),
+            "net.txt:11: bond 1: joins particles 0 and 1 like bond 0: allowed is one bond per pair");
+}
+
+// The line table behind those messages: runs of records on consecutive lines.
+TEST(NetworkIo, KnowsTheLineOfEveryRecord) {
+  qrl::internal::NetworkLines lines;
+  std::istringstream in(with_line(9, "# a comment\n\n0 2 1 1"));
+  const qrl::Network network = qrl::internal::read_network(in, "net.txt", lines);
+  EXPECT_EQ(lines.line_of("particle", 0), 4);
+  EXPECT_EQ(lines.line_of("particle", 2), 6);
+  EXPECT_EQ(lines.line_of("bond", 0), 8);
+  EXPECT_EQ(lines.line_of("bond", 1), 11);
+  EXPECT_EQ(lines.line_of("bond", 2), 12);
+  EXPECT_EQ(lines.line_of("angle", 0), 14);
+  // Springs the file does not have (added after reading, say) have no line.
+  EXPECT_EQ(lines.line_of("bond", 3), 0);
+  EXPECT_EQ(lines.line_of("angle", 1), 0);
+  EXPECT_EQ(network.bonds().size(), 3u);
 }
 
 TEST(NetworkIo, ShortensLongTokensInMessages) {
@@ -447,7 +468,7 @@ TEST(NetworkIo, RefusesTheHardeningCases) {
             "net.txt:8: expected rest length r0 of bond 0 > 0, got '0'");
   EXPECT_EQ(read_error(with_line(8, "0 1 -0 1")),
             "net.txt:8: expected rest length r0 of bond 0 > 0, got '-0'");
-  EXPECT_NE(read_error(with_line(5, "1 1 1")).find("net.txt: bond 0: particles 0 and 1 are at the "
+  EXPECT_NE(read_error(with_line(5, "1 1 1")).find("net.txt:8: bond 0: particles 0 and 1 are at the "
                                                    "same position"),
             std::string::npos);
   // NaN where the tests above have none.
@@ -467,7 +488,7 @@ TEST(NetworkIo, RefusesTheHardeningCases) {
   // Angle arms that coincide: the same particle, or the same direction.
   EXPECT_EQ(read_error(with_line(12, "0 2 2 1.5 0.5")),
             "net.txt:12: expected three different particles in angle 0, got i = 0, j = 2, k = 2");
-  EXPECT_NE(read_error(with_line(6, "4 1 1")).find("net.txt: angle 0: current angle 0 rad"),
+  EXPECT_NE(read_error(with_line(6, "4 1 1")).find("net.txt:12: angle 0: current angle 0 rad"),
             std::string::npos);
 }
 
