@@ -499,6 +499,7 @@ int run(int argc, char** argv) {
     return 2;
   }
   numbers.convert();
+  qrl::internal::settle_default_lmin(p, app.count("--lmin") > 0, p.a_cut, p.c_phi0 != 0);
   if (!from_csv.empty()) {
     if (png.empty()) throw qrl::InvalidInput("--from-csv needs --png");
     return replot(from_csv, png);

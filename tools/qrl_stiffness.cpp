@@ -256,6 +256,7 @@ int run(int argc, char** argv) {
     }
     parameters = {{"network", network_file}};
   } else {
+    qrl::internal::settle_default_lmin(lattice, app.count("--lmin") > 0, lattice.a_cut, lattice.c_phi0 != 0);
     qrl::validate(lattice);
     if (!write_network.empty() || !write_lammps.empty() || !write_xyz.empty() || !write_vtk.empty())
       first = qrl::make_quasi_random_network(lattice, 0);

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -220,6 +221,12 @@ int run(int argc, char** argv) {
         extra.push_back(qrl::internal::parse_real("--values", t, "comma-separated finite numbers"));
     const auto values = qrl::merge_sweep_values(from_range, extra);
     if (values.empty()) throw qrl::InvalidInput("no values to sweep: give --range and/or --values");
+    const bool swept_angles = which == qrl::SweepParameter::cphi0 &&
+                              std::any_of(values.begin(), values.end(), [](double v) { return v != 0; });
+    qrl::internal::settle_default_lmin(
+        lattice, app.count("--lmin") > 0 || which == qrl::SweepParameter::lmin,
+        which == qrl::SweepParameter::acut ? *std::min_element(values.begin(), values.end()) : lattice.a_cut,
+        swept_angles || (which != qrl::SweepParameter::cphi0 && lattice.c_phi0 != 0));
 
     solver.components = components == "cubic" ? qrl::Components::cubic : qrl::Components::all;
     solver.solver = solver_name == "cholmod" ? qrl::LinearSolver::cholmod

@@ -50,6 +50,18 @@ long long parse_integer(const std::string& flag, const std::string& text, const 
   return v;
 }
 
+void settle_default_lmin(QrlParameters& lattice, bool lmin_given, double smallest_acut,
+                         bool angle_springs) {
+  if (lmin_given || lattice.L_min <= smallest_acut) return;
+  if (!angle_springs) {
+    lattice.L_min = smallest_acut;
+    return;
+  }
+  throw InvalidInput("--lmin defaults to " + shortest(lattice.L_min) + " (d), above --acut = " +
+                     shortest(smallest_acut) + " with angle springs (c_phi0 != 0): give --lmin <= " +
+                     shortest(smallest_acut) + " (angle springs join triangles with sides in (lmin, acut))");
+}
+
 NumberOptions::Entry& NumberOptions::add(CLI::App& app, const std::string& flag,
                                          const std::string& what, const std::string& allowed,
                                          const std::string& default_text, bool generator) {

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "qrl/lattice.hpp"
+
 namespace qrl::internal {
 
 class NumberOptions {
@@ -39,6 +41,12 @@ class NumberOptions {
   Entry& add(CLI::App& app, const std::string& flag, const std::string& what,
              const std::string& allowed, const std::string& default_text, bool generator);
 };
+
+// A default --lmin (the user gave none) above the smallest a_cut the run uses: without angle
+// springs (no c_phi0 != 0 anywhere in the run) L_min changes nothing, so it follows a_cut; with
+// them the refusal says that the offending L_min is the default and how to fix it.
+void settle_default_lmin(QrlParameters& lattice, bool lmin_given, double smallest_acut,
+                         bool angle_springs);
 
 // Strict conversions; throw qrl::InvalidInput("<flag> = '<text>' ...: allowed is <allowed>").
 double parse_real(const std::string& flag, const std::string& text, const std::string& allowed);

@@ -148,6 +148,8 @@ inline CliOutcome check_cli_arguments(const std::vector<std::string>& args) {
       const auto given = numbers.given_generator_options();
       if (!given.empty()) throw qrl::InvalidInput("--network conflicts with " + given);
     } else {
+      qrl::internal::settle_default_lmin(lattice, app.count("--lmin") > 0, lattice.a_cut,
+                                         lattice.c_phi0 != 0);
       qrl::validate(lattice);
     }
   } catch (const qrl::InvalidInput& e) {
