@@ -21,7 +21,9 @@ foreach(src ${test_sources})
     QRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" QRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   # tests/cli/ run the built tools (QRL_BINARY_DIR "/qrl-stiffness", ...).
   if(stage STREQUAL "cli")
-    add_dependencies(${name} qrl-stiffness qrl-sweep qrl-convergence qrl-calibrate qrl-extreme qrl-bench)
+    # (homogenization-example is defined later, by cmake/install.cmake; its test skips without it.)
+    add_dependencies(${name} qrl-stiffness qrl-sweep qrl-convergence qrl-calibrate qrl-extreme qrl-bench
+                     qrl-bench-lattice)
   endif()
   if(stage STREQUAL "slow")
     set(label slow)

@@ -21,6 +21,7 @@
 #include "io/export_vtk.hpp"
 #include "io/export_xyz.hpp"
 #include "io/json_report.hpp"
+#include "io/network_file.hpp"
 #include "io/output_paths.hpp"
 #include "io/table.hpp"
 #include "qrl/cross_checks.hpp"
@@ -238,7 +239,7 @@ int run(int argc, char** argv) {
                               ": a network read from a file is one realization, its springs are "
                               "those in the file");
     progress("reading " + network_file);
-    first = qrl::read_network_file(network_file);
+    first = qrl::internal::read_network_to_solve(network_file);
     progress(fmt::format("{} particles, {} bonds, {} angle springs; solving", first.particle_count(),
                          first.bonds().size(), first.angles().size()));
     if (method == "static") {
@@ -253,6 +254,7 @@ int run(int argc, char** argv) {
     }
     parameters = {{"network", network_file}};
   } else {
+    qrl::internal::settle_default_lmin(lattice, app.count("--lmin") > 0, lattice.a_cut, lattice.c_phi0 != 0);
     qrl::validate(lattice);
     if (!write_network.empty() || !write_lammps.empty() || !write_xyz.empty() || !write_vtk.empty())
       first = qrl::make_quasi_random_network(lattice, 0);

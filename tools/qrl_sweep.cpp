@@ -2,10 +2,12 @@
 // ensemble of realizations at each point; CSV of the moduli (mean and standard error), a PNG plot
 // with error bars (gnuplot), and where a quantity crosses a level. A point whose lattice is
 // unstable is recorded as such and the sweep goes on. A thin layer over qrl/sweep.hpp.
-// Exit codes: 0 done (unstable points included), 2 invalid input, 1 any other failure.
+// Exit codes: 0 done (unstable points included), 2 invalid input, 3 no value gives a stable lattice
+// (4 when every value's solver failed; the CSV is still written), 1 any other failure.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -14,7 +16,9 @@
 #include <unistd.h>
 
 #include "io/atomic_file.hpp"
+#include "io/child_process.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/gnuplot.hpp"
 #include "io/output_paths.hpp"
 #include "io/sweep_plot.hpp"
 #include "qrl/error.hpp"
@@ -211,6 +215,12 @@ int run(int argc, char** argv) {
         extra.push_back(qrl::internal::parse_real("--values", t, "comma-separated finite numbers"));
     const auto values = qrl::merge_sweep_values(from_range, extra);
     if (values.empty()) throw qrl::InvalidInput("no values to sweep: give --range and/or --values");
+    const bool swept_angles = which == qrl::SweepParameter::cphi0 &&
+                              std::any_of(values.begin(), values.end(), [](double v) { return v != 0; });
+    qrl::internal::settle_default_lmin(
+        lattice, app.count("--lmin") > 0 || which == qrl::SweepParameter::lmin,
+        which == qrl::SweepParameter::acut ? *std::min_element(values.begin(), values.end()) : lattice.a_cut,
+        swept_angles || (which != qrl::SweepParameter::cphi0 && lattice.c_phi0 != 0));
 
     solver.components = components == "cubic" ? qrl::Components::cubic : qrl::Components::all;
     solver.solver = solver_name == "cholmod" ? qrl::LinearSolver::cholmod
@@ -252,7 +262,13 @@ int run(int argc, char** argv) {
   if (plot_y.empty())
     plot_y = (result.parameter == qrl::SweepParameter::kdev || result.parameter == qrl::SweepParameter::acut) ? "eta" : "nu";
   for (double level : crossings) print_crossings(report, result, plot_y, level);
-  if (!plot_file.empty()) {
+  // Without a stable point there is no sweep to report (only the CSV saying why, written above):
+  // exit 3, or 4 when every point's solver failed; a plot of spring counts is still made.
+  const qrl::SweepPoint* first_stable = nullptr;
+  for (const auto& p : result.points)
+    if (p.status == qrl::PointStatus::stable && !first_stable) first_stable = &p;
+  const bool spring_count = plot_y == "bonds_per_particle" || plot_y == "angles_per_particle";
+  if (!plot_file.empty() && (first_stable || spring_count)) {
     qrl::internal::SweepPlot plot;
     plot.x = plot_x;
     plot.y = plot_y;
@@ -273,6 +289,14 @@ int run(int argc, char** argv) {
     qrl::internal::plot_sweep_png(plot_file, result, plot);
     if (!quiet) std::cerr << "qrl-sweep: plot written to " << plot_file << "\n";
   }
+  if (!first_stable && !result.points.empty()) {
+    bool any_unstable = false;
+    for (const auto& p : result.points) any_unstable |= p.status == qrl::PointStatus::unstable;
+    const std::string why = "no value of the sweep gives a stable lattice (the first: " +
+                            result.points.front().message + ")";
+    if (any_unstable) throw qrl::UnstableLattice(why);
+    throw qrl::SolverFailure(why);
+  }
   return 0;
 }
 
@@ -285,6 +309,12 @@ int main(int argc, char** argv) {
   } catch (const qrl::InvalidInput& e) {
     std::cerr << "qrl-sweep: invalid input: " << e.what() << "\n";
     return 2;
+  } catch (const qrl::UnstableLattice& e) {
+    std::cerr << "qrl-sweep: unstable lattice: " << e.what() << "\n";
+    return 3;
+  } catch (const qrl::SolverFailure& e) {
+    std::cerr << "qrl-sweep: solver failure: " << e.what() << "\n";
+    return 4;
   } catch (const std::exception& e) {
     std::cerr << "qrl-sweep: error: " << e.what() << "\n";
     return 1;

@@ -17,6 +17,8 @@
 #include <streambuf>
 #include <vector>
 
+#include "io/child_process.hpp"
+#include "io/gnuplot.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -133,6 +135,8 @@ void write_to(int fd, const std::string& path, const std::function<void(std::ost
 }
 
 extern "C" void remove_temporaries_and_exit(int signal) {
+  kill_child_processes();  // gnuplot first: it writes into the plot folder
+  remove_plot_folder();
   remove_pending_temporaries();
   ::_exit(128 + signal);
 }

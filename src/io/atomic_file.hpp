@@ -24,8 +24,9 @@ std::string final_target(const std::string& path);
 // Removes temporary files this process still has open (for signal handlers: async-signal-safe).
 void remove_pending_temporaries() noexcept;
 
-// Installs the handler every qrl tool uses for SIGINT, SIGTERM, SIGHUP and SIGPIPE: remove the
-// pending temporaries, then exit with 128 + the signal (as a shell reports a death by it).
+// Installs the handler every qrl tool uses for SIGINT, SIGTERM, SIGHUP and SIGPIPE: kill the child
+// processes (gnuplot, benchmark workers), remove the plot folder and the pending temporaries, then
+// exit with 128 + the signal (as a shell reports a death by it).
 void remove_temporaries_on_signals();
 
 }  // namespace qrl::internal
