@@ -104,7 +104,8 @@ void BlockSparse3::multiply(const MultiVector& X, MultiVector& Y) const {
     case 4: multiply_fixed<4>(block_rows_, s, c, v, X.data(), Y.data()); break;
     case 5: multiply_fixed<5>(block_rows_, s, c, v, X.data(), Y.data()); break;
     case 6: multiply_fixed<6>(block_rows_, s, c, v, X.data(), Y.data()); break;
-    default: throw std::invalid_argument("BlockSparse3::multiply: 1 to 6 right-hand sides");
+    case 7: multiply_fixed<7>(block_rows_, s, c, v, X.data(), Y.data()); break;  // six strains + a probe
+    default: throw std::invalid_argument("BlockSparse3::multiply: 1 to 7 right-hand sides");
   }
 }
 

@@ -45,7 +45,7 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
   auto threshold = [&](Index j) { return std::max(options.tolerance * b_norm(j), options.absolute_floor); };
   for (Index j = 0; j < m; ++j) active[size_t(j)] = r_norm(j) > threshold(j);
 
-  std::vector<double> alphas, betas;  // column 0's Lanczos coefficients
+  std::vector<double> alphas, betas;  // the Lanczos coefficients of options.lanczos_column
   Eigen::RowVectorXd alpha(m), beta(m);
 
   // Energy-norm error control (BlockCgOptions::energy_tolerance): per column the running sum of
@@ -65,12 +65,13 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
   // A right-hand side already below its threshold keeps x = 0: its whole error is round-off.
   for (Index j = 0; j < m; ++j)
     if (!active[size_t(j)]) residual_met[size_t(j)] = 1, tail[size_t(j)] = 0.0;
+  // Columns under energy control: those given an offset (others, e.g. a probe, meet the residual
+  // tolerance alone).
+  auto controlled = [&](Index j) { return control_energy && size_t(j) < options.energy_offset.size(); };
   auto energy_target = [&]() {
     double scale = 0.0;
-    for (Index j = 0; j < m; ++j) {
-      const double offset = size_t(j) < options.energy_offset.size() ? options.energy_offset[size_t(j)] : 0.0;
-      scale = std::max(scale, std::abs(offset - energy_sum[size_t(j)]));
-    }
+    for (Index j = 0; j < m; ++j)
+      if (controlled(j)) scale = std::max(scale, std::abs(options.energy_offset[size_t(j)] - energy_sum[size_t(j)]));
     return options.energy_tolerance * scale;
   };
   // ‖x − x_{k+1}‖²_H = Σ_{i>k} t_i ≈ t_k·ρ/(1 − ρ), with ρ the largest of the last one-step ratios
@@ -109,7 +110,7 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
       if (!active[size_t(j)]) continue;
       ++iterations[size_t(j)];
       beta(j) = rz_new(j) / rz(j);
-      if (j == 0) {
+      if (j == options.lanczos_column) {
         alphas.push_back(alpha(j));
         betas.push_back(beta(j));
       }
@@ -125,7 +126,7 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
     const double target = control_energy ? energy_target() : 0.0;
     for (Index j = 0; j < m; ++j) {
       if (!active[size_t(j)] || !residual_met[size_t(j)]) continue;
-      if (!control_energy || tail[size_t(j)] <= target) {
+      if (!controlled(j) || tail[size_t(j)] <= target) {
         active[size_t(j)] = 0;
         continue;
       }

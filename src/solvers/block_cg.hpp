@@ -18,12 +18,15 @@ struct BlockCgOptions {
   int max_iterations = 20000;
   // Error control in the energy norm (0: off). A column also has to meet
   //   estimated ‖x − x_k‖²_H ≤ energy_tolerance · max_j (c_j − b_jᵀx_j),
+  // for the columns j < energy_offset.size() (the others meet the residual tolerance alone),
   // c_j = energy_offset[j] (for the stiffness: the Born term B_jj, so that c_j − b_jᵀx_j → V·C_jj,
   // the quantity whose relative error is promised). The estimate is the tail Σ_{i≥k} α_i·r_iᵀz_i
   // of the CG energy identity ‖x − x_k‖²_H = Σ_{i≥k} α_i·r_iᵀz_i (Hestenes–Stiefel; Strakoš &
   // Tichý 2002: it holds in finite precision too), extrapolated geometrically from the last terms.
   double energy_tolerance = 0.0;
   std::vector<double> energy_offset;
+  // The column whose Lanczos coefficients give BlockCgReport::ritz_min/max.
+  int lanczos_column = 0;
   // A column whose energy estimate has not fallen by half in this many iterations has stagnated at
   // the attainable accuracy: CG stops there and reports it (BlockCgReport::stagnated).
   int stagnation_window = 200;
@@ -40,8 +43,8 @@ struct BlockCgReport {
   // Some column met the residual tolerance but its energy estimate stopped falling before the
   // energy target (stagnation_window): the attainable accuracy in double precision.
   bool stagnated = false;
-  // Extreme Ritz values of the preconditioned operator M⁻¹H from the first column's Lanczos
-  // tridiagonal: a condition estimate for the iterative route.
+  // Extreme Ritz values of the preconditioned operator M⁻¹H from the Lanczos tridiagonal of
+  // column BlockCgOptions::lanczos_column: a condition estimate for the iterative route.
   double ritz_min = 0, ritz_max = 0;
 };
 

@@ -32,6 +32,10 @@ namespace qrl::internal {
 
 struct ExtendedPrecisionStiffness {
   Matrix6d C = Matrix6d::Zero();     // (B − ΞᵀH⁻¹Ξ)/V; NaN when H is not positive definite
+  // The same as a sum of relaxed spring energies, Σ k·δ·δᵀ/V with δ = g_ε − g_u·U, U = H⁻¹Ξ: no
+  // cancellation between B and ΞᵀH⁻¹Ξ, so it stays accurate where stiffness contrast makes
+  // B/C large (C above loses about ε_LD·B/C of itself there).
+  Matrix6d C_spring_sum = Matrix6d::Zero();
   Matrix6d born = Matrix6d::Zero();  // B/V
   bool positive_definite = false;    // the long-double Cholesky of H succeeded
   // (min diag L / max diag L)² of that factor, the quantity CHOLMOD reports as rcond.
@@ -95,6 +99,8 @@ inline ExtendedPrecisionStiffness extended_precision_stiffness(const Network& ne
   MatL H = MatL::Zero(n, n);
   Eigen::Matrix<LD, Eigen::Dynamic, 6> xi = Eigen::Matrix<LD, Eigen::Dynamic, 6>::Zero(n, 6);
   Eigen::Matrix<LD, 6, 6> B = Eigen::Matrix<LD, 6, 6>::Zero();
+  std::vector<Term> terms;
+  terms.reserve(net.bonds().size() + net.angles().size());
   for (const Bond& b : net.bonds()) {
     const Vec3L a = arm(net, b.i, b.j);
     const Vec3L g = a / a.norm();
@@ -107,6 +113,7 @@ inline ExtendedPrecisionStiffness extended_precision_stiffness(const Network& ne
     add_strain_gradient(g, a, t.strain);
     t.stiffness = static_cast<LD>(b.stiffness);
     accumulate(t, H, xi, B);
+    terms.push_back(t);
   }
   for (const AngleSpring& s : net.angles()) {
     const Vec3L a = arm(net, s.vertex, s.arm1), b = arm(net, s.vertex, s.arm2);
@@ -126,6 +133,7 @@ inline ExtendedPrecisionStiffness extended_precision_stiffness(const Network& ne
     add_strain_gradient(gb, b, t.strain);
     t.stiffness = static_cast<LD>(s.stiffness);
     accumulate(t, H, xi, B);
+    terms.push_back(t);
   }
   const LD volume = static_cast<LD>(net.box()(0)) * static_cast<LD>(net.box()(1)) *
                     static_cast<LD>(net.box()(2));
@@ -136,6 +144,7 @@ inline ExtendedPrecisionStiffness extended_precision_stiffness(const Network& ne
   out.positive_definite = llt.info() == Eigen::Success;
   if (!out.positive_definite) {
     out.C.setConstant(std::numeric_limits<double>::quiet_NaN());
+    out.C_spring_sum = out.C;
     return out;
   }
   const auto d = llt.matrixLLT().diagonal();
@@ -145,6 +154,15 @@ inline ExtendedPrecisionStiffness extended_precision_stiffness(const Network& ne
   const Eigen::Matrix<LD, Eigen::Dynamic, 6> U = llt.solve(x);
   const Eigen::Matrix<LD, 6, 6> C = (B - x.transpose() * U) / volume;
   out.C = (LD(0.5) * (C + C.transpose())).cast<double>();
+  Eigen::Matrix<LD, 6, 6> sum = Eigen::Matrix<LD, 6, 6>::Zero();
+  for (const Term& t : terms) {
+    Vec6L delta = t.strain;
+    for (int p = 0; p < t.count; ++p)
+      if (t.particle[p] != 0)  // particle 0 is fixed
+        delta -= U.middleRows<3>(3 * static_cast<Eigen::Index>(t.particle[p] - 1)).transpose() * t.gradient[p];
+    sum += t.stiffness * delta * delta.transpose();
+  }
+  out.C_spring_sum = (sum / volume).cast<double>();
   return out;
 }
 

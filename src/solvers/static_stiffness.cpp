@@ -6,6 +6,7 @@
 #include <functional>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -184,6 +185,19 @@ void require_connected(const Network& network) {
                         "energy cost");
 }
 
+// A fixed pseudo-random vector (the same on every run and thread count), entries in [−½, ½).
+internal::MultiVector pseudo_random_column(Eigen::Index rows) {
+  internal::MultiVector v(rows, 1);
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;  // xorshift64
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    v(i, 0) = static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5;
+  }
+  return v;
+}
+
 }  // namespace
 
 StiffnessResult static_stiffness(const Network& network, const StaticOptions& options) {
@@ -290,14 +304,32 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
       time.analyse = seconds_since(t);
       t = Clock::now();
       const internal::MultiVector rhs = xi;
+      // The first round solves one more right-hand side, a pseudo-random one, for the smallest
+      // eigenvalue of M⁻¹H in the residual bound below: the strain columns' own Krylov spaces can
+      // miss an isolated small eigenvalue entirely (a stiff inclusion's rigid rotation under
+      // contrast: measured at R = 1e8, their Ritz values and energy tail both said 1e-10 where
+      // the error was 9e-8). A random start has a component along every eigenvector, so its
+      // column cannot converge before Lanczos has found such an eigenvalue; sharing the products
+      // with H makes it cheap (measured N = 20: +0.1 s of 1.1 s).
+      internal::MultiVector rhs_with_probe(rhs.rows(), m + 1);
+      rhs_with_probe << rhs, pseudo_random_column(rhs.rows()) * rhs.norm() / std::sqrt(double(m));
+      double lambda_min = std::numeric_limits<double>::infinity();
       // CG, then the estimates of the error of its answer; while they exceed the promise and CG
       // has not stagnated, CG goes on from its answer with tolerances ten times tighter.
       constexpr int kRounds = 3;
       for (int round = 0; round < kRounds; ++round) {
         internal::BlockCgReport report;
-        U = internal::block_cg(blocks, *M, rhs, cg, &report, round > 0 ? &U : nullptr);
+        if (round == 0) {
+          cg.lanczos_column = static_cast<int>(m);
+          const internal::MultiVector both = internal::block_cg(blocks, *M, rhs_with_probe, cg, &report);
+          U = both.leftCols(m);
+          lambda_min = report.ritz_min;
+          cg.lanczos_column = 0;
+        } else {
+          U = internal::block_cg(blocks, *M, rhs, cg, &report, &U);
+        }
         blocks.multiply(U, HU);
-        for (int i : report.iterations) diag.iterations += i;
+        for (Eigen::Index c = 0; c < m; ++c) diag.iterations += report.iterations[size_t(c)];  // not the probe's
         diag.rcond = report.ritz_max > 0 ? report.ritz_min / report.ritz_max
                                          : std::numeric_limits<double>::quiet_NaN();
         // ‖e‖²_H = rᵀH⁻¹r ≤ rᵀM⁻¹r / λ_min(M⁻¹H) for the true residual r = Ξ − HU; λ_min is taken
@@ -308,7 +340,8 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
         M->apply(residual, z);
         for (Eigen::Index c = 0; c < m; ++c) {
           const double rz = residual.col(c).dot(z.col(c));
-          const double bound = report.ritz_min > 0 ? rz / report.ritz_min
+          const double smallest = std::min(report.ritz_min, lambda_min);
+          const double bound = smallest > 0 ? rz / smallest
                                                    : std::numeric_limits<double>::infinity();
           double tail = size_t(c) < report.error_energy.size() ? report.error_energy[size_t(c)]
                                                               : std::numeric_limits<double>::infinity();

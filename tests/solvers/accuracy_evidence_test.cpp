@@ -1,0 +1,231 @@
+// Evidence of accuracy (issue 11 §1): every static result carries an estimate of its own error,
+// and a result whose estimate misses the promise (100·cg_tol²) is improved or refused — never
+// returned. Checked off the paper's path, where the old code returned wrong numbers with exit 0:
+// stiffness contrast (random subsets and a stiff inclusion), units far from 1, disconnected parts.
+//
+// Reference. extended_precision_stiffness (long double, dense Cholesky, assembled independently);
+// its spring-sum form, which does not cancel B against ΞᵀH⁻¹Ξ. Its own error: the long-double
+// analogue of ours, (4·ε_LD·R)² from assembling H plus the Cholesky's, far below the promise for
+// R ≤ 1e8 (ε_LD = 5.4e-20); the comparisons allow promise + 10·ε_LD·R to be safe.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "qrl/error.hpp"
+#include "qrl/lattice.hpp"
+#include "qrl/stiffness.hpp"
+#include "solvers/extended_precision.hpp"
+
+namespace {
+
+constexpr double kLongDoubleEpsilon = 5.4e-20;
+
+qrl::Network quasi_random(int cells) {
+  qrl::QrlParameters p;
+  p.cells = cells;
+  p.kdev = 0.67;
+  p.L_min = p.a_cut;
+  return qrl::make_quasi_random_network(p, 0);
+}
+
+// The same network with the stiffness of the bonds `stiff(index, bond)` picks multiplied by R.
+template <class Pick>
+qrl::Network with_contrast(const qrl::Network& net, double R, Pick stiff) {
+  qrl::Network out(net.box());
+  for (const auto& x : net.positions()) out.add_particle(x);
+  for (size_t b = 0; b < net.bonds().size(); ++b) {
+    const auto& bond = net.bonds()[b];
+    out.add_bond(bond.i, bond.j, bond.rest_length, stiff(b, bond) ? bond.stiffness * R : bond.stiffness);
+  }
+  for (const auto& a : net.angles()) out.add_angle(a.vertex, a.arm1, a.arm2, a.rest_angle, a.stiffness);
+  return out;
+}
+
+qrl::Network every_tenth(const qrl::Network& net, double R) {
+  return with_contrast(net, R, [](size_t b, const qrl::Bond&) { return b % 10 == 0; });
+}
+
+// Bonds with both ends within a quarter box side of the centre: a stiff spherical inclusion.
+qrl::Network inclusion(const qrl::Network& net, double R) {
+  const Eigen::Vector3d centre = 0.5 * net.box();
+  const double radius = 0.25 * net.box().minCoeff();
+  auto inside = [&](int p) { return (net.positions()[size_t(p)] - centre).norm() < radius; };
+  return with_contrast(net, R, [&](size_t, const qrl::Bond& b) { return inside(b.i) && inside(b.j); });
+}
+
+double relative(const qrl::Matrix6d& a, const qrl::Matrix6d& b) {
+  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+}
+
+qrl::StaticOptions with_solver(qrl::LinearSolver solver) {
+  qrl::StaticOptions o;
+  o.solver = solver;
+  o.cg_min_unknowns = 0;  // `automatic` starts with CG even on these small lattices
+  return o;
+}
+
+struct Outcome {
+  bool accepted = false;
+  qrl::StiffnessResult result;
+  std::string message;
+};
+
+Outcome solve(const qrl::Network& net, qrl::LinearSolver solver) {
+  Outcome o;
+  try {
+    o.result = qrl::static_stiffness(net, with_solver(solver));
+    o.accepted = true;
+  } catch (const qrl::SolverFailure& e) {
+    o.message = e.what();
+  }
+  return o;
+}
+
+struct ContrastCase {
+  const char* name;
+  double R;
+  bool inclusion;
+};
+
+class Contrast : public ::testing::TestWithParam<ContrastCase> {};
+
+// Accepted ⇒ accurate to the promise (with its evidence below the promise); refused ⇒ the
+// message names the estimate. CHOLMOD and `automatic` (CG, then the CHOLMOD fallback) must give
+// an answer up to R = 1e8; at 1e12 assembling H in double loses (4ε·R)² ≈ 8e-7 > 1e-10 of C, and
+// every solver refuses.
+TEST_P(Contrast, AcceptedResultsMeetThePromiseAndTheRestAreRefused) {
+  const ContrastCase c = GetParam();
+  const qrl::Network base = quasi_random(4);
+  const qrl::Network net = c.inclusion ? inclusion(base, c.R) : every_tenth(base, c.R);
+  const auto reference = qrl::internal::extended_precision_stiffness(net);
+  ASSERT_TRUE(reference.positive_definite);
+  const double promise = qrl::promised_relative_error(qrl::StaticOptions{});
+  const double allowed = promise + 10 * kLongDoubleEpsilon * c.R;
+  for (auto solver : {qrl::LinearSolver::cholmod, qrl::LinearSolver::cg, qrl::LinearSolver::automatic}) {
+    SCOPED_TRACE(static_cast<int>(solver));
+    const Outcome o = solve(net, solver);
+    if (o.accepted) {
+      const auto& d = o.result.diagnostics;
+      EXPECT_LE(d.solver_error, promise);
+      EXPECT_LE(d.error_estimate, promise);
+      EXPECT_LE(relative(o.result.C, reference.C_spring_sum), allowed) << "solver " << d.solver;
+    } else {
+      EXPECT_NE(o.message.find("above the promised"), std::string::npos) << o.message;
+    }
+    if (c.R <= 1e8 && solver != qrl::LinearSolver::cg) {
+      EXPECT_TRUE(o.accepted) << o.message;
+    }
+    if (c.R >= 1e12) {
+      EXPECT_FALSE(o.accepted);
+    }
+    if (c.R <= 1e2) {
+      EXPECT_TRUE(o.accepted) << o.message;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Static, Contrast,
+    ::testing::Values(ContrastCase{"tenth_1e2", 1e2, false}, ContrastCase{"tenth_1e4", 1e4, false},
+                      ContrastCase{"tenth_1e6", 1e6, false}, ContrastCase{"tenth_1e8", 1e8, false},
+                      ContrastCase{"tenth_1e12", 1e12, false}, ContrastCase{"inclusion_1e4", 1e4, true},
+                      ContrastCase{"inclusion_1e8", 1e8, true}, ContrastCase{"inclusion_1e12", 1e12, true}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+// CG's estimate is an upper estimate of its actual error at every tolerance, and the error is
+// inside the promise (the tolerance is tightened when the first answer misses it).
+TEST(ErrorEstimate, BoundsTheActualErrorOfCg) {
+  const qrl::Network net = quasi_random(5);
+  const qrl::Matrix6d exact = qrl::static_stiffness(net, with_solver(qrl::LinearSolver::cholmod)).C;
+  for (double tol : {1e-3, 1e-4, 1e-5, 1e-6}) {
+    SCOPED_TRACE(tol);
+    qrl::StaticOptions o = with_solver(qrl::LinearSolver::cg);
+    o.cg_tolerance = tol;
+    const auto r = qrl::static_stiffness(net, o);
+    const double error = relative(r.C, exact);
+    // CHOLMOD's own error is ~1e-15 here (its estimate says so); it is the floor of `error`.
+    EXPECT_LE(error, r.diagnostics.error_estimate + 1e-14);
+    EXPECT_LE(r.diagnostics.solver_error, qrl::promised_relative_error(o));
+    EXPECT_GT(r.diagnostics.error_estimate, 0.0);
+  }
+}
+
+// The old form B − (2ΞᵀU − UᵀHU) lost the digits of B/C under contrast even with CHOLMOD
+// (R = 1e12: max|C − Cᵀ| 3e-4). The spring-energy form is symmetric and its round-off estimate
+// stays near ε.
+TEST(ErrorEstimate, SpringSumHasNoCancellationUnderContrast) {
+  const qrl::Network net = every_tenth(quasi_random(4), 1e8);
+  const auto r = qrl::static_stiffness(net, with_solver(qrl::LinearSolver::cholmod));
+  EXPECT_EQ(r.diagnostics.asymmetry, 0.0);
+  EXPECT_LT(r.diagnostics.rounding_error, 1e-12);
+}
+
+// Units: powers of two scale C exactly (the numerics run in power-of-two units of the network);
+// any scale inside the double range, even 1e±160 in length, gives C to round-off.
+qrl::Network scaled(const qrl::Network& net, double length, double stiffness) {
+  qrl::Network out(net.box() * length);
+  for (const auto& x : net.positions()) out.add_particle(x * length);
+  for (const auto& b : net.bonds()) out.add_bond(b.i, b.j, b.rest_length * length, b.stiffness * stiffness);
+  for (const auto& a : net.angles())
+    out.add_angle(a.vertex, a.arm1, a.arm2, a.rest_angle, a.stiffness * stiffness * length * length);
+  return out;
+}
+
+TEST(Units, PowersOfTwoScaleBitForBitAndFarScalesToRoundOff) {
+  const qrl::Network net = quasi_random(3);
+  const qrl::Matrix6d C = qrl::static_stiffness(net).C;
+  const double two = std::ldexp(1.0, 300);
+  const qrl::Matrix6d C2 = qrl::static_stiffness(scaled(net, 1.0 / two, two)).C;
+  EXPECT_EQ((C2 - C * two * two).cwiseAbs().maxCoeff(), 0.0);
+  for (auto [length, stiffness] : {std::pair{1e160, 1.0}, std::pair{1e-160, 1.0}, std::pair{1.0, 1e155},
+                                   std::pair{1.0, 1e-200}, std::pair{1e-150, 1e150}}) {
+    SCOPED_TRACE(std::to_string(length) + " " + std::to_string(stiffness));
+    const auto r = qrl::static_stiffness(scaled(net, length, stiffness));
+    EXPECT_TRUE(r.diagnostics.relaxed);
+    // C scales as stiffness/length; the scaled inputs themselves are rounded (≈ 1 ulp each).
+    EXPECT_LT(relative(r.C / (stiffness / length), C), 1e-13);
+    const qrl::Moduli m = qrl::analyze(r.C);
+    EXPECT_TRUE(std::isfinite(m.E) && std::isfinite(m.K_R) && std::isfinite(m.E_H));
+  }
+}
+
+TEST(Units, ModuliAndStatisticsNeitherOverflowNorUnderflow) {
+  const qrl::Matrix6d C = qrl::static_stiffness(quasi_random(3)).C;
+  const qrl::Moduli m = qrl::analyze(C);
+  for (double s : {std::ldexp(1.0, 1000), std::ldexp(1.0, -1000)}) {
+    const qrl::Moduli ms = qrl::analyze(C * s);
+    EXPECT_EQ(ms.E, m.E * s);
+    EXPECT_EQ(ms.nu, m.nu);
+    EXPECT_EQ(ms.A_U, m.A_U);
+    const qrl::Statistic st = qrl::summarize({m.E * s, 1.5 * m.E * s, 2 * m.E * s});
+    const qrl::Statistic s1 = qrl::summarize({m.E, 1.5 * m.E, 2 * m.E});
+    EXPECT_EQ(st.std, s1.std * s);
+  }
+}
+
+// Two interpenetrating copies of a lattice with no spring between them: each can translate
+// against the other at no energy cost. CHOLMOD used to say "unstable" and CG to return the sum of
+// both (2× C) with exit 0; now both refuse, naming the parts.
+TEST(Disconnected, RefusedAlikeByEverySolver) {
+  const qrl::Network one = quasi_random(3);
+  qrl::Network two(one.box());
+  const int n = one.particle_count();
+  const Eigen::Vector3d shift(0.31, 0.17, 0.23);
+  for (const auto& x : one.positions()) two.add_particle(x);
+  for (const auto& x : one.positions()) two.add_particle(x + shift);
+  for (const auto& b : one.bonds()) {
+    two.add_bond(b.i, b.j, b.rest_length, b.stiffness);
+    two.add_bond(b.i + n, b.j + n, b.rest_length, b.stiffness);
+  }
+  for (auto solver : {qrl::LinearSolver::cholmod, qrl::LinearSolver::cg, qrl::LinearSolver::automatic}) {
+    try {
+      qrl::static_stiffness(two, with_solver(solver));
+      ADD_FAILURE() << "accepted a network of two unconnected parts";
+    } catch (const qrl::UnstableLattice& e) {
+      EXPECT_NE(std::string(e.what()).find("falls apart into 2 parts"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
