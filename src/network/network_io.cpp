@@ -6,6 +6,9 @@
 //     another version is refused rather than misread.
 //   - Counts are capped at kMaxCount, and storage grows only with the records actually read, never
 //     with the announced count: a file claiming 10^12 particles costs what its real lines cost.
+//   - A line is at most kMaxLineLength characters and holds no control byte (NUL and the like):
+//     a binary file, or one enormous line, is refused at its first kMaxLineLength bytes instead of
+//     being read whole. File text quoted in a message has its non-printable bytes as \xNN.
 //   - Numbers are parsed with std::from_chars and written with std::to_chars (%.17g), both locale
 //     independent; the whole token must be a number. Indices and counts must be plain integers
 //     ("3", not "3.0" or "3e0"); a leading '+' is accepted.
@@ -46,10 +49,35 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kAngleMargin = 1e-6;
 // Longer tokens are shortened in messages so that a binary file does not flood the terminal.
 constexpr std::size_t kMaxQuotedToken = 40;
+// A record is ~80 characters at full precision; comments get fifty times that.
+constexpr std::size_t kMaxLineLength = 4096;
+
+// Bytes a text file does not hold: the C0 controls other than whitespace, and DEL.
+bool is_control(unsigned char c) {
+  return (c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\v' && c != '\f') || c == 0x7f;
+}
+
+// The text with every byte outside printable ASCII as \xNN, so that a message never sends raw
+// bytes of a file (terminal controls, invalid UTF-8) to the terminal.
+std::string escaped(std::string_view text) {
+  static const char* const hex = "0123456789abcdef";
+  std::string out;
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c < 0x7f) {
+      out.push_back(ch);
+    } else {
+      out += "\\x";
+      out.push_back(hex[c >> 4]);
+      out.push_back(hex[c & 0xf]);
+    }
+  }
+  return out;
+}
 
 std::string quoted(std::string_view token) {
-  if (token.size() <= kMaxQuotedToken) return "'" + std::string(token) + "'";
-  return "'" + std::string(token.substr(0, kMaxQuotedToken)) + "...'";
+  if (token.size() <= kMaxQuotedToken) return "'" + escaped(token) + "'";
+  return "'" + escaped(token.substr(0, kMaxQuotedToken)) + "...'";
 }
 
 // Shortest text that reads back to the same double, independent of the locale.
@@ -86,7 +114,7 @@ class RecordReader {
 
   // Advances to the next record; false at the end of the input.
   bool next() {
-    while (std::getline(in_, line_)) {
+    while (read_line()) {
       ++line_number_;
       split(line_, tokens_);
       if (tokens_.empty()) continue;
@@ -114,6 +142,36 @@ class RecordReader {
   }
 
  private:
+  // Reads the next line into line_ (without its '\n'); false at the end of the input. Refuses a
+  // line longer than kMaxLineLength or holding a control byte after reading at most
+  // kMaxLineLength + 1 bytes of it.
+  bool read_line() {
+    std::array<char, kMaxLineLength + 2> buffer;
+    in_.getline(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    const auto extracted = static_cast<std::size_t>(in_.gcount());
+    if (extracted == 0) return false;  // the end, or a failed stream (even "\n" extracts 1)
+    const bool too_long = in_.fail() && !in_.eof() && !in_.bad();
+    // Stored: all but the extracted '\n', if one was.
+    const std::size_t stored = too_long || in_.eof() ? extracted : extracted - 1;
+    const std::string_view text(buffer.data(), std::min(stored, buffer.size() - 1));
+    const auto control = std::find_if(text.begin(), text.end(), [](char c) {
+      return is_control(static_cast<unsigned char>(c));
+    });
+    if (control != text.end()) {
+      ++line_number_;
+      fail("expected text (a qrl-network v1 file)",
+           "the byte " + escaped(std::string_view(&*control, 1)) + " at column " +
+               std::to_string(control - text.begin() + 1) + " (binary data?)");
+    }
+    if (too_long || text.size() > kMaxLineLength) {
+      ++line_number_;
+      fail("expected a line of at most " + std::to_string(kMaxLineLength) + " characters",
+           "a longer one starting " + quoted(text));
+    }
+    line_.assign(text);
+    return !in_.bad();
+  }
+
   void check_header() const {
     // The comment's words, with the '#' split off even when it touches the first word.
     std::string_view text = line_;

@@ -2,8 +2,9 @@
 // What the network reader must do with any bytes (tests/fuzz/fuzz_network_reader.cpp runs it
 // under libFuzzer; tests/network/network_io_corpus_test.cpp replays the seed corpus and every
 // input that ever failed, tests/fuzz/regressions/network_reader/, in the normal test suite):
-//   - refuse with qrl::InvalidInput whose message starts with "<source>:" — never another
-//     exception, a crash, a hang or a sanitizer report;
+//   - refuse with qrl::InvalidInput whose message starts with "<source>:" and quotes the file's
+//     bytes escaped (no byte outside printable ASCII but '\n') — never another exception, a
+//     crash, a hang or a sanitizer report;
 //   - or accept, and then the network passes qrl::validate, write_network writes it, and reading
 //     that text back gives the same text again (the writer's output is always readable and the
 //     round trip is exact).
@@ -31,6 +32,9 @@ inline void check_network_input(std::string_view bytes) {
     if (message.rfind(source + ":", 0) != 0)
       throw Violation("a refusal that does not start with the source: " + message);
     if (message.size() <= source.size() + 2) throw Violation("an empty refusal: " + message);
+    for (const char c : message)
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e)
+        throw Violation("a refusal with a raw byte " + std::to_string(static_cast<unsigned char>(c)));
     return;
   }
   try {
