@@ -15,7 +15,10 @@ struct EnsembleOptions {
   QrlParameters lattice;
   int realizations = 10;  // ≥ 1
   StaticOptions solver;
-  int threads = 0;        // worker threads over realizations; 0 = all hardware threads
+  // Threads in all, 0 = all hardware threads: min(realizations, threads) workers over
+  // realizations, the rest shared among them for the solver's OpenMP loops. With threads = T the
+  // run uses at most T cores (BLAS is kept on one thread, see solvers/cholmod_factor.cpp).
+  int threads = 0;
   // Called (serialized) with a one-line message as each realization finishes; may be empty.
   std::function<void(const std::string&)> progress;
 };
@@ -44,6 +47,11 @@ EnsembleResult run_ensemble(const EnsembleOptions& options);
 
 // One network (e.g. read from a file) as a one-realization ensemble.
 EnsembleResult run_single(const Network& network, const StaticOptions& options);
+
+// Lets the solver's OpenMP loops on the calling thread use at most `threads` threads (≥ 1; the
+// default is all cores, or OMP_NUM_THREADS). For work outside run_ensemble, which sets it in each
+// of its workers. Results do not depend on it.
+void limit_solver_threads(int threads);
 
 // Fills stiffness_mean, names and statistics from realizations.
 void summarize(EnsembleResult& result);

@@ -3,8 +3,10 @@
 #include <cholmod.h>
 
 #include <dlfcn.h>
+#include <omp.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <mutex>
 #include <string>
 
@@ -48,6 +50,56 @@ void keep_blas_single_threaded() {
   });
 }
 
+// CHOLMOD's supernodal factorisation runs some loops with a fixed num_threads(4) clause
+// (CHOLMOD_OMP_NUM_THREADS), whatever omp_set_num_threads said: a caller limited to fewer threads
+// (qrl-stiffness --threads 1) would still get four. Those loops copy and scatter entries, each
+// iteration its own, so their thread count does not change any result. While one of these objects
+// calls CHOLMOD on a thread allowed fewer than four, no OpenMP region there may go parallel.
+class OpenMpThreadCap {
+ public:
+  OpenMpThreadCap() : saved_(omp_get_max_active_levels()) {
+    if (omp_get_max_threads() < kCholmodThreads) omp_set_max_active_levels(0);
+  }
+  ~OpenMpThreadCap() { omp_set_max_active_levels(saved_); }
+  OpenMpThreadCap(const OpenMpThreadCap&) = delete;
+  OpenMpThreadCap& operator=(const OpenMpThreadCap&) = delete;
+
+ private:
+  static constexpr int kCholmodThreads = 4;
+  int saved_;
+};
+
+// OpenBLAS (0.3.x, x86-64) takes a 128 MiB buffer (BUFFER_SIZE, 32 << 22) for each thread on its
+// first BLAS call, and when that allocation fails it retries forever (blas_memory_alloc), at full
+// CPU. So before a factorisation, whose supernodes are the first BLAS calls, the factor and that
+// buffer must be obtainable: probed by reserving them (untouched, so nothing becomes resident)
+// and releasing them at once. Under an address-space limit (ulimit -v) this turns the hang into
+// a message; without one it costs a mapping and an unmapping.
+constexpr double kBlasBufferBytes = 134217728.0 + 4096.0;
+
+// OpenBLAS keeps the buffers it took for later calls: a thread that has factorised once needs none.
+thread_local bool blas_buffer_taken = false;
+
+void require_obtainable(double bytes, size_t unknowns) {
+  void* probe = bytes < 9e18 ? std::malloc(static_cast<size_t>(bytes)) : nullptr;
+  if (probe == nullptr) {
+    throw OutOfMemory("the Cholesky factor of " + std::to_string(unknowns) + " unknowns needs ~" +
+                      std::to_string(static_cast<long long>(bytes / 1048576.0)) +
+                      " MiB (factor and BLAS buffer), which could not be allocated");
+  }
+  std::free(probe);
+}
+
+[[noreturn]] void throw_failure(const std::string& stage, int status, size_t unknowns) {
+  if (status == CHOLMOD_OUT_OF_MEMORY)
+    throw OutOfMemory("CHOLMOD ran out of memory in the " + stage + " of " +
+                      std::to_string(unknowns) + " unknowns");
+  if (status == CHOLMOD_TOO_LARGE)
+    throw OutOfMemory("CHOLMOD's " + stage + " of " + std::to_string(unknowns) +
+                      " unknowns is too large for its integer sizes");
+  throw SolverFailure("CHOLMOD " + stage + " failed (status " + std::to_string(status) + ")");
+}
+
 // METIS keeps its random-number state in a global: two orderings computed at once (realizations
 // on several threads) disturb each other and give other, equally valid, orderings — and other
 // round-off. One analysis at a time keeps the ordering a function of the matrix alone.
@@ -64,6 +116,8 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std
     : state_(std::make_unique<State>()) {
   if (!upper.isCompressed()) throw SolverFailure("internal: CHOLMOD needs a compressed matrix");
   keep_blas_single_threaded();
+  const OpenMpThreadCap cap;
+  const auto n = static_cast<size_t>(upper.rows());
   cholmod_common& c = state_->common;
   cholmod_start(&c);
   c.print = 0;  // qrl reports failures itself
@@ -90,14 +144,34 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std
     const int status = c.status;
     if (state_->factor) cholmod_free_factor(&state_->factor, &c);
     cholmod_finish(&c);
-    throw SolverFailure("CHOLMOD analysis failed (status " + std::to_string(status) + ")");
+    throw_failure("analysis", status, n);
   }
   stats_.ordering = c.method[c.selected].ordering == CHOLMOD_METIS ? "metis" : "amd";
+
+  try {
+    // A supernodal factor holds xsize values and ssize row indices (known from the analysis).
+    const cholmod_factor* L = state_->factor;
+    const double factor_bytes = L->is_super ? 8.0 * static_cast<double>(L->xsize) +
+                                                  sizeof(int) * static_cast<double>(L->ssize)
+                                            : 12.0 * c.lnz;
+    require_obtainable(factor_bytes + (blas_buffer_taken ? 0.0 : kBlasBufferBytes), n);
+  } catch (...) {
+    cholmod_free_factor(&state_->factor, &c);
+    cholmod_finish(&c);
+    throw;
+  }
 
   start = std::chrono::steady_clock::now();
   cholmod_factorize(&a, state_->factor, &c);
   stats_.factorize_seconds = seconds_since(start);
-  const auto n = static_cast<size_t>(upper.rows());
+  blas_buffer_taken = true;
+  // Out of memory first: a factorisation cut short may also report a minor below n.
+  if (c.status != CHOLMOD_NOT_POSDEF && c.status < CHOLMOD_OK) {
+    const int status = c.status;
+    cholmod_free_factor(&state_->factor, &c);
+    cholmod_finish(&c);
+    throw_failure("factorisation", status, n);
+  }
   if (c.status == CHOLMOD_NOT_POSDEF || state_->factor->minor < n) {
     const size_t minor = state_->factor->minor;
     cholmod_free_factor(&state_->factor, &c);
@@ -105,12 +179,6 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std
     throw UnstableLattice("the Hessian is not positive definite (Cholesky breaks down at unknown " +
                           std::to_string(minor) + " of " + std::to_string(n) +
                           "): the lattice is mechanically unstable or floppy");
-  }
-  if (c.status < CHOLMOD_OK) {
-    const int status = c.status;
-    cholmod_free_factor(&state_->factor, &c);
-    cholmod_finish(&c);
-    throw SolverFailure("CHOLMOD factorisation failed (status " + std::to_string(status) + ")");
   }
   stats_.rcond = cholmod_rcond(state_->factor, &c);
   stats_.factor_nonzeros = c.lnz;
@@ -133,8 +201,9 @@ Eigen::MatrixXd CholmodFactor::solve(const Eigen::MatrixXd& rhs) const {
   b.x = const_cast<double*>(rhs.data());
   b.xtype = CHOLMOD_REAL;
   b.dtype = CHOLMOD_DOUBLE;
+  const OpenMpThreadCap cap;
   cholmod_dense* x = cholmod_solve(CHOLMOD_A, state_->factor, &b, &c);
-  if (!x) throw SolverFailure("CHOLMOD solve failed (status " + std::to_string(c.status) + ")");
+  if (!x) throw_failure("solve", c.status, b.nrow);
   Eigen::MatrixXd out =
       Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x->x), rhs.rows(), rhs.cols());
   cholmod_free_dense(&x, &c);

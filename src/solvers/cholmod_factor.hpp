@@ -21,7 +21,8 @@ class CholmodFactor {
  public:
   // upper: the upper triangle of a symmetric matrix (compressed, column-major). ordering: "metis"
   // or "amd". Throws qrl::UnstableLattice (naming the failing column) if the matrix is not
-  // positive definite, qrl::SolverFailure on any other CHOLMOD failure.
+  // positive definite, qrl::OutOfMemory when the factor cannot be allocated (checked before the
+  // factorisation starts, see cholmod_factor.cpp), qrl::SolverFailure on any other CHOLMOD failure.
   CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std::string& ordering);
   ~CholmodFactor();
   CholmodFactor(const CholmodFactor&) = delete;

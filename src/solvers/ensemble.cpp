@@ -63,6 +63,12 @@ void summarize(EnsembleResult& result) {
   }
 }
 
+void limit_solver_threads(int threads) {
+  if (threads < 1)
+    throw InvalidInput("threads = " + std::to_string(threads) + " is out of range: allowed is >= 1");
+  omp_set_num_threads(threads);
+}
+
 EnsembleResult run_single(const Network& network, const StaticOptions& options) {
   const auto start = Clock::now();
   EnsembleResult result;
@@ -79,9 +85,10 @@ EnsembleResult run_ensemble(const EnsembleOptions& options) {
     throw InvalidInput("realizations = " + std::to_string(options.realizations) +
                        " is out of range: allowed is an integer >= 1");
   const int hardware = std::max(1u, std::thread::hardware_concurrency());
-  const int workers = std::min(options.realizations, options.threads > 0 ? options.threads : hardware);
-  // Threads left over when realizations outnumber workers go to the solver inside each one.
-  const int inner_threads = std::max(1, hardware / workers);
+  const int threads = options.threads > 0 ? options.threads : hardware;
+  const int workers = std::min(options.realizations, threads);
+  // Threads beyond one per realization go to the solver inside each one.
+  const int inner_threads = std::max(1, threads / workers);
 
   EnsembleResult result;
   result.realizations.resize(static_cast<size_t>(options.realizations));
@@ -92,7 +99,7 @@ EnsembleResult run_ensemble(const EnsembleOptions& options) {
   int done = 0;
 
   auto work = [&]() {
-    omp_set_num_threads(inner_threads);
+    limit_solver_threads(inner_threads);
     for (int r = next++; r < options.realizations && !failed; r = next++) {
       try {
         auto t = Clock::now();
