@@ -27,8 +27,12 @@
 #include <Eigen/IterativeLinearSolvers>
 
 #include "io/atomic_file.hpp"
+#include "io/blas_startup.hpp"
+#include "io/cli_numbers.hpp"
+#include "io/resources.hpp"
 #include "mechanics/linear_response.hpp"
 #include "qrl/cross_checks.hpp"
+#include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
 
@@ -219,9 +223,15 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-}  // namespace
+// The memory of one case, for the up-front check (cg-ic is sized as CG: ~3x less than it takes).
+qrl::internal::MemoryCase memory_case(const qrl::QrlParameters& p, const std::string& solver) {
+  qrl::StaticOptions o;
+  o.solver = solver.rfind("cholmod", 0) == 0 ? qrl::LinearSolver::cholmod : qrl::LinearSolver::cg;
+  return qrl::internal::lattice_memory_case(p, solver.rfind("dynamic-", 0) == 0 ? "dynamic" : "static",
+                                            o, 1, 0);
+}
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string cells_list = "5,10,20,30,40,60", angles = "both", csv;
   std::string solvers_list =
       "cholmod-metis,cholmod-amd,cg-two-level,cg-block-jacobi,cg-jacobi,cg-ic,dynamic-1e-6,dynamic-1e-8";
@@ -248,6 +258,13 @@ int main(int argc, char** argv) {
   app.add_option("--max-cholmod-cells", max_cholmod, "skip CHOLMOD above this N")->capture_default_str();
   app.add_option("--csv", csv, "write the rows as CSV");
   CLI11_PARSE(app, argc, argv);
+  std::vector<int> cells;
+  for (const auto& cs : split(cells_list)) {
+    const long long n = qrl::internal::parse_integer("--cells", cs, qrl::internal::kCellsAllowed);
+    if (n < 1 || n > qrl::internal::kMaxCells)
+      throw qrl::InvalidInput("--cells: " + cs + " is out of range: allowed is " + qrl::internal::kCellsAllowed);
+    cells.push_back(static_cast<int>(n));
+  }
 
   std::cout << "BLAS in use: " << blas_in_use() << "\n";
   std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, tol, p.c_phi0);
@@ -258,16 +275,30 @@ int main(int argc, char** argv) {
   std::vector<double> angle_values;
   if (angles != "yes") angle_values.push_back(0.0);
   if (angles != "no") angle_values.push_back(p.c_phi0);
+  auto skipped = [&](const qrl::QrlParameters& q, const std::string& solver) {
+    const bool cholmod = solver.rfind("cholmod", 0) == 0;
+    return (cholmod && q.cells > max_cholmod) ||
+           (!cholmod && solver != "cg-two-level" && q.cells > max_slow);
+  };
+  // Every case is sized before the first one runs.
+  for (const double cphi0 : angle_values)
+    for (const int n : cells)
+      for (const auto& solver : split(solvers_list)) {
+        qrl::QrlParameters q = p;
+        q.cells = n;
+        q.c_phi0 = cphi0;
+        qrl::validate(q);
+        if (!skipped(q, solver))
+          qrl::internal::require_memory(memory_case(q, solver), "N = " + std::to_string(n) + ", " + solver);
+      }
   for (const double cphi0 : angle_values) {
-    for (const auto& cs : split(cells_list)) {
+    for (const int n : cells) {
       qrl::QrlParameters q = p;
-      q.cells = std::stoi(cs);
+      q.cells = n;
       q.c_phi0 = cphi0;
       std::vector<Row> here;
       for (const auto& solver : split(solvers_list)) {
-        const bool cholmod = solver.rfind("cholmod", 0) == 0;
-        if (cholmod && q.cells > max_cholmod) continue;
-        if (!cholmod && solver != "cg-two-level" && q.cells > max_slow) continue;
+        if (skipped(q, solver)) continue;
         here.push_back(run_case(q, solver, tol));
       }
       // The reference: the first successful CHOLMOD result, else two-level CG at 1e-13.
@@ -317,4 +348,21 @@ int main(int argc, char** argv) {
     });
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const qrl::InvalidInput& e) {
+    std::cerr << "qrl-bench: invalid input: " << e.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc& e) {
+    std::cerr << "qrl-bench: " << qrl::internal::out_of_memory_message(e) << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "qrl-bench: error: " << e.what() << "\n";
+    return 1;
+  }
 }

@@ -14,7 +14,9 @@
 #include <unistd.h>
 
 #include "io/atomic_file.hpp"
+#include "io/blas_startup.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/resources.hpp"
 #include "qrl/calibration.hpp"
 #include "qrl/error.hpp"
 #include "solvers/sweep_table.hpp"
@@ -50,7 +52,7 @@ int run(int argc, char** argv) {
                    "d in m, cL in N/m); without it c_L = --cL",
                    "E > 0", [](double v) { return v > 0; }, false);
   numbers.add_int(app, "--cells", o.lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
-                  "integer >= 1 with N*sqrt(2) >= 2*acut", 1, 100000, false);
+                  qrl::internal::kCellsAllowed, 1, qrl::internal::kMaxCells, false);
   numbers.add_real(app, "--kdev", o.lattice.kdev,
                    "displacement amplitude k_dev (isotropy, qrl's Fig. 3); ignored with --find-kdev",
                    "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, false);
@@ -63,7 +65,7 @@ int run(int argc, char** argv) {
   numbers.add_uint64(app, "--seed", o.lattice.seed, "random seed; realization r uses (seed, r)", false);
   numbers.add_int(app, "--realizations", o.realizations, "number of realizations", "integer >= 1",
                   1, 1000000, false);
-  numbers.add_int(app, "--threads", o.threads, "worker threads over realizations (0: all cores)",
+  numbers.add_int(app, "--threads", o.threads, "threads in all, BLAS and OpenMP included (0: all cores)",
                   "integer >= 0", 0, 4096, false);
   app.add_flag("--find-kdev", o.find_kdev,
                "find k_dev with eta = 1 by a root find (no angle springs) in [--kdev-lower, --kdev-upper]");
@@ -114,6 +116,18 @@ int run(int argc, char** argv) {
   if (o.find_kdev && app.count("--kdev") > 0)
     throw qrl::InvalidInput("--kdev conflicts with --find-kdev (give the bracket with --kdev-lower/--kdev-upper)");
   o.target_nu = nu;
+  {
+    // The largest lattices the root finds evaluate: the most angle springs of either branch.
+    qrl::QrlParameters most_angles = o.lattice, negative = o.lattice;
+    most_angles.c_phi0 = o.cphi0_max;
+    most_angles.L_min = o.lmin_for_cphi0;
+    negative.c_phi0 = o.cphi0_for_lmin;
+    negative.L_min = std::min(o.lmin_lowest, negative.a_cut);
+    for (const auto& p : {most_angles, negative})
+      qrl::internal::require_memory(
+          qrl::internal::lattice_memory_case(p, "static", o.solver, o.realizations, o.threads),
+          "N = " + std::to_string(o.lattice.cells));
+  }
   o.target_E = E;
   o.solver.components = components == "cubic" ? qrl::Components::cubic : qrl::Components::all;
   o.solver.solver = solver_name == "cholmod" ? qrl::LinearSolver::cholmod
@@ -203,6 +217,9 @@ int main(int argc, char** argv) {
   } catch (const qrl::SolverFailure& e) {
     std::cerr << "qrl-calibrate: solver failure: " << e.what() << "\n";
     return 4;
+  } catch (const std::bad_alloc& e) {
+    std::cerr << "qrl-calibrate: " << qrl::internal::out_of_memory_message(e) << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "qrl-calibrate: error: " << e.what() << "\n";
     return 1;

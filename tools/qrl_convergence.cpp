@@ -66,7 +66,9 @@
 #include <vector>
 
 #include "io/atomic_file.hpp"
+#include "io/blas_startup.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/resources.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -491,7 +493,7 @@ int run(int argc, char** argv) {
                "nonlinear routes to C11, C12, C44 of one lattice (realization 0), as CSV and a "
                "log-log PNG"};
   app.set_help_flag("-h,--help", "Print this help and exit");
-  numbers.add_int(app, "--cells", p.cells, "FCC cells per box side N", "integer >= 1 with N*sqrt(2) >= 2*acut", 1, 100000, true);
+  numbers.add_int(app, "--cells", p.cells, "FCC cells per box side N", qrl::internal::kCellsAllowed, 1, qrl::internal::kMaxCells, true);
   numbers.add_real(app, "--kdev", p.kdev, "displacement amplitude k_dev", "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
   numbers.add_real(app, "--acut", p.a_cut, "bond cutoff, units of d", "acut > 0", [](double v) { return v > 0; }, true);
   numbers.add_real(app, "--cphi0", p.c_phi0, "angular stiffness, units of cL*d^2 (0: none)", "any finite real", [](double) { return true; }, true);
@@ -551,6 +553,12 @@ int run(int argc, char** argv) {
     if (preconditioners.empty()) throw qrl::InvalidInput("--cg-preconditioners is empty");
   }
   qrl::validate(p);
+  {
+    qrl::StaticOptions sizing;  // the reference dominates: CHOLMOD, or CG
+    sizing.solver = reference == "cholmod" ? qrl::LinearSolver::cholmod : qrl::LinearSolver::cg;
+    qrl::internal::require_memory(qrl::internal::lattice_memory_case(p, "static", sizing, 1, 0),
+                                  "N = " + std::to_string(p.cells));
+  }
   auto progress = [&](const std::string& line) {
     if (!quiet) std::cerr << "qrl-convergence: " << line << std::endl;
   };
@@ -904,6 +912,9 @@ int main(int argc, char** argv) {
   } catch (const qrl::SolverFailure& e) {
     std::cerr << "qrl-convergence: solver failure: " << e.what() << "\n";
     return 4;
+  } catch (const std::bad_alloc& e) {
+    std::cerr << "qrl-convergence: " << qrl::internal::out_of_memory_message(e) << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "qrl-convergence: error: " << e.what() << "\n";
     return 1;

@@ -32,7 +32,9 @@
 #include <vector>
 
 #include "io/atomic_file.hpp"
+#include "io/blas_startup.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/resources.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -762,6 +764,15 @@ int run(int argc, char** argv) {
   }
   if (std::find(bisect_cells.begin(), bisect_cells.end(), ctx.cells) == bisect_cells.end())
     bisect_cells.insert(bisect_cells.begin(), ctx.cells);
+  {
+    // The largest case: the bisection's largest N, by CHOLMOD, with negative angle springs.
+    qrl::QrlParameters largest = lattice(ctx, 0.67, -0.11, 1.0);
+    largest.cells = *std::max_element(bisect_cells.begin(), bisect_cells.end());
+    qrl::StaticOptions sizing;
+    sizing.solver = qrl::LinearSolver::cholmod;
+    qrl::internal::require_memory(qrl::internal::lattice_memory_case(largest, "static", sizing, 1, 1),
+                                  "N = " + std::to_string(largest.cells));
+  }
   ctx.progress = [&ctx](const std::string& line) {
     if (!ctx.quiet) std::cerr << "qrl-extreme: " << line << std::endl;
   };
@@ -811,6 +822,9 @@ int main(int argc, char** argv) {
   } catch (const qrl::SolverFailure& e) {
     std::cerr << "qrl-extreme: solver failure: " << e.what() << "\n";
     return 4;
+  } catch (const std::bad_alloc& e) {
+    std::cerr << "qrl-extreme: " << qrl::internal::out_of_memory_message(e) << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "qrl-extreme: error: " << e.what() << "\n";
     return 1;

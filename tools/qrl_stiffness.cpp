@@ -17,11 +17,13 @@
 #include <unistd.h>
 
 #include "io/atomic_file.hpp"
+#include "io/blas_startup.hpp"
 #include "io/cli_numbers.hpp"
 #include "io/export_lammps.hpp"
 #include "io/export_vtk.hpp"
 #include "io/export_xyz.hpp"
 #include "io/json_report.hpp"
+#include "io/resources.hpp"
 #include "io/table.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/ensemble.hpp"
@@ -124,7 +126,7 @@ int run(int argc, char** argv) {
                "stiffnesses in the units of --d and --cL; moduli in c_L/d."};
   app.set_help_flag("-h,--help", "Print this help and exit");
   numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
-                  "integer >= 1 with N*sqrt(2) >= 2*acut", 1, 100000, true);
+                  qrl::internal::kCellsAllowed, 1, qrl::internal::kMaxCells, true);
   numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
                    "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
   numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
@@ -140,7 +142,7 @@ int run(int argc, char** argv) {
   numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r)", true);
   numbers.add_int(app, "--realizations", realizations, "number of realizations", "integer >= 1",
                   1, 1000000, true);
-  numbers.add_int(app, "--threads", threads, "worker threads (0: all cores)", "integer >= 0", 0,
+  numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)", "integer >= 0", 0,
                   4096, false);
   numbers.add_real(app, "--cg-tol", solver.cg_tolerance,
                    "CG relative residual tolerance; relative error of C ~ 30*tol^2", "0 < cg-tol < 1", [](double v) { return v > 0 && v < 1; }, false);
@@ -201,6 +203,7 @@ int run(int argc, char** argv) {
   }
 
   numbers.convert();  // throws qrl::InvalidInput naming the option and its range
+  if (threads > 0) qrl::limit_solver_threads(threads);
   solver.components = components == "cubic" ? qrl::Components::cubic : qrl::Components::all;
   solver.solver = solver_name == "cholmod" ? qrl::LinearSolver::cholmod
                   : solver_name == "cg"    ? qrl::LinearSolver::cg
@@ -241,6 +244,8 @@ int run(int argc, char** argv) {
                               "those in the file");
     progress("reading " + network_file);
     first = qrl::read_network_file(network_file);
+    qrl::internal::require_memory(qrl::internal::network_memory_case(first, method, solver, threads),
+                                  "network '" + network_file + "'");
     progress(fmt::format("{} particles, {} bonds, {} angle springs; solving", first.particle_count(),
                          first.bonds().size(), first.angles().size()));
     if (method == "static") {
@@ -256,6 +261,9 @@ int run(int argc, char** argv) {
     parameters = {{"network", network_file}};
   } else {
     qrl::validate(lattice);
+    qrl::internal::require_memory(
+        qrl::internal::lattice_memory_case(lattice, method, solver, realizations, threads),
+        "N = " + std::to_string(lattice.cells));
     if (!write_network.empty() || !write_lammps.empty() || !write_xyz.empty() || !write_vtk.empty())
       first = qrl::make_quasi_random_network(lattice, 0);
     qrl::EnsembleOptions options;
@@ -382,6 +390,9 @@ int main(int argc, char** argv) {
   } catch (const qrl::SolverFailure& e) {
     std::cerr << "qrl-stiffness: solver failure: " << e.what() << "\n";
     return 4;
+  } catch (const std::bad_alloc& e) {
+    std::cerr << "qrl-stiffness: " << qrl::internal::out_of_memory_message(e) << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "qrl-stiffness: error: " << e.what() << "\n";
     return 1;

@@ -15,11 +15,13 @@
 #include <unistd.h>
 
 #include "io/atomic_file.hpp"
+#include "io/blas_startup.hpp"
 #include "io/cli_numbers.hpp"
+#include "io/resources.hpp"
 #include "io/sweep_plot.hpp"
 #include "qrl/error.hpp"
 #include "qrl/sweep.hpp"
-#include "solvers/sweep_table.hpp"
+#include "solvers/sweep_table.hpp"  // also shortest_text
 
 namespace {
 
@@ -111,7 +113,7 @@ int run(int argc, char** argv) {
   app.add_option("--values", values_text,
                  "comma-separated values, merged with --range (e.g. finer points near a crossing)");
   numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
-                  "integer >= 1 with N*sqrt(2) >= 2*acut", 1, 100000, true);
+                  qrl::internal::kCellsAllowed, 1, qrl::internal::kMaxCells, true);
   numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
                    "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
   numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
@@ -126,7 +128,7 @@ int run(int argc, char** argv) {
   numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r), at every value", true);
   numbers.add_int(app, "--realizations", realizations, "realizations at each value", "integer >= 1",
                   1, 1000000, true);
-  numbers.add_int(app, "--threads", threads, "worker threads over realizations (0: all cores)",
+  numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)",
                   "integer >= 0", 0, 4096, false);
   numbers.add_real(app, "--cg-tol", solver.cg_tolerance,
                    "CG relative residual tolerance; relative error of C ~ 30*tol^2", "0 < cg-tol < 1",
@@ -228,6 +230,11 @@ int run(int argc, char** argv) {
     options.ensemble.realizations = realizations;
     options.ensemble.solver = solver;
     options.ensemble.threads = threads;
+    for (const double v : values)
+      qrl::internal::require_memory(
+          qrl::internal::lattice_memory_case(qrl::with_sweep_value(lattice, which, v), "static",
+                                             solver, realizations, threads),
+          "N = " + std::to_string(lattice.cells) + ", " + param + " = " + qrl::internal::shortest_text(v));
     if (!quiet) {
       options.progress = [](const std::string& line) { std::cerr << "qrl-sweep: " << line << std::endl; };
       options.ensemble.progress = [](const std::string& line) { std::cerr << "qrl-sweep:   " << line << std::endl; };
@@ -290,6 +297,9 @@ int main(int argc, char** argv) {
   } catch (const qrl::InvalidInput& e) {
     std::cerr << "qrl-sweep: invalid input: " << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc& e) {
+    std::cerr << "qrl-sweep: " << qrl::internal::out_of_memory_message(e) << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "qrl-sweep: error: " << e.what() << "\n";
     return 1;

@@ -22,6 +22,10 @@ const char* sweep_parameter_name(SweepParameter parameter);
 // Throws qrl::InvalidInput for any other name.
 SweepParameter parse_sweep_parameter(const std::string& name);
 
+// The lattice of one sweep point: `lattice` with the swept parameter set to `value` (and, for
+// acut without angle springs, L_min lowered to it), as run_sweep solves it.
+QrlParameters with_sweep_value(QrlParameters lattice, SweepParameter parameter, double value);
+
 // start, start + step, ... up to stop inclusive (within 1e-9·|step|); step ≠ 0 and of the sign
 // of stop − start. Values are start + i·step (no accumulated rounding), rounded to 12 decimals.
 // Throws qrl::InvalidInput otherwise or for more than 100000 values.

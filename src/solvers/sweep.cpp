@@ -47,6 +47,15 @@ std::string join_distinct(const std::vector<std::string>& values) {
   return out;
 }
 
+}  // namespace
+
+QrlParameters with_sweep_value(QrlParameters lattice, SweepParameter parameter, double value) {
+  set_parameter(lattice, parameter, value);
+  return lattice;
+}
+
+namespace {
+
 std::string point_label(SweepParameter p, double v) {
   return std::string(sweep_parameter_name(p)) + " = " + internal::shortest_text(v);
 }

@@ -76,7 +76,7 @@ std::vector<std::string> small(std::vector<std::string> extra) {
   return args;
 }
 
-const char* const kCellsRange = "allowed is integer >= 1 with N*sqrt(2) >= 2*acut";
+const char* const kCellsRange = "allowed is integer 1..200 with N*sqrt(2) >= 2*acut";
 const char* const kKdevRange = "allowed is 0 <= kdev < 1";
 const char* const kSeedRange = "allowed is an integer 0 .. 18446744073709551615";
 
@@ -85,7 +85,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         Refusal{"CellsZero", {"--cells", "0"}, {"--cells = '0' is out of range", kCellsRange}},
         Refusal{"CellsNegative", {"--cells", "-1"}, {"--cells = '-1' is out of range", kCellsRange}},
-        Refusal{"CellsAboveMaximum", {"--cells", "100001"}, {"--cells = '100001'", kCellsRange}},
+        Refusal{"CellsAboveMaximum", {"--cells", "201"}, {"--cells = '201' is out of range", kCellsRange}},
         Refusal{"CellsBeyondLong", {"--cells", "99999999999999999999"}, {"--cells", "is out of range", kCellsRange}},
         Refusal{"CellsFraction", {"--cells", "3.5"}, {"--cells = '3.5' is not an integer", kCellsRange}},
         Refusal{"CellsText", {"--cells", "three"}, {"--cells = 'three' is not an integer", kCellsRange}},
@@ -163,7 +163,7 @@ INSTANTIATE_TEST_SUITE_P(
         Refusal{"AngleArmsSameParticle", {"--network", "in.qrl"}, {"in.qrl:12: expected three different particles in angle 0, got i = 0, j = 2, k = 2"}, network_with(12, "0 2 2 1.5 0.5")},
         Refusal{"AngleArmsSameDirection", {"--network", "in.qrl"}, {"in.qrl: angle 0: current angle 0 rad", "allowed is 1e-6 < angle < pi - 1e-6"}, network_with(6, "3 1 1")},
         Refusal{"RestAngleZero", {"--network", "in.qrl"}, {"in.qrl:12: expected rest angle theta0 of angle 0 in radians with 1e-6 < theta0 < pi - 1e-6"}, network_with(12, "0 1 2 0 0.5")},
-        Refusal{"BinaryGarbage", {"--network", "in.qrl"}, {"in.qrl:1: expected 'box Lx Ly Lz'"}, std::string("\x7f" "ELF\x01\x02\x01", 7) + "\n"},
+        Refusal{"BinaryGarbage", {"--network", "in.qrl"}, {"in.qrl:1: expected text (a qrl-network v1 file), got the byte \\x7f at column 1"}, std::string("\x7f" "ELF\x01\x02\x01", 7) + "\n"},
         Refusal{"EmptyFile", {"--network", "in.qrl"}, {"in.qrl:1: expected 'box Lx Ly Lz', got the end of the file"}, "\n"}),
     [](const ::testing::TestParamInfo<Refusal>& info) { return std::string(info.param.name); });
 

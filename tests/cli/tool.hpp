@@ -5,6 +5,7 @@
 // folder that removes itself, and small file helpers.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -71,6 +72,7 @@ class TempDir {
 struct Environment {
   std::vector<std::pair<std::string, std::string>> set;  // name, value
   std::vector<std::string> unset;
+  rlim_t address_space_limit = RLIM_INFINITY;  // RLIMIT_AS of the tool (ulimit -v), in bytes
 };
 
 struct Outcome {
@@ -78,6 +80,7 @@ struct Outcome {
   int exit_code = -1;      // when exited
   int signal = 0;          // when killed by a signal
   bool timed_out = false;  // killed by us after the limit
+  double cpu_seconds = 0;  // user + system time of the tool
   std::string out, err;
   std::string describe() const {
     std::string s = exited ? "exit code " + std::to_string(exit_code)
@@ -108,6 +111,10 @@ class Process {
       for (const auto& [name, value] : env.set) ::setenv(name.c_str(), value.c_str(), 1);
       for (const auto& name : env.unset) ::unsetenv(name.c_str());
       if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(126);
+      if (env.address_space_limit != RLIM_INFINITY) {
+        const rlimit limit{env.address_space_limit, env.address_space_limit};
+        if (::setrlimit(RLIMIT_AS, &limit) != 0) ::_exit(124);
+      }
       std::vector<char*> argv;
       argv.push_back(const_cast<char*>(kTool.c_str()));
       for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -151,7 +158,7 @@ class Process {
           ::kill(pid_, SIGKILL);
           o.timed_out = true;
           int status = 0;
-          ::waitpid(pid_, &status, 0);
+          ::wait4(pid_, &status, 0, &usage_);
           status_ = status;
           reaped_ = true;
           break;
@@ -162,6 +169,8 @@ class Process {
     o.exited = WIFEXITED(status_);
     if (o.exited) o.exit_code = WEXITSTATUS(status_);
     if (WIFSIGNALED(status_)) o.signal = WTERMSIG(status_);
+    o.cpu_seconds = static_cast<double>(usage_.ru_utime.tv_sec + usage_.ru_stime.tv_sec) +
+                    1e-6 * static_cast<double>(usage_.ru_utime.tv_usec + usage_.ru_stime.tv_usec);
     o.out = slurp(out_path_);
     o.err = slurp(err_path_);
     return o;
@@ -171,7 +180,7 @@ class Process {
   bool ended() {
     if (reaped_) return true;
     int status = 0;
-    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+    const pid_t r = ::wait4(pid_, &status, WNOHANG, &usage_);
     if (r == pid_) {
       status_ = status;
       reaped_ = true;
@@ -184,6 +193,7 @@ class Process {
   pid_t pid_ = -1;
   bool reaped_ = false;
   int status_ = 0;
+  rusage usage_{};
 };
 
 inline Outcome run_tool(const std::vector<std::string>& args, const std::string& cwd = "",
