@@ -27,9 +27,11 @@
 #include <Eigen/IterativeLinearSolvers>
 
 #include "io/atomic_file.hpp"
+#include "io/blas_startup.hpp"
 #include "io/child_process.hpp"
 #include "io/cli_numbers.hpp"
 #include "io/output_paths.hpp"
+#include "io/resources.hpp"
 #include "mechanics/linear_response.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
@@ -247,11 +249,11 @@ std::vector<std::string> parse_solvers(const std::string& list) {
 
 // --cells: integers, each lattice valid (N*sqrt(2) >= 2*acut) with and without angle springs.
 std::vector<int> parse_cells(const std::string& list, const qrl::QrlParameters& p) {
-  const std::string allowed = "comma-separated integers N >= 1 with N*sqrt(2) >= 2*acut";
+  const std::string allowed = std::string("comma-separated ") + qrl::internal::kCellsAllowed;
   std::vector<int> out;
   for (const auto& text : split(list)) {
     const long long n = qrl::internal::parse_integer("--cells", text, allowed);
-    if (n < 1 || n > 100000)
+    if (n < 1 || n > qrl::internal::kMaxCells)
       throw qrl::InvalidInput("--cells = '" + text + "' is out of range: allowed is " + allowed);
     for (const double cphi0 : {0.0, p.c_phi0}) {
       qrl::QrlParameters q = p;
@@ -267,6 +269,14 @@ std::vector<int> parse_cells(const std::string& list, const qrl::QrlParameters& 
   }
   if (out.empty()) throw qrl::InvalidInput("--cells is empty: allowed is " + allowed);
   return out;
+}
+
+// The memory of one case, for the up-front check (cg-ic is sized as CG: ~3x less than it takes).
+qrl::internal::MemoryCase memory_case(const qrl::QrlParameters& p, const std::string& solver) {
+  qrl::StaticOptions o;
+  o.solver = solver.rfind("cholmod", 0) == 0 ? qrl::LinearSolver::cholmod : qrl::LinearSolver::cg;
+  return qrl::internal::lattice_memory_case(p, solver.rfind("dynamic-", 0) == 0 ? "dynamic" : "static",
+                                            o, 1, 0);
 }
 
 int run(int argc, char** argv) {
@@ -325,6 +335,22 @@ int run(int argc, char** argv) {
   std::vector<double> angle_values;
   if (angles != "yes") angle_values.push_back(0.0);
   if (angles != "no") angle_values.push_back(p.c_phi0);
+  auto skipped = [&](const qrl::QrlParameters& q, const std::string& solver) {
+    const bool cholmod = solver.rfind("cholmod", 0) == 0;
+    return (cholmod && q.cells > max_cholmod) ||
+           (!cholmod && solver != "cg-two-level" && q.cells > max_slow);
+  };
+  // Every case is sized before the first one runs.
+  for (const double cphi0 : angle_values)
+    for (const int n : cells)
+      for (const auto& solver : solvers) {
+        qrl::QrlParameters q = p;
+        q.cells = n;
+        q.c_phi0 = cphi0;
+        qrl::validate(q);
+        if (!skipped(q, solver))
+          qrl::internal::require_memory(memory_case(q, solver), "N = " + std::to_string(n) + ", " + solver);
+      }
   for (const double cphi0 : angle_values) {
     for (const int n : cells) {
       qrl::QrlParameters q = p;
@@ -332,9 +358,7 @@ int run(int argc, char** argv) {
       q.c_phi0 = cphi0;
       std::vector<Row> here;
       for (const auto& solver : solvers) {
-        const bool cholmod = solver.rfind("cholmod", 0) == 0;
-        if (cholmod && q.cells > max_cholmod) continue;
-        if (!cholmod && solver != "cg-two-level" && q.cells > max_slow) continue;
+        if (skipped(q, solver)) continue;
         here.push_back(run_case(q, solver, tol));
       }
       // The reference: the first successful CHOLMOD result, else two-level CG at 1e-13.
@@ -401,6 +425,9 @@ int main(int argc, char** argv) {
   } catch (const qrl::SolverFailure& e) {
     std::cerr << "qrl-bench: solver failure: " << e.what() << "\n";
     return 4;
+  } catch (const std::bad_alloc& e) {
+    std::cerr << "qrl-bench: " << qrl::internal::out_of_memory_message(e) << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "qrl-bench: error: " << e.what() << "\n";
     return 1;

@@ -71,7 +71,7 @@ inline void add_strain_gradient(const Vec3L& g, const Vec3L& a, Vec6L& ge) {
 
 struct Term {
   int particle[3];
-  Vec3L gradient[3];
+  Vec3L gradient[3] = {Vec3L::Zero(), Vec3L::Zero(), Vec3L::Zero()};
   int count = 0;
   Vec6L strain = Vec6L::Zero();
   LD stiffness = 0;

@@ -83,7 +83,7 @@ std::vector<std::string> small(std::vector<std::string> extra) {
   return args;
 }
 
-const char* const kCellsRange = "allowed is integer >= 1 with N*sqrt(2) >= 2*acut";
+const char* const kCellsRange = "allowed is integer 1..200 with N*sqrt(2) >= 2*acut";
 const char* const kKdevRange = "allowed is 0 <= kdev < 1";
 const char* const kSeedRange = "allowed is an integer 0 .. 18446744073709551615";
 
@@ -92,7 +92,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         Refusal{"CellsZero", {"--cells", "0"}, {"--cells = '0' is out of range", kCellsRange}},
         Refusal{"CellsNegative", {"--cells", "-1"}, {"--cells = '-1' is out of range", kCellsRange}},
-        Refusal{"CellsAboveMaximum", {"--cells", "100001"}, {"--cells = '100001'", kCellsRange}},
+        Refusal{"CellsAboveMaximum", {"--cells", "201"}, {"--cells = '201' is out of range", kCellsRange}},
         Refusal{"CellsBeyondLong", {"--cells", "99999999999999999999"}, {"--cells", "is out of range", kCellsRange}},
         Refusal{"CellsFraction", {"--cells", "3.5"}, {"--cells = '3.5' is not an integer", kCellsRange}},
         Refusal{"CellsText", {"--cells", "three"}, {"--cells = 'three' is not an integer", kCellsRange}},
@@ -177,7 +177,7 @@ INSTANTIATE_TEST_SUITE_P(
         Refusal{"BondNotAtRest", {"--network", "in.qrl"}, {"in.qrl:8: bond 0 (0-1) is not at rest: length 1 vs rest length 1.5"}, network_with(8, "0 1 1.5 1")},
         Refusal{"BondNotAtRestAfterAComment", {"--network", "in.qrl"}, {"in.qrl:12: bond 2 (1-2) is not at rest"}, network_with(10, "# a comment\n\n1 2 1.5 0.7")},
         Refusal{"AngleNotAtRest", {"--network", "in.qrl"}, {"in.qrl:12: angle spring 0 (vertex 0, arms 1 and 2) is not at rest"}, network_with(12, "0 1 2 1.2 0.5")},
-        Refusal{"BinaryGarbage", {"--network", "in.qrl"}, {"in.qrl:1: expected 'box Lx Ly Lz'"}, std::string("\x7f" "ELF\x01\x02\x01", 7) + "\n"},
+        Refusal{"BinaryGarbage", {"--network", "in.qrl"}, {"in.qrl:1: expected text (a qrl-network v1 file), got the byte \\x7f at column 1"}, std::string("\x7f" "ELF\x01\x02\x01", 7) + "\n"},
         Refusal{"EmptyFile", {"--network", "in.qrl"}, {"in.qrl:1: expected 'box Lx Ly Lz', got the end of the file"}, "\n"}),
     [](const ::testing::TestParamInfo<Refusal>& info) { return std::string(info.param.name); });
 

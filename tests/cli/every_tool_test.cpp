@@ -44,7 +44,7 @@ void expect_refused(const std::string& program, const std::vector<std::string>& 
 }
 
 TEST(EveryTool, BenchParsesStrictly) {
-  const std::string cells = "allowed is comma-separated integers N >= 1 with N*sqrt(2) >= 2*acut";
+  const std::string cells = "allowed is comma-separated integer 1..200 with N*sqrt(2) >= 2*acut";
   expect_refused(kBench, {"--cells", "x"}, "--cells = 'x' is not an integer: " + cells);
   expect_refused(kBench, {"--cells", "0"}, "--cells = '0' is out of range: " + cells);
   expect_refused(kBench, {"--cells", "5,"}, "--cells = '' is empty");
