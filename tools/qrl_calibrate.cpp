@@ -82,7 +82,7 @@ int run(int argc, char** argv) {
   numbers.add_real(app, "--nu-tol", o.nu_tolerance, "stop when |nu - target| <= this",
                    "0 < nu-tol < 0.1", [](double v) { return v > 0 && v < 0.1; }, false);
   numbers.add_real(app, "--cg-tol", o.solver.cg_tolerance,
-                   "CG relative residual tolerance; relative error of C ~ 30*tol^2", "0 < cg-tol < 1",
+                   "CG relative residual tolerance; the promised relative error of C is 100*tol^2 (estimated for every result, exit 4 when not met)", "0 < cg-tol < 1",
                    [](double v) { return v > 0 && v < 1; }, false);
   app.add_option("--components", components,
                  "all: the full 6x6 C; cubic: only the e11 and e12 columns (faster, more scatter)")

@@ -40,6 +40,7 @@
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
 #include "solvers/cholmod_factor.hpp"
+#include "network/network_transform.hpp"
 #include "solvers/extended_precision.hpp"
 
 namespace {
@@ -54,13 +55,7 @@ double relative(const qrl::Matrix6d& a, const qrl::Matrix6d& b) {
 // Cubic tensor of C (C11 = C_11, C12 = mean(C_21, C_31), C44 = C_66), as the paper's load cases
 // measure it: for comparing with the nonlinear path at LoadCases::paper.
 qrl::Matrix6d cubic_part(const qrl::Matrix6d& full) {
-  qrl::Matrix6d C = qrl::Matrix6d::Zero();
-  const double C11 = full(0, 0), C12 = 0.5 * (full(1, 0) + full(2, 0)), C44 = full(5, 5);
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) C(i, j) = i == j ? C11 : C12;
-    C(i + 3, i + 3) = C44;
-  }
-  return C;
+  return qrl::cubic_tensor(full(0, 0), 0.5 * (full(1, 0) + full(2, 0)), full(5, 5));
 }
 
 std::string sci(double v, int digits = 1) {
@@ -725,6 +720,69 @@ std::string markdown(const Context& ctx, const std::vector<Outcome>& rows,
   return md.str();
 }
 
+// Stiffness contrast: every 10th bond, or a stiff spherical inclusion, × R. Outcome from the
+// default solver (automatic, starting with CG even at this size); checks: each static solver
+// against the long-double spring sum (accepted ⇒ within the promise; refused ⇒ n/a with its
+// reason), and the cross-checks on the measured entries.
+void contrast_cases(const Context& ctx, std::vector<Outcome>& out) {
+  const qrl::Network base = qrl::make_quasi_random_network(lattice(ctx, 0.67), 0);
+  const double promise = qrl::promised_relative_error(qrl::StaticOptions{});
+  for (const bool inclusion : {false, true}) {
+    for (const double R : {1e2, 1e4, 1e6, 1e8, 1e10, 1e12}) {
+      const qrl::Network net = inclusion ? qrl::internal::with_stiff_inclusion(base, R, 0.25)
+                                         : qrl::internal::with_every_nth_bond_stiffened(base, R, 10);
+      const std::string name = fmt::format("{} × {:g}", inclusion ? "inclusion (r = L/4)" : "every 10th bond", R);
+      ctx.progress("contrast: " + name);
+      Outcome o;
+      o.group = "contrast";
+      o.name = name;
+      qrl::StaticOptions automatic;
+      automatic.cg_min_unknowns = 0;
+      const Solved s = solve(net, automatic);
+      const auto ld = qrl::internal::extended_precision_stiffness(net);
+      // The reference's own error: (4·ε_LD·R)² from its assembly plus its Cholesky's, far below
+      // 10·ε_LD·R (ε_LD = 5.4e-20), which the bound adds to the promise.
+      const double bound = promise + 10 * 5.4e-20 * R;
+      if (s.ok) {
+        describe(o, s.result);
+        o.message = "error estimate " + sci(s.result.diagnostics.error_estimate) + ", solver " +
+                    s.result.diagnostics.solver + (s.result.diagnostics.fallback.empty() ? "" : " (fell back from CG)");
+        o.checks.push_back(check("auto", relative(s.result.C, ld.C_spring_sum), bound));
+      } else {
+        o.outcome = "refused";
+        o.message = s.error_kind + ": " + s.message;
+      }
+      for (const auto solver : {qrl::LinearSolver::cholmod, qrl::LinearSolver::cg}) {
+        qrl::StaticOptions opt;
+        opt.solver = solver;
+        const std::string label = solver == qrl::LinearSolver::cg ? "CG" : "CHOLMOD";
+        const Solved one = solve(net, opt);
+        if (one.ok)
+          o.checks.push_back(check(label, relative(one.result.C, ld.C_spring_sum), bound));
+        else
+          o.checks.push_back(not_run(label, one.error_kind + ": " + one.message));
+      }
+      const qrl::Matrix6d exact = cubic_part(ld.C_spring_sum);
+      try {  // one-sided ε = 1e-4: bound 3·ε, as for the other dynamic rows
+        qrl::DynamicOptions d;
+        d.max_steps = 20000;
+        const qrl::DynamicResult r = qrl::dynamic_stiffness(net, d);
+        o.checks.push_back(check("dyn", relative(r.C, exact), 3 * d.strain, fmt::format("{} steps", r.total_steps)));
+      } catch (const qrl::Error& e) {
+        o.checks.push_back(not_run("dyn", e.what()));
+      }
+      try {  // central differences at ε = 1e-4: O(ε²) ≈ 1e-8 of C, 1e-6 with margin
+        const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, qrl::NonlinearOptions{});
+        o.checks.push_back(check("NL", relative(r.C, exact), 1e-6));
+      } catch (const qrl::Error& e) {
+        o.checks.push_back(not_run("NL", e.what()));
+      }
+      if (s.ok) settle(o);
+      out.push_back(o);
+    }
+  }
+}
+
 int run(int argc, char** argv) {
   Context ctx;
   qrl::internal::NumberOptions numbers;
@@ -790,6 +848,8 @@ int run(int argc, char** argv) {
   cutoff_cases(ctx, rows);
   show();
   scaling_cases(ctx, rows);
+  show();
+  contrast_cases(ctx, rows);
   show();
   const std::string md = markdown(ctx, rows, thresholds, command);
   std::cout << md;

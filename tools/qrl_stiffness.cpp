@@ -141,7 +141,7 @@ int run(int argc, char** argv) {
   numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)", "integer >= 0", 0,
                   4096, false);
   numbers.add_real(app, "--cg-tol", solver.cg_tolerance,
-                   "CG relative residual tolerance; relative error of C ~ 30*tol^2", "0 < cg-tol < 1", [](double v) { return v > 0 && v < 1; }, false);
+                   "CG relative residual tolerance; the promised relative error of C is 100*tol^2 (estimated for every result, exit 4 when not met)", "0 < cg-tol < 1", [](double v) { return v > 0 && v < 1; }, false);
   app.add_option("--network", network_file,
                  "read the network from FILE (qrl-network v1) instead of generating one");
   app.add_option("--write-network", write_network,

@@ -15,6 +15,7 @@
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
+#include "network/network_transform.hpp"
 #include "solvers/extended_precision.hpp"
 
 namespace {
@@ -29,30 +30,11 @@ qrl::Network quasi_random(int cells) {
   return qrl::make_quasi_random_network(p, 0);
 }
 
-// The same network with the stiffness of the bonds `stiff(index, bond)` picks multiplied by R.
-template <class Pick>
-qrl::Network with_contrast(const qrl::Network& net, double R, Pick stiff) {
-  qrl::Network out(net.box());
-  for (const auto& x : net.positions()) out.add_particle(x);
-  for (size_t b = 0; b < net.bonds().size(); ++b) {
-    const auto& bond = net.bonds()[b];
-    out.add_bond(bond.i, bond.j, bond.rest_length, stiff(b, bond) ? bond.stiffness * R : bond.stiffness);
-  }
-  for (const auto& a : net.angles()) out.add_angle(a.vertex, a.arm1, a.arm2, a.rest_angle, a.stiffness);
-  return out;
-}
-
 qrl::Network every_tenth(const qrl::Network& net, double R) {
-  return with_contrast(net, R, [](size_t b, const qrl::Bond&) { return b % 10 == 0; });
+  return qrl::internal::with_every_nth_bond_stiffened(net, R, 10);
 }
 
-// Bonds with both ends within a quarter box side of the centre: a stiff spherical inclusion.
-qrl::Network inclusion(const qrl::Network& net, double R) {
-  const Eigen::Vector3d centre = 0.5 * net.box();
-  const double radius = 0.25 * net.box().minCoeff();
-  auto inside = [&](int p) { return (net.positions()[size_t(p)] - centre).norm() < radius; };
-  return with_contrast(net, R, [&](size_t, const qrl::Bond& b) { return inside(b.i) && inside(b.j); });
-}
+qrl::Network inclusion(const qrl::Network& net, double R) { return qrl::internal::with_stiff_inclusion(net, R, 0.25); }
 
 double relative(const qrl::Matrix6d& a, const qrl::Matrix6d& b) {
   return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
@@ -163,25 +145,16 @@ TEST(ErrorEstimate, SpringSumHasNoCancellationUnderContrast) {
 
 // Units: powers of two scale C exactly (the numerics run in power-of-two units of the network);
 // any scale inside the double range, even 1e±160 in length, gives C to round-off.
-qrl::Network scaled(const qrl::Network& net, double length, double stiffness) {
-  qrl::Network out(net.box() * length);
-  for (const auto& x : net.positions()) out.add_particle(x * length);
-  for (const auto& b : net.bonds()) out.add_bond(b.i, b.j, b.rest_length * length, b.stiffness * stiffness);
-  for (const auto& a : net.angles())
-    out.add_angle(a.vertex, a.arm1, a.arm2, a.rest_angle, a.stiffness * stiffness * length * length);
-  return out;
-}
-
 TEST(Units, PowersOfTwoScaleBitForBitAndFarScalesToRoundOff) {
   const qrl::Network net = quasi_random(3);
   const qrl::Matrix6d C = qrl::static_stiffness(net).C;
   const double two = std::ldexp(1.0, 300);
-  const qrl::Matrix6d C2 = qrl::static_stiffness(scaled(net, 1.0 / two, two)).C;
+  const qrl::Matrix6d C2 = qrl::static_stiffness(qrl::internal::scaled_network(net, 1.0 / two, two)).C;
   EXPECT_EQ((C2 - C * two * two).cwiseAbs().maxCoeff(), 0.0);
   for (auto [length, stiffness] : {std::pair{1e160, 1.0}, std::pair{1e-160, 1.0}, std::pair{1.0, 1e155},
                                    std::pair{1.0, 1e-200}, std::pair{1e-150, 1e150}}) {
     SCOPED_TRACE(std::to_string(length) + " " + std::to_string(stiffness));
-    const auto r = qrl::static_stiffness(scaled(net, length, stiffness));
+    const auto r = qrl::static_stiffness(qrl::internal::scaled_network(net, length, stiffness));
     EXPECT_TRUE(r.diagnostics.relaxed);
     // C scales as stiffness/length; the scaled inputs themselves are rounded (≈ 1 ulp each).
     EXPECT_LT(relative(r.C / (stiffness / length), C), 1e-13);

@@ -68,12 +68,7 @@ double min_eigenvalue(const qrl::Matrix6d& C) {
 // The cubic tensor as the paper's load cases measure it (C11 = C_11, C12 = mean(C_21, C_31),
 // C44 = C_66).
 qrl::Matrix6d cubic_part(const qrl::Matrix6d& full) {
-  qrl::Matrix6d C = qrl::Matrix6d::Zero();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) C(i, j) = i == j ? full(0, 0) : 0.5 * (full(1, 0) + full(2, 0));
-    C(i + 3, i + 3) = full(5, 5);
-  }
-  return C;
+  return qrl::cubic_tensor(full(0, 0), 0.5 * (full(1, 0) + full(2, 0)), full(5, 5));
 }
 
 // ---------------------------------------------------------------------------------------------
