@@ -119,7 +119,7 @@ struct Cubic {
   double C11 = kNaN, C12 = kNaN, C44 = kNaN;
 };
 
-// The cubic constants of a Components::cubic static result or a LoadCases::paper cross-check.
+// The cubic constants of a LoadCases::paper cross-check (its C is their cubic tensor).
 Cubic cubic_of(const qrl::Matrix6d& C) { return {C(0, 0), C(0, 1), C(3, 3)}; }
 
 struct Row {
@@ -549,7 +549,7 @@ int run(int argc, char** argv) {
       const qrl::StiffnessResult r = qrl::static_stiffness(net, o);
       row.wall = seconds_since(t0);
       row.cpu = cpu_seconds() - c0;
-      row.C = cubic_of(r.C);
+      row.C = {r.paper.C11, r.paper.C12, r.paper.C44};
       row.detail = fmt::format("residual {:.2e}; {}", r.diagnostics.residual,
                                r.diagnostics.solver == "cg"
                                    ? fmt::format("{} iterations", r.diagnostics.iterations)

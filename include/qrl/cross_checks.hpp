@@ -24,8 +24,9 @@ namespace qrl {
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 enum class LoadCases {
-  paper,  // the paper's two: e_1 = ε (C_11, C_21, C_31) and e_6 = ε (C_66); C is then the cubic
-          // tensor with C11 = C_11, C12 = mean(C_21, C_31), C44 = C_66 (as Components::cubic)
+  paper,  // the paper's two: e_1 = ε and e_6 = ε, columns 1 and 6 of C (`columns`, the rest NaN).
+          // `C` is then cubic_tensor of the paper's constants (qrl::paper_constants(columns)),
+          // for comparisons only: it is not measured, and qrl-stiffness reports `columns`
   all,    // all six strains: the full 6×6 C, symmetrized (asymmetry reported)
 };
 

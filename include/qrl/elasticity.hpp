@@ -10,12 +10,14 @@ namespace qrl {
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 struct Moduli {
-  // Cubic averages and the quantities of the paper.
+  // The paper's quantities. From analyze(C): the cubic averages C11 = mean(C_11, C_22, C_33),
+  // C12 = mean(C_12, C_13, C_23), C44 = mean(C_44, C_55, C_66). From analyze_paper: the paper's
+  // constants of the applied columns (PaperConstants). eta, E and nu follow from them alike.
   double C11 = 0, C12 = 0, C44 = 0;
   double eta = 0;  // 2·C44/(C11 − C12); 1 for an isotropic material
   double E = 0;    // (C11 − C12)(C11 + 2·C12)/(C11 + C12)
   double nu = 0;   // C12/(C11 + C12)
-  // Voigt, Reuss and Hill averages of the full C.
+  // Voigt, Reuss and Hill averages of the full C (NaN from analyze_paper: they need all of C).
   double K_V = 0, G_V = 0, K_R = 0, G_R = 0, K_H = 0, G_H = 0;
   double E_H = 0, nu_H = 0;
   double A_U = 0;  // universal anisotropy index 5·G_V/G_R + K_V/K_R − 6
@@ -30,7 +32,23 @@ Matrix6d cubic_tensor(double C11, double C12, double C44);
 // Moduli from the cubic constants alone (C11, C12, C44 of a cubic material).
 Moduli analyze_cubic(double C11, double C12, double C44);
 
-// Mean, sample standard deviation (n − 1; 0 for one sample) and standard error of the mean.
+// The paper's constants (Tsaplin & Kuzkin 2018), read off the two strains it applies, e_1 = ε_11
+// and e_6 = 2ε_12: C11 = C_11, C12 = (C_21 + C_31)/2, C44 = C_66. They are what
+// `--components cubic` and `--load-cases paper` measure. For a cubic C they are its constants; for
+// any other (a finite QRL) they describe one direction, not the cubic averages of analyze().
+struct PaperConstants {
+  double C11 = 0, C12 = 0, C44 = 0;
+};
+PaperConstants paper_constants(const Matrix6d& C);
+
+// Moduli from the paper's constants alone: C11, C12, C44 as given, eta, E and nu from them; the
+// Voigt, Reuss and Hill averages and A_U need the full C and are NaN. Throws qrl::UnstableLattice
+// unless C44 > 0, C11 − C12 > 0 and C11 + 2·C12 > 0 (else C_66 ≤ 0 shows C is not positive
+// definite, or the constants describe no stable cubic material and eta, E, nu mean nothing).
+Moduli analyze_paper(const PaperConstants& constants);
+
+// Mean, sample standard deviation (n − 1; 0 for one sample) and standard error of the mean;
+// all NaN if any sample is NaN (not measured).
 struct Statistic {
   double mean = 0, std = 0, sem = 0;
 };

@@ -16,7 +16,8 @@ namespace qrl {
 
 enum class Components {
   all,    // the full 6×6 C (six right-hand sides)
-  cubic,  // only the ε_11 and ε_12 columns; C11, C12, C44 from them (cubic symmetry assumed)
+  cubic,  // three strains, ε_11, ε_22 + ε_33 and ε_12: the paper's C11 = C_11, C12 = (C_21 + C_31)/2
+          // and C44 = C_66 (qrl::PaperConstants), variationally; no other entry of C
 };
 
 enum class LinearSolver {
@@ -69,8 +70,8 @@ struct StiffnessDiagnostics {
   std::string stability;
   double residual = 0;      // ‖HU − Ξ‖_F / ‖Ξ‖_F (0 when not relaxed)
   double rcond = 0;         // CHOLMOD's reciprocal condition estimate (NaN for CG)
-  double min_eigenvalue_C = 0;
-  double asymmetry = 0;     // max|C − Cᵀ| before symmetrization
+  double min_eigenvalue_C = 0;  // NaN when C is not complete (Components::cubic)
+  double asymmetry = 0;     // max|C − Cᵀ| before symmetrization (cubic: of SᵀCS, the solved strains)
   int iterations = 0;       // CG iterations, summed over the right-hand sides
   long hessian_nonzeros = 0;  // entries of H in its 3×3 blocks, both triangles (translations removed)
   long factor_nonzeros = 0;   // entries of the Cholesky factor (CHOLMOD only)
@@ -91,7 +92,11 @@ struct StiffnessTimings {
 };
 
 struct StiffnessResult {
-  Matrix6d C = Matrix6d::Zero();  // symmetrized; with Components::cubic the cubic tensor
+  // Symmetrized. An entry not measured is NaN: with Components::cubic every entry but C_11 and
+  // C_66 (C_21 and C_31 are solved only as their sum, which `paper` carries as C12).
+  Matrix6d C = Matrix6d::Zero();
+  bool complete = true;  // every entry of C measured (Components::all)
+  PaperConstants paper;  // the paper's constants: paper_constants(C) when complete, else as solved
   StiffnessDiagnostics diagnostics;
   StiffnessTimings timings;
 };
@@ -100,6 +105,10 @@ struct StiffnessResult {
 // differs from its current value by more than 1e-9 relative), qrl::UnstableLattice if H is not
 // positive definite (floppy or unstable) or C is not, qrl::SolverFailure if CG does not converge.
 StiffnessResult static_stiffness(const Network& network, const StaticOptions& options = {});
+
+// The moduli of a result: analyze(C) (cubic averages, Voigt/Reuss/Hill, A^U) when C is complete,
+// else analyze_paper(paper) (the paper's constants; the averages NaN).
+Moduli analyze(const StiffnessResult& result);
 
 // The relative error of C that static_stiffness promises with these options: 100·cg_tolerance².
 double promised_relative_error(const StaticOptions& options);

@@ -1,7 +1,9 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "qrl/elasticity.hpp"
@@ -29,17 +31,48 @@ namespace {
 
 Moduli analyze_near_one(const Matrix6d& C);
 
+// A power of two near `largest` (1 if it is not finite and positive). Moduli are computed on C over
+// it (exact), then scaled back: products such as (C11 − C12)(C11 + 2·C12) and the compliance would
+// overflow or underflow for C near the ends of the double range.
+double unit_near(double largest) {
+  return (std::isfinite(largest) && largest > 0) ? std::ldexp(1.0, std::ilogb(largest)) : 1.0;
+}
+
+void scale_stresses(Moduli& m, double unit) {
+  for (double* stress : {&m.C11, &m.C12, &m.C44, &m.E, &m.K_V, &m.G_V, &m.K_R, &m.G_R, &m.K_H, &m.G_H, &m.E_H})
+    *stress *= unit;
+}
+
 }  // namespace
 
 Moduli analyze(const Matrix6d& C) {
-  // Computed on C over a power of two near its largest entry (exact), then scaled back: products
-  // such as (C11 − C12)(C11 + 2·C12) and the compliance would overflow or underflow for C near
-  // the ends of the double range.
-  const double largest = C.cwiseAbs().maxCoeff();
-  const double unit = (std::isfinite(largest) && largest > 0) ? std::ldexp(1.0, std::ilogb(largest)) : 1.0;
+  const double unit = unit_near(C.cwiseAbs().maxCoeff());
   Moduli m = analyze_near_one(C / unit);
-  for (double* stress : {&m.C11, &m.C12, &m.C44, &m.E, &m.K_V, &m.G_V, &m.K_R, &m.G_R, &m.K_H, &m.G_H, &m.E_H})
-    *stress *= unit;
+  scale_stresses(m, unit);
+  return m;
+}
+
+PaperConstants paper_constants(const Matrix6d& C) { return {C(0, 0), 0.5 * (C(1, 0) + C(2, 0)), C(5, 5)}; }
+
+Moduli analyze_paper(const PaperConstants& c) {
+  const double unit = unit_near(std::max({std::abs(c.C11), std::abs(c.C12), std::abs(c.C44)}));
+  Moduli m;
+  m.C11 = c.C11 / unit;
+  m.C12 = c.C12 / unit;
+  m.C44 = c.C44 / unit;
+  if (!(m.C44 > 0 && m.C11 - m.C12 > 0 && m.C11 + 2.0 * m.C12 > 0)) {
+    char value[128];
+    std::snprintf(value, sizeof value, "C11 = %g, C12 = %g, C44 = %g", c.C11, c.C12, c.C44);
+    throw UnstableLattice(std::string("the measured constants ") + value +
+                          " (C11 = C_11, C12 = (C_21 + C_31)/2, C44 = C_66) describe no stable "
+                          "cubic material (C44 > 0, C11 - C12 > 0, C11 + 2*C12 > 0 needed): the "
+                          "network is mechanically unstable, or far from cubic");
+  }
+  cubic_engineering(m);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (double* average : {&m.K_V, &m.G_V, &m.K_R, &m.G_R, &m.K_H, &m.G_H, &m.E_H, &m.nu_H, &m.A_U})
+    *average = nan;
+  scale_stresses(m, unit);
   return m;
 }
 

@@ -9,6 +9,9 @@ Statistic summarize(const std::vector<double>& samples) {
   Statistic s;
   const auto n = static_cast<double>(samples.size());
   if (samples.empty()) return s;
+  // A quantity not measured (NaN, e.g. A_U from the paper's load cases) stays not measured.
+  for (double v : samples)
+    if (std::isnan(v)) return {std::nan(""), std::nan(""), std::nan("")};
   // In units of a power of two near the largest sample (exact), so that sums and squares of
   // values near the ends of the double range neither overflow nor underflow.
   double largest = 0.0;

@@ -27,7 +27,7 @@ RealizationResult solve_one(const Network& network, const StaticOptions& options
   r.bonds = static_cast<long>(network.bonds().size());
   r.angles = static_cast<long>(network.angles().size());
   r.stiffness = static_stiffness(network, options);
-  r.moduli = analyze(r.stiffness.C);
+  r.moduli = analyze(r.stiffness);
   return r;
 }
 

@@ -144,11 +144,20 @@ StrainDirections strain_directions(Components components) {
   return S;
 }
 
-// V·C (or the cubic tensor of C11, C12, C44) from the products of the solved strains.
+// V·C from the products of the solved strains; for cubic only C_11 = s_0ᵀC s_0 and C_66 = s_2ᵀC s_2
+// are entries of it (the others NaN: not measured).
 Matrix6d stiffness_from_directions(Components components, const internal::RelaxedStiffness& r) {
   if (components == Components::all) return r.solved;
-  // solved(0, 1) = s_0ᵀC s_1 = C_21 + C_31.
-  return cubic_tensor(r.solved(0, 0), 0.5 * r.solved(0, 1), r.solved(2, 2));
+  Matrix6d C = Matrix6d::Constant(std::numeric_limits<double>::quiet_NaN());
+  C(0, 0) = r.solved(0, 0);
+  C(5, 5) = r.solved(2, 2);
+  return C;
+}
+
+// V·(C11, C12, C44) of the paper; for cubic solved(0, 1) = s_0ᵀC s_1 = C_21 + C_31.
+PaperConstants paper_from_directions(Components components, const internal::RelaxedStiffness& r) {
+  if (components == Components::all) return paper_constants(0.5 * (r.solved + r.solved.transpose()));
+  return {r.solved(0, 0), 0.5 * r.solved(0, 1), r.solved(2, 2)};
 }
 
 // Particles joined by springs, as a graph: more than one connected part means parts that move
@@ -447,23 +456,41 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   diag.rounding_error = c_scale > 0 ? relaxed.rounding.maxCoeff() / c_scale : 0.0;
   diag.error_estimate = diag.solver_error + diag.rounding_error;
   diag.xi_norm *= unit.stiffness * unit.length;
-  if (!C.allFinite())
+  if (!(relaxed.solved * to_user).allFinite())
     throw InvalidInput("the stiffness C overflows double precision in the network's units (stiffness "
                        "scale " + general(unit.stiffness) + ", length scale " + general(unit.length) +
                        "): choose units nearer 1");
   if (!(diag.rounding_error <= kMaxRounding))
     throw SolverFailure("round-off limits C to a relative accuracy of " + general(diag.rounding_error) +
                         " (above " + general(kMaxRounding) + "): the springs' contributions cancel");
-  diag.asymmetry = (C - C.transpose()).cwiseAbs().maxCoeff();
-  result.C = 0.5 * (C + C.transpose());
-  diag.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<Matrix6d>(result.C).eigenvalues()(0);
+  result.complete = options.components == Components::all;
+  const PaperConstants paper = paper_from_directions(options.components, relaxed);
+  result.paper = {paper.C11 * to_user, paper.C12 * to_user, paper.C44 * to_user};
+  // Positive definiteness: of C itself when complete; else of SᵀCS on the solved strains, which a
+  // positive definite C implies (a necessary condition only).
+  double min_eigenvalue = 0;
+  if (result.complete) {
+    diag.asymmetry = (C - C.transpose()).cwiseAbs().maxCoeff();
+    result.C = 0.5 * (C + C.transpose());
+    min_eigenvalue = diag.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<Matrix6d>(result.C).eigenvalues()(0);
+  } else {
+    diag.asymmetry = (relaxed.solved - relaxed.solved.transpose()).cwiseAbs().maxCoeff() * to_user;
+    result.C = C;
+    diag.min_eigenvalue_C = std::numeric_limits<double>::quiet_NaN();
+    const Eigen::MatrixXd solved = 0.5 * (relaxed.solved + relaxed.solved.transpose()) * to_user;
+    min_eigenvalue = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(solved).eigenvalues()(0);
+  }
   time.born += seconds_since(t);
-  if (!(diag.min_eigenvalue_C > 0))
-    throw UnstableLattice("the stiffness C is not positive definite (smallest eigenvalue " +
-                          general(diag.min_eigenvalue_C) +
-                          "): the lattice is mechanically unstable");
+  if (!(min_eigenvalue > 0))
+    throw UnstableLattice(std::string("the stiffness C is not positive definite (smallest eigenvalue ") +
+                          (result.complete ? "" : "on the solved strains e11, e22+e33, e12 ") +
+                          general(min_eigenvalue) + "): the lattice is mechanically unstable");
   time.total = seconds_since(start);
   return result;
+}
+
+Moduli analyze(const StiffnessResult& result) {
+  return result.complete ? analyze(result.C) : analyze_paper(result.paper);
 }
 
 double promised_relative_error(const StaticOptions& options) {

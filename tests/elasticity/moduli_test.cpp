@@ -59,6 +59,52 @@ TEST(Moduli, NonPositiveDefiniteStiffnessIsRefused) {
   EXPECT_THROW(qrl::analyze(qrl::Matrix6d::Zero()), qrl::UnstableLattice);
 }
 
+TEST(Moduli, PaperConstantsAreTheAppliedColumnsEntries) {
+  // A C with no symmetry: the paper's constants are C_11, (C_21 + C_31)/2, C_66, nothing else.
+  qrl::Matrix6d C;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) C(i, j) = 10 * i + j + 1;
+  const qrl::PaperConstants p = qrl::paper_constants(C);
+  EXPECT_EQ(p.C11, 1.0);
+  EXPECT_EQ(p.C12, 0.5 * (11.0 + 21.0));
+  EXPECT_EQ(p.C44, 56.0);
+  const qrl::PaperConstants q = qrl::paper_constants(qrl::cubic_tensor(5, 2, 3));
+  EXPECT_EQ(q.C11, 5.0);
+  EXPECT_EQ(q.C12, 2.0);
+  EXPECT_EQ(q.C44, 3.0);
+}
+
+TEST(Moduli, FromPaperConstantsTheAveragesAreNotMeasured) {
+  const double C11 = 7.7, C12 = 2.7, C44 = 2.5;
+  const qrl::Moduli cubic = qrl::analyze_cubic(C11, C12, C44);
+  const qrl::Moduli m = qrl::analyze_paper({C11, C12, C44});
+  EXPECT_EQ(m.C11, C11);
+  EXPECT_EQ(m.C12, C12);
+  EXPECT_EQ(m.C44, C44);
+  EXPECT_NEAR(m.eta, cubic.eta, kRound);
+  EXPECT_NEAR(m.E, cubic.E, kRound);
+  EXPECT_NEAR(m.nu, cubic.nu, kRound);
+  for (double v : {m.K_V, m.G_V, m.K_R, m.G_R, m.K_H, m.G_H, m.E_H, m.nu_H, m.A_U}) EXPECT_TRUE(std::isnan(v));
+  // Scaled like analyze: constants near the top of the double range do not overflow E.
+  const qrl::Moduli big = qrl::analyze_paper({C11 * 1e300, C12 * 1e300, C44 * 1e300});
+  EXPECT_NEAR(big.E / 1e300, cubic.E, 1e-12 * cubic.E);
+  EXPECT_NEAR(big.eta, cubic.eta, kRound);
+}
+
+TEST(Moduli, PaperConstantsOfNoStableCubicMaterialAreRefused) {
+  EXPECT_THROW(qrl::analyze_paper({2.0, 3.0, 1.0}), qrl::UnstableLattice);   // C11 < C12
+  EXPECT_THROW(qrl::analyze_paper({2.0, -1.5, 1.0}), qrl::UnstableLattice);  // C11 + 2·C12 < 0
+  EXPECT_THROW(qrl::analyze_paper({2.0, 1.0, 0.0}), qrl::UnstableLattice);   // C44 = 0
+  EXPECT_THROW(qrl::analyze_paper({2.0, 1.0, std::nan("")}), qrl::UnstableLattice);
+}
+
+TEST(Statistics, NotMeasuredStaysNotMeasured) {
+  const qrl::Statistic s = qrl::summarize({1.0, std::nan(""), 3.0});
+  EXPECT_TRUE(std::isnan(s.mean) && std::isnan(s.std) && std::isnan(s.sem));
+  const qrl::Statistic one = qrl::summarize({std::nan("")});
+  EXPECT_TRUE(std::isnan(one.std)) << "one unmeasured sample has no spread of 0";
+}
+
 TEST(Statistics, MeanStdAndStandardError) {
   const qrl::Statistic s = qrl::summarize({1.0, 2.0, 3.0, 4.0});
   EXPECT_DOUBLE_EQ(s.mean, 2.5);

@@ -132,10 +132,21 @@ TEST(StaticStiffness, CubicComponentsMatchFullTensor) {
   const qrl::Matrix6d full = qrl::static_stiffness(net).C;
   qrl::StaticOptions o;
   o.components = qrl::Components::cubic;
-  const qrl::Matrix6d cubic = qrl::static_stiffness(net, o).C;
-  EXPECT_NEAR(cubic(0, 0), full(0, 0), 1e-12 * full(0, 0));
-  EXPECT_NEAR(cubic(0, 1), 0.5 * (full(1, 0) + full(2, 0)), 1e-12 * full(0, 0));
-  EXPECT_NEAR(cubic(3, 3), full(5, 5), 1e-12 * full(0, 0));
+  const qrl::StiffnessResult cubic = qrl::static_stiffness(net, o);
+  EXPECT_FALSE(cubic.complete);
+  EXPECT_NEAR(cubic.paper.C11, full(0, 0), 1e-12 * full(0, 0));
+  EXPECT_NEAR(cubic.paper.C12, 0.5 * (full(1, 0) + full(2, 0)), 1e-12 * full(0, 0));
+  EXPECT_NEAR(cubic.paper.C44, full(5, 5), 1e-12 * full(0, 0));
+  // Only C_11 and C_66 are entries of C that cubic mode measures; nothing else is invented.
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      EXPECT_EQ(std::isnan(cubic.C(i, j)), !((i == 0 && j == 0) || (i == 5 && j == 5))) << i << ", " << j;
+  EXPECT_EQ(cubic.C(0, 0), cubic.paper.C11);
+  EXPECT_EQ(cubic.C(5, 5), cubic.paper.C44);
+  const qrl::Moduli m = qrl::analyze(cubic);
+  EXPECT_EQ(m.C12, cubic.paper.C12);
+  EXPECT_TRUE(std::isnan(m.A_U) && std::isnan(m.K_H));
+  EXPECT_TRUE(std::isnan(cubic.diagnostics.min_eigenvalue_C));
 }
 
 TEST(StaticStiffness, FloppyLatticeIsRefused) {
