@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <unistd.h>
 
@@ -38,7 +39,9 @@ namespace {
 // other, in the shape of a static ensemble result (so the table and the JSON keys are the same).
 // diagnostics: solver = the method, iterations = steps (dynamic) or minimiser iterations,
 // residual = the largest final relative stress change (dynamic) or relative residual force
-// (nonlinear), rcond = NaN.
+// (nonlinear), rcond = NaN. With the paper's load cases only columns ε_11 and ε_12 of C are
+// measured: the others are NaN (null in the JSON), and so are the smallest eigenvalue, max|C − Cᵀ|
+// and the moduli that need the full C; C11, C12, C44 are the paper's (qrl::PaperConstants).
 struct CrossCheck {
   std::string method;  // "dynamic" or "nonlinear"
   qrl::DynamicOptions dynamic;
@@ -48,6 +51,15 @@ struct CrossCheck {
   std::string description;  // the JSON "method"
   double time_step = 0, friction = 0;  // dynamic, as resolved (the same for every realization)
 };
+
+// C as reported: all six load cases give the full (symmetrized) C; the paper's two give only the
+// measured columns, as measured (the rest NaN), and C11, C12, C44 by the paper's definition.
+void set_measured(qrl::StiffnessResult& s, qrl::LoadCases cases, const qrl::Matrix6d& C,
+                  const qrl::Matrix6d& columns) {
+  s.complete = cases == qrl::LoadCases::all;
+  s.C = s.complete ? C : columns;
+  s.paper = qrl::paper_constants(s.C);
+}
 
 qrl::RealizationResult cross_check_one(const qrl::Network& network, int index, CrossCheck& check) {
   qrl::RealizationResult r;
@@ -60,7 +72,7 @@ qrl::RealizationResult cross_check_one(const qrl::Network& network, int index, C
   double wall = 0;
   if (check.method == "dynamic") {
     const qrl::DynamicResult dyn = qrl::dynamic_stiffness(network, check.dynamic);
-    r.stiffness.C = dyn.C;
+    set_measured(r.stiffness, check.dynamic.load_cases, dyn.C, dyn.columns);
     d.solver = "dynamic";
     d.iterations = static_cast<int>(std::min<long>(dyn.total_steps, INT_MAX));
     for (const auto& run : dyn.runs) d.residual = std::max(d.residual, run.relative_change);
@@ -75,7 +87,7 @@ qrl::RealizationResult cross_check_one(const qrl::Network& network, int index, C
     wall = dyn.wall_seconds;
   } else {
     const qrl::NonlinearResult non = qrl::nonlinear_stiffness(network, check.nonlinear);
-    r.stiffness.C = non.C;
+    set_measured(r.stiffness, check.nonlinear.load_cases, non.C, non.columns);
     d.solver = non.formulation;
     for (const auto& s : non.solves) {
       d.iterations += s.iterations;
@@ -85,10 +97,13 @@ qrl::RealizationResult cross_check_one(const qrl::Network& network, int index, C
     check.description = "nonlinear: " + non.formulation + ", central differences";
     wall = non.wall_seconds;
   }
-  d.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<qrl::Matrix6d>(r.stiffness.C).eigenvalues()(0);
+  if (r.stiffness.complete)
+    d.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<qrl::Matrix6d>(r.stiffness.C).eigenvalues()(0);
+  else
+    d.min_eigenvalue_C = d.asymmetry = std::numeric_limits<double>::quiet_NaN();
   r.stiffness.timings.solve = wall;
   r.stiffness.timings.total = wall;
-  r.moduli = qrl::analyze(r.stiffness.C);
+  r.moduli = qrl::analyze(r.stiffness);
   return r;
 }
 
@@ -158,7 +173,9 @@ int run(int argc, char** argv) {
                  "bond; bonds across the boundary end at an extra image point)");
   app.add_option("--json", json_file, "write the results as JSON to FILE");
   app.add_option("--components", components,
-                 "all: the full 6x6 C; cubic: only the e11 and e12 columns (C11, C12, C44)")
+                 "all: the full 6x6 C, C11 C12 C44 its cubic averages; cubic: only the paper's "
+                 "C11 = C_11, C12 = (C_21 + C_31)/2, C44 = C_66 (strains e11, e22+e33, e12), every "
+                 "other entry of C and the Voigt/Reuss/Hill moduli and A_U null")
       ->check(CLI::IsMember({"all", "cubic"}))
       ->capture_default_str();
   app.add_option("--solver", solver_name,
@@ -181,8 +198,10 @@ int run(int argc, char** argv) {
                   "dynamic: step limit per load case; nonlinear: iteration limit per solve",
                   "integer >= 1000", 1000, INT_MAX, false);
   app.add_option("--load-cases", load_cases,
-                 "dynamic, nonlinear: paper (e11 and e12: C11, C12, C44, cubic C) or all (six "
-                 "strains, full C)")
+                 "dynamic, nonlinear: paper (strains e11 and e12: columns 1 and 6 of C as "
+                 "measured, the others null; C11 = C_11, C12 = (C_21 + C_31)/2, C44 = C_66; "
+                 "Voigt/Reuss/Hill moduli and A_U null) or all (six strains, full C, C11 C12 C44 "
+                 "its cubic averages)")
       ->check(CLI::IsMember({"paper", "all"}))
       ->capture_default_str();
   app.add_option("--history", history_file,

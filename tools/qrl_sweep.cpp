@@ -198,6 +198,8 @@ int run(int argc, char** argv) {
     result = qrl::internal::read_sweep_csv(in);
   } else {
     if (param.empty()) throw qrl::InvalidInput("--param is required: kdev, cphi0, lmin or acut");
+    if (components == "cubic" && (plot_y == "A_U" || plot_y2 == "A_U"))
+      throw qrl::InvalidInput("--plot-y/--plot-y2 A_U needs the full C: --components cubic does not measure it");
     const qrl::SweepParameter which = qrl::parse_sweep_parameter(param);
     if (app.count("--" + param) > 0)
       throw qrl::InvalidInput("--" + param + " conflicts with --param " + param +

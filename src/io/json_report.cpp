@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "io/table.hpp"
+
 namespace qrl::internal {
 
 namespace {
@@ -45,6 +47,7 @@ nlohmann::json ensemble_json(const nlohmann::json& parameters, const std::string
   nlohmann::json out;
   out["parameters"] = parameters;
   out["method"] = method;
+  out["constants"] = constants_definition(result);
   nlohmann::json realizations = nlohmann::json::array();
   StiffnessTimings sum;
   double generate = 0, springs = 0, particles = 0, bonds = 0, angles = 0;

@@ -111,6 +111,18 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
     folder.write(data, out.str());
   }
   if (stable == 0) throw Error("nothing to plot: no point of the sweep is stable");
+  // A quantity that no point measured: A_U with --components cubic (it needs the full C).
+  for (const std::string* q : {&plot.y, &plot.y2}) {
+    if (q->empty()) continue;
+    bool measured = false;
+    for (const auto& p : result.points) measured |= std::isfinite(sweep_quantity(p, *q).mean);
+    if (!measured)
+      throw InvalidInput(std::string(q == &plot.y ? "--plot-y " : "--plot-y2 ") + *q +
+                         ": no point of the sweep measured it" +
+                         (result.components == Components::cubic
+                              ? " (--components cubic measures C11, C12, C44, eta, nu, E only; A_U needs the full C)"
+                              : ""));
+  }
 
   const std::string x_name = plot.x == "value" ? sweep_parameter_name(result.parameter) : plot.x;
   std::ostringstream gp;
