@@ -32,6 +32,7 @@
 #include "io/cli_numbers.hpp"
 #include "io/output_paths.hpp"
 #include "io/resources.hpp"
+#include "io/tool_main.hpp"
 #include "mechanics/linear_response.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
@@ -412,24 +413,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  qrl::internal::remove_temporaries_on_signals();  // also kills the worker measuring the current case
-  try {
-    return run(argc, argv);
-  } catch (const qrl::InvalidInput& e) {
-    std::cerr << "qrl-bench: invalid input: " << e.what() << "\n";
-    return 2;
-  } catch (const qrl::UnstableLattice& e) {
-    std::cerr << "qrl-bench: unstable lattice: " << e.what() << "\n";
-    return 3;
-  } catch (const qrl::SolverFailure& e) {
-    std::cerr << "qrl-bench: solver failure: " << e.what() << "\n";
-    return 4;
-  } catch (const std::bad_alloc& e) {
-    std::cerr << "qrl-bench: " << qrl::internal::out_of_memory_message(e) << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "qrl-bench: error: " << e.what() << "\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return qrl::internal::tool_main("qrl-bench", run, argc, argv); }

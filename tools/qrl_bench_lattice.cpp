@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "io/cli_numbers.hpp"
+#include "io/tool_main.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 
@@ -78,14 +79,4 @@ static int run(int argc, char** argv) {
   return 0;
 }
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const qrl::InvalidInput& e) {
-    std::cerr << "qrl-bench-lattice: invalid input: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "qrl-bench-lattice: error: " << e.what() << "\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return qrl::internal::tool_main("qrl-bench-lattice", run, argc, argv); }

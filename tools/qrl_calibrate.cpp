@@ -17,6 +17,7 @@
 #include "io/cli_numbers.hpp"
 #include "io/output_paths.hpp"
 #include "io/resources.hpp"
+#include "io/tool_main.hpp"
 #include "qrl/calibration.hpp"
 #include "qrl/error.hpp"
 #include "solvers/sweep_table.hpp"
@@ -199,24 +200,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  qrl::internal::remove_temporaries_on_signals();
-  try {
-    return run(argc, argv);
-  } catch (const qrl::InvalidInput& e) {
-    std::cerr << "qrl-calibrate: invalid input: " << e.what() << "\n";
-    return 2;
-  } catch (const qrl::UnstableLattice& e) {
-    std::cerr << "qrl-calibrate: unstable lattice: " << e.what() << "\n";
-    return 3;
-  } catch (const qrl::SolverFailure& e) {
-    std::cerr << "qrl-calibrate: solver failure: " << e.what() << "\n";
-    return 4;
-  } catch (const std::bad_alloc& e) {
-    std::cerr << "qrl-calibrate: " << qrl::internal::out_of_memory_message(e) << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "qrl-calibrate: error: " << e.what() << "\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return qrl::internal::tool_main("qrl-calibrate", run, argc, argv); }

@@ -35,6 +35,7 @@
 #include "io/cli_numbers.hpp"
 #include "io/output_paths.hpp"
 #include "io/resources.hpp"
+#include "io/tool_main.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -864,24 +865,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  qrl::internal::remove_temporaries_on_signals();
-  try {
-    return run(argc, argv);
-  } catch (const qrl::InvalidInput& e) {
-    std::cerr << "qrl-extreme: invalid input: " << e.what() << "\n";
-    return 2;
-  } catch (const qrl::UnstableLattice& e) {
-    std::cerr << "qrl-extreme: unstable lattice: " << e.what() << "\n";
-    return 3;
-  } catch (const qrl::SolverFailure& e) {
-    std::cerr << "qrl-extreme: solver failure: " << e.what() << "\n";
-    return 4;
-  } catch (const std::bad_alloc& e) {
-    std::cerr << "qrl-extreme: " << qrl::internal::out_of_memory_message(e) << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "qrl-extreme: error: " << e.what() << "\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return qrl::internal::tool_main("qrl-extreme", run, argc, argv); }

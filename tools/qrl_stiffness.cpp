@@ -27,6 +27,7 @@
 #include "io/output_paths.hpp"
 #include "io/resources.hpp"
 #include "io/table.hpp"
+#include "io/tool_main.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/ensemble.hpp"
 #include "qrl/error.hpp"
@@ -395,24 +396,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  qrl::internal::remove_temporaries_on_signals();
-  try {
-    return run(argc, argv);
-  } catch (const qrl::InvalidInput& e) {
-    std::cerr << "qrl-stiffness: invalid input: " << e.what() << "\n";
-    return 2;
-  } catch (const qrl::UnstableLattice& e) {
-    std::cerr << "qrl-stiffness: unstable lattice: " << e.what() << "\n";
-    return 3;
-  } catch (const qrl::SolverFailure& e) {
-    std::cerr << "qrl-stiffness: solver failure: " << e.what() << "\n";
-    return 4;
-  } catch (const std::bad_alloc& e) {
-    std::cerr << "qrl-stiffness: " << qrl::internal::out_of_memory_message(e) << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "qrl-stiffness: error: " << e.what() << "\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return qrl::internal::tool_main("qrl-stiffness", run, argc, argv); }

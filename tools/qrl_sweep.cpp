@@ -23,6 +23,7 @@
 #include "io/output_paths.hpp"
 #include "io/resources.hpp"
 #include "io/sweep_plot.hpp"
+#include "io/tool_main.hpp"
 #include "qrl/error.hpp"
 #include "qrl/sweep.hpp"
 #include "solvers/sweep_table.hpp"  // also shortest_text
@@ -311,24 +312,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  qrl::internal::remove_temporaries_on_signals();
-  try {
-    return run(argc, argv);
-  } catch (const qrl::InvalidInput& e) {
-    std::cerr << "qrl-sweep: invalid input: " << e.what() << "\n";
-    return 2;
-  } catch (const qrl::UnstableLattice& e) {
-    std::cerr << "qrl-sweep: unstable lattice: " << e.what() << "\n";
-    return 3;
-  } catch (const qrl::SolverFailure& e) {
-    std::cerr << "qrl-sweep: solver failure: " << e.what() << "\n";
-    return 4;
-  } catch (const std::bad_alloc& e) {
-    std::cerr << "qrl-sweep: " << qrl::internal::out_of_memory_message(e) << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "qrl-sweep: error: " << e.what() << "\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return qrl::internal::tool_main("qrl-sweep", run, argc, argv); }

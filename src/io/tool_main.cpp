@@ -1,0 +1,35 @@
+#include "io/tool_main.hpp"
+
+#include <exception>
+#include <iostream>
+#include <new>
+
+#include "io/atomic_file.hpp"
+#include "io/resources.hpp"
+#include "qrl/error.hpp"
+
+namespace qrl::internal {
+
+int tool_main(const char* name, int (*run)(int, char**), int argc, char** argv) {
+  remove_temporaries_on_signals();
+  try {
+    return run(argc, argv);
+  } catch (const InvalidInput& e) {
+    std::cerr << name << ": invalid input: " << e.what() << "\n";
+    return 2;
+  } catch (const UnstableLattice& e) {
+    std::cerr << name << ": unstable lattice: " << e.what() << "\n";
+    return 3;
+  } catch (const SolverFailure& e) {
+    std::cerr << name << ": solver failure: " << e.what() << "\n";
+    return 4;
+  } catch (const std::bad_alloc& e) {
+    std::cerr << name << ": " << out_of_memory_message(e) << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << name << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace qrl::internal
