@@ -45,6 +45,9 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
   auto threshold = [&](Index j) { return std::max(options.tolerance * b_norm(j), options.absolute_floor); };
   for (Index j = 0; j < m; ++j) active[size_t(j)] = r_norm(j) > threshold(j);
 
+  // Columns from `required` on ride along (a probe): they never keep CG going.
+  const std::ptrdiff_t required =
+      options.required_columns >= 0 ? std::min<std::ptrdiff_t>(options.required_columns, m) : m;
   std::vector<double> alphas, betas;  // the Lanczos coefficients of options.lanczos_column
   Eigen::RowVectorXd alpha(m), beta(m);
 
@@ -86,7 +89,7 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
   };
 
   for (int it = 0; it < options.max_iterations; ++it) {
-    if (std::none_of(active.begin(), active.end(), [](char a) { return a != 0; })) break;
+    if (std::none_of(active.begin(), active.begin() + required, [](char a) { return a != 0; })) break;
     H.multiply(P, Q);
     const Eigen::VectorXd pq = column_dots(P, Q);
     for (Index j = 0; j < m; ++j) {
@@ -145,7 +148,7 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
   if (report) {
     report->iterations = iterations;
     report->residuals.assign(size_t(m), 0.0);
-    report->converged = std::none_of(active.begin(), active.end(), [](char a) { return a != 0; });
+    report->converged = std::none_of(active.begin(), active.begin() + required, [](char a) { return a != 0; });
     report->stagnated = std::any_of(stagnated.begin(), stagnated.end(), [](char a) { return a != 0; });
     report->error_energy = tail;
     report->solution_energy = energy_sum;

@@ -27,6 +27,9 @@ struct BlockCgOptions {
   std::vector<double> energy_offset;
   // The column whose Lanczos coefficients give BlockCgReport::ritz_min/max.
   int lanczos_column = 0;
+  // Only columns 0 … required_columns − 1 decide when CG stops and whether it converged (−1: all);
+  // later ones ride along on the shared products (a probe for the Ritz values).
+  int required_columns = -1;
   // A column whose energy estimate has not fallen by half in this many iterations has stagnated at
   // the attainable accuracy: CG stops there and reports it (BlockCgReport::stagnated).
   int stagnation_window = 200;

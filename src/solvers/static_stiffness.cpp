@@ -330,10 +330,12 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
         internal::BlockCgReport report;
         if (round == 0) {
           cg.lanczos_column = static_cast<int>(m);
+          cg.required_columns = static_cast<int>(m);
           const internal::MultiVector both = internal::block_cg(blocks, *M, rhs_with_probe, cg, &report);
           U = both.leftCols(m);
           lambda_min = report.ritz_min;
           cg.lanczos_column = 0;
+          cg.required_columns = -1;
         } else {
           U = internal::block_cg(blocks, *M, rhs, cg, &report, &U);
         }
