@@ -82,6 +82,8 @@ qrl::RealizationResult cross_check_one(const qrl::Network& network, int index, C
       d.residual = std::max(d.residual, s.relative_force);
     }
     d.asymmetry = non.asymmetry;
+    d.error_estimate = non.error_estimate;
+    d.solver_error = non.solver_error;
     check.description = "nonlinear: " + non.formulation + ", central differences";
     wall = non.wall_seconds;
   }

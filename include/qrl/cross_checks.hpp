@@ -114,19 +114,25 @@ DynamicResult dynamic_stiffness(const Network& network, const DynamicOptions& op
 // Nonlinear minimisation.
 
 enum class NonlinearFormulation {
+  automatic,       // least_squares when every stiffness is ≥ 0, else gradient_lbfgs
   gradient_lbfgs,  // ceres::GradientProblem + GradientProblemSolver (LBFGS) on the energy and
                    // its gradient: valid for any stiffness sign (negative c_phi0 included)
   least_squares,   // ceres::Problem, residuals √k·(r − r0) and √k_φ·(θ − θ0), Levenberg–Marquardt
-                   // with sparse Cholesky (SuiteSparse); only for non-negative stiffnesses
+                   // with sparse Cholesky (SuiteSparse) up to 3000 unknowns, above with CGNR
+                   // (conjugate gradients on the normal equations, Jacobi preconditioner); only
+                   // for non-negative stiffnesses. Measured at N = 8 (bonds, 6000 unknowns):
+                   // 5.5 s for the four solves to a residual force ≤ 1e-9, where LBFGS needs
+                   // ~50 s to stall at ~1e-7 and LM with sparse Cholesky ~46 s.
 };
 
-// "ceres GradientProblem (LBFGS)" or "ceres least squares (LM, sparse Cholesky)".
+// "ceres GradientProblem (LBFGS)", "ceres least squares (LM)" or "automatic"
+// (NonlinearResult::formulation also names the linear solver of LM).
 std::string formulation_name(NonlinearFormulation formulation);
 
 struct NonlinearOptions {
   double strain = 1e-4;  // ε, 0 < ε ≤ 0.1; C_J = (P(+ε) − P(−ε))/(2εV), P = virial·F⁻ᵀ
   LoadCases load_cases = LoadCases::paper;
-  NonlinearFormulation formulation = NonlinearFormulation::gradient_lbfgs;
+  NonlinearFormulation formulation = NonlinearFormulation::automatic;
   // Stop when the largest residual force component is below gradient_tolerance × the largest
   // force at the affinely strained start (the non-affine force, ∝ ε); the stress error is linear
   // in the residual force. Round-off sets floors (measured at ε = 1e-4, N = 3..8): the gradient's
@@ -139,6 +145,13 @@ struct NonlinearOptions {
   // energy any more in double precision, iteration limit), the relative residual force must be
   // below this, else qrl::SolverFailure.
   double accept_tolerance = 1e-5;
+  // The result is refused (qrl::SolverFailure) when its solver error estimate
+  // (NonlinearResult::solver_error) exceeds this. 1e-5: what LBFGS delivers at its round-off
+  // floor (residual force ~1e-7..1e-6, times max|C_Born|/max|C| ~ 3 for the lattices of the paper)
+  // with a margin, far below the O(ε) = 1e-4 of the one-sided dynamic check, and 1e4 above what
+  // least squares reaches (~1e-9). Stiffness contrast raises max|C_Born|/max|C| (about the
+  // contrast itself): there LBFGS's answer is refused rather than returned several % off.
+  double error_tolerance = 1e-5;
   int max_iterations = 200000;
   int lbfgs_rank = 20;
   std::function<void(const std::string&)> progress;  // may be empty
@@ -159,14 +172,33 @@ struct NonlinearResult {
   Matrix6d C = Matrix6d::Zero();        // see LoadCases
   Matrix6d columns = Matrix6d::Zero();  // the measured columns as computed (others NaN)
   std::vector<int> measured;
-  std::string formulation;              // formulation_name(options.formulation)
+  std::string formulation;  // formulation used: "ceres GradientProblem (LBFGS)" or "ceres least
+                            // squares (LM, sparse Cholesky)" / "(LM, CGNR)"
+  // Error estimates, relative to max|C| over the measured columns (max|C_IJ − exact C_IJ|/max|C|):
+  //   solver_error     = f·max|C_Born|/max|C|, f the largest relative residual force of the
+  //                      solves: a residual force f·f0 moves the stress by Ξᵀ·H⁻¹·(f·f0)/V where
+  //                      the initial force f0 = Ξ·e·ε gave the relaxation (C_Born − C)·e·ε; so
+  //                      the column moves by ≲ f·max|C_Born − C| ≤ f·max|C_Born| (a scale, not a
+  //                      bound: f need not be shaped like f0);
+  //   truncation_error = (max|σ(+ε) + σ(−ε)| / (2ε·max|C|))²: the O(ε²) error of the central
+  //                      difference, estimated from the even part ε²·σ″/2 of the measured stress
+  //                      under the model that the Taylor coefficients of σ(ε) grow geometrically
+  //                      (σ⁽ⁿ⁾/n! ∝ a^(n−1)), which makes the truncation ε²·σ‴/6 = (ε·σ″/2)²/σ′;
+  //                      a model, not a bound: measured 0.2× (N = 3, angles) to 1× (N = 4,
+  //                      contrast 1e4) the actual error;
+  //   error_estimate   = their sum.
+  // Only solver_error is held to error_tolerance: the truncation is set by the chosen strain.
+  double error_estimate = 0, solver_error = 0, truncation_error = 0;
   double asymmetry = 0;                 // max|C − Cᵀ| before symmetrization (LoadCases::all)
   std::vector<NonlinearSolve> solves;
   double wall_seconds = 0;
 };
 
-// Throws qrl::InvalidInput (invalid network or options; least_squares with a negative
-// stiffness), qrl::SolverFailure if a minimisation stops above accept_tolerance.
+// Works in the network's natural units (internal::natural_units): a network scaled by powers of
+// two gives the same C scaled back, and lengths or stiffnesses of 1e±150 neither overflow nor
+// underflow. Throws qrl::InvalidInput (invalid network or options; least_squares with a negative
+// stiffness), qrl::SolverFailure if a minimisation stops above accept_tolerance or the result's
+// solver_error exceeds error_tolerance.
 NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptions& options = {});
 
 }  // namespace qrl

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
@@ -59,7 +60,8 @@ TEST_P(NonlinearAgainstStatic, LbfgsCentralDifferences) {
   const qrl::Network net = qrl::make_quasi_random_network(lattice(c.cells, c.cphi0), 0);
   const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
   const double scale = exact.cwiseAbs().maxCoeff();
-  qrl::NonlinearOptions o;  // LBFGS, the paper's load cases
+  qrl::NonlinearOptions o;  // the paper's load cases
+  o.formulation = qrl::NonlinearFormulation::gradient_lbfgs;
   const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, o);
   EXPECT_EQ(r.formulation, "ceres GradientProblem (LBFGS)");
   ASSERT_EQ(r.solves.size(), 4u);  // e_1 and e_6, each at ±ε
@@ -89,9 +91,9 @@ TEST(Nonlinear, LeastSquaresIsSecondOrderInTheStrain) {
   o.load_cases = qrl::LoadCases::all;
   const qrl::NonlinearResult small = qrl::nonlinear_stiffness(net, o);
   EXPECT_EQ(small.formulation, "ceres least squares (LM, sparse Cholesky)");
-  ASSERT_EQ(small.solves.size(), 12u);
   // Gauss–Newton on a nearly zero-residual problem converges to the gradient's round-off.
   EXPECT_LT(largest_relative_force(small), 1e-8);
+  ASSERT_EQ(small.solves.size(), 12u);
   const double e_small = (small.C - exact).cwiseAbs().maxCoeff();
   EXPECT_LT(e_small, (5 * o.strain * o.strain + largest_relative_force(small)) * scale);
   EXPECT_LT(small.asymmetry, 1e-7 * scale);  // C_IJ, C_JI from different solves, each O(ε²)
@@ -100,9 +102,89 @@ TEST(Nonlinear, LeastSquaresIsSecondOrderInTheStrain) {
   o.strain = 1e-3;
   const qrl::NonlinearResult large = qrl::nonlinear_stiffness(net, o);
   const double e_large = (large.C - exact).cwiseAbs().maxCoeff();
+  // The truncation estimate is a model (cross_checks.hpp): of the right order, here 0.2×.
+  EXPECT_GT(large.truncation_error * scale, e_large / 10);
+  EXPECT_LT(large.truncation_error * scale, e_large * 10);
   EXPECT_LT(e_large, 5 * o.strain * o.strain * scale);
   EXPECT_GT(e_large / e_small, 30.0) << e_small << " " << e_large;
   EXPECT_LT(e_large / e_small, 300.0) << e_small << " " << e_large;
+}
+
+// A copy of `net` with every `every`-th bond's stiffness times `factor`, lengths times
+// `length` and all stiffnesses times `stiffness` (bond k in energy/length²).
+qrl::Network modified(const qrl::Network& net, int every, double factor, double length = 1,
+                      double stiffness = 1) {
+  qrl::Network out(net.box() * length);
+  for (const auto& x : net.positions()) out.add_particle(x * length);
+  for (size_t b = 0; b < net.bonds().size(); ++b) {
+    const auto& bond = net.bonds()[b];
+    const double k = bond.stiffness * stiffness * (b % every == 0 ? factor : 1.0);
+    out.add_bond(bond.i, bond.j, bond.rest_length * length, k);
+  }
+  for (const auto& a : net.angles())
+    out.add_angle(a.vertex, a.arm1, a.arm2, a.rest_angle, a.stiffness * stiffness * length * length);
+  return out;
+}
+
+// The default (automatic: least squares for k >= 0) at N = 8, the size where LBFGS took ~50 s:
+// within the derived bound 1 + 2 of the header, with 2 as the result's own solver_error; the
+// truncation estimate is of the measured order (truncation dominates here: f ~ 1e-10).
+TEST(Nonlinear, AutomaticMatchesStaticAtN8) {
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(8, 0.0), 0);
+  const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
+  const double scale = exact.cwiseAbs().maxCoeff();
+  const qrl::NonlinearOptions o;
+  const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, o);
+  EXPECT_EQ(r.formulation, "ceres least squares (LM, CGNR)");
+  EXPECT_LE(r.solver_error, o.error_tolerance);
+  const double error = column_error(r, exact);
+  EXPECT_LT(error, (5 * o.strain * o.strain + r.solver_error) * scale);
+  EXPECT_DOUBLE_EQ(r.error_estimate, r.solver_error + r.truncation_error);
+  EXPECT_LT(r.truncation_error, 5 * o.strain * o.strain);
+  EXPECT_GT(r.error_estimate * scale, 0.1 * error);
+}
+
+// Issue 11: every 10th bond 1e8 times stiffer. LBFGS returned C_11 0.8 % and C_66 3 % off with a
+// residual force of 2e-8 relative (accepted); the solver error estimate f·max|C_Born|/max|C| is
+// ~1e6·f there, so the result is refused, whichever formulation.
+TEST(Nonlinear, StiffnessContrastIsRefused) {
+  const qrl::Network net = modified(qrl::make_quasi_random_network(lattice(3, 0.0), 0), 10, 1e8);
+  qrl::NonlinearOptions o;
+  EXPECT_THROW(qrl::nonlinear_stiffness(net, o), qrl::SolverFailure);
+  o.formulation = qrl::NonlinearFormulation::gradient_lbfgs;
+  o.max_iterations = 2000;
+  EXPECT_THROW(qrl::nonlinear_stiffness(net, o), qrl::SolverFailure);
+}
+
+// A moderate contrast (1e4) is within reach: the result comes back, and its error (larger than
+// without contrast: the stiff bonds make the response more nonlinear) is covered by the
+// estimate.
+TEST(Nonlinear, ModerateContrastIsWithinItsEstimate) {
+  const qrl::Network net = modified(qrl::make_quasi_random_network(lattice(3, 0.0), 0), 10, 1e4);
+  const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
+  const double scale = exact.cwiseAbs().maxCoeff();
+  const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net);
+  EXPECT_LT(column_error(r, exact), 3 * r.error_estimate * scale) << r.error_estimate;
+}
+
+// Natural units: scaling lengths and stiffnesses by powers of two gives the same C scaled back
+// exactly, and 1e±150 neither overflows nor underflows (squares of lengths would).
+TEST(Nonlinear, WorksInNaturalUnits) {
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 1.0), 0);
+  const qrl::NonlinearResult base = qrl::nonlinear_stiffness(net);
+  const double L = std::ldexp(1.0, 20), K = std::ldexp(1.0, -30);
+  const qrl::NonlinearResult scaled = qrl::nonlinear_stiffness(modified(net, 1, 1.0, L, K));
+  for (int J : base.measured)
+    for (int I = 0; I < 6; ++I)
+      EXPECT_EQ(scaled.columns(I, J), base.columns(I, J) * K / L) << I << " " << J;
+  const qrl::NonlinearResult extreme = qrl::nonlinear_stiffness(modified(net, 1, 1.0, 1e150, 1e-150));
+  const double scale = base.C.cwiseAbs().maxCoeff();
+  for (int J : base.measured)
+    for (int I = 0; I < 6; ++I)
+      // Not powers of two: the scaled positions round differently, so the minimisation ends
+      // elsewhere within its solver error.
+      EXPECT_NEAR(extreme.columns(I, J) * 1e300, base.columns(I, J),
+                  (base.solver_error + extreme.solver_error) * scale);
 }
 
 TEST(Nonlinear, LeastSquaresRefusesNegativeStiffness) {
@@ -115,9 +197,11 @@ TEST(Nonlinear, LeastSquaresRefusesNegativeStiffness) {
 TEST(Nonlinear, UnreachedToleranceIsAFailureNotAResult) {
   const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.0), 0);
   qrl::NonlinearOptions o;
+  o.formulation = qrl::NonlinearFormulation::gradient_lbfgs;
   o.max_iterations = 3;  // LBFGS needs ~100–300 here
   EXPECT_THROW(qrl::nonlinear_stiffness(net, o), qrl::SolverFailure);
   o = qrl::NonlinearOptions{};
+  o.formulation = qrl::NonlinearFormulation::gradient_lbfgs;
   // Below LBFGS's round-off floor (~1e-7): it stops short and the result is refused.
   o.gradient_tolerance = o.accept_tolerance = 1e-12;
   EXPECT_THROW(qrl::nonlinear_stiffness(net, o), qrl::SolverFailure);
@@ -134,6 +218,7 @@ TEST(Nonlinear, RefusesInvalidOptions) {
   refuse([](qrl::NonlinearOptions& o) { o.gradient_tolerance = 0; });
   refuse([](qrl::NonlinearOptions& o) { o.accept_tolerance = 1e-12; });  // below gradient_tolerance
   refuse([](qrl::NonlinearOptions& o) { o.max_iterations = 0; });
+  refuse([](qrl::NonlinearOptions& o) { o.error_tolerance = 0; });
 }
 
 }  // namespace
