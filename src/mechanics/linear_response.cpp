@@ -46,6 +46,36 @@ AngleParticleGradients angle_particle_gradients(const PeriodicAngle& spring,
   return out;
 }
 
+// Calls f(k, count, particle, gradient, strain) for every spring at the reference: its
+// stiffness, the `count` (2 or 3) particles it moves, ∂q/∂x of each and ∂q/∂ε — the one place
+// the linear response takes its per-spring gradients from.
+template <class F>
+void for_each_spring_gradient(const SpringSystem& system, F f) {
+  const Eigen::Matrix3d box = system.box.asDiagonal();
+  int particle[3];
+  Eigen::Vector3d gradient[3];
+  for (const PeriodicBond& bond : system.bonds) {
+    const Eigen::Vector3d a = arm(system.positions, box, bond.i, bond.j, bond.shift);
+    const Eigen::Vector3d n = length_gradient(a);
+    particle[0] = bond.i;
+    particle[1] = bond.j;
+    gradient[0] = -n;
+    gradient[1] = n;
+    f(bond.stiffness, 2, particle, gradient, strain_gradient(n * a.transpose()));
+  }
+  for (const PeriodicAngle& spring : system.angles) {
+    const Eigen::Vector3d a = arm(system.positions, box, spring.vertex, spring.arm1, spring.shift1);
+    const Eigen::Vector3d b = arm(system.positions, box, spring.vertex, spring.arm2, spring.shift2);
+    const AngleParticleGradients g = angle_particle_gradients(spring, a, b);
+    for (int p = 0; p < 3; ++p) {
+      particle[p] = g.particle[p];
+      gradient[p] = g.g[p];
+    }
+    f(spring.stiffness, 3, particle, gradient,
+      strain_gradient(g.arms.head<3>() * a.transpose() + g.arms.tail<3>() * b.transpose()));
+  }
+}
+
 std::string describe(double value) {
   std::ostringstream out;
   out.precision(15);
@@ -109,27 +139,12 @@ StrainResponse assemble_strain_response(const SpringSystem& system) {
   // B accumulates in its lower triangle and is mirrored at the end, so it is exactly symmetric
   // ((k·s)·sᵀ would round its two triangles differently).
   auto born = response.born.selfadjointView<Eigen::Lower>();  // a view: updates response.born
-  const Eigen::Matrix3d box = system.box.asDiagonal();
-  for (const PeriodicBond& bond : system.bonds) {
-    const Eigen::Vector3d a = arm(system.positions, box, bond.i, bond.j, bond.shift);
-    const Eigen::Vector3d n = length_gradient(a);
-    const Vector6d strain = strain_gradient(n * a.transpose());
-    const Eigen::Matrix<double, 3, 6> block = bond.stiffness * n * strain.transpose();
-    response.xi.middleRows<3>(3 * bond.j) += block;
-    response.xi.middleRows<3>(3 * bond.i) -= block;
-    born.rankUpdate(strain, bond.stiffness);
-  }
-  for (const PeriodicAngle& spring : system.angles) {
-    const Eigen::Vector3d a = arm(system.positions, box, spring.vertex, spring.arm1, spring.shift1);
-    const Eigen::Vector3d b = arm(system.positions, box, spring.vertex, spring.arm2, spring.shift2);
-    const AngleParticleGradients g = angle_particle_gradients(spring, a, b);
-    const Vector6d strain =
-        strain_gradient(g.arms.head<3>() * a.transpose() + g.arms.tail<3>() * b.transpose());
-    for (int p = 0; p < 3; ++p)
-      response.xi.middleRows<3>(3 * g.particle[p]) +=
-          spring.stiffness * g.g[p] * strain.transpose();
-    born.rankUpdate(strain, spring.stiffness);
-  }
+  for_each_spring_gradient(system, [&](double k, int count, const int* particle,
+                                       const Eigen::Vector3d* gradient, const Vector6d& strain) {
+    for (int p = 0; p < count; ++p)
+      response.xi.middleRows<3>(3 * particle[p]) += k * gradient[p] * strain.transpose();
+    born.rankUpdate(strain, k);
+  });
   response.born.triangularView<Eigen::StrictlyUpper>() = response.born.transpose();
   return response;
 }
@@ -176,7 +191,6 @@ RelaxedStiffness relaxed_stiffness(const SpringSystem& system, const Eigen::Matr
   out.solved.setZero(m, m);
   out.mixed.setZero(6, m);
   Eigen::VectorXd magnitude_sum = Eigen::VectorXd::Zero(m), energy_sum = Eigen::VectorXd::Zero(m);
-  const Eigen::Matrix3d box = system.box.asDiagonal();
   // Particle p's rows of U (zero for the fixed particle).
   auto displacement = [&](int p, Eigen::Matrix<double, 3, Eigen::Dynamic>& u) {
     if (p == fixed) {
@@ -187,42 +201,21 @@ RelaxedStiffness relaxed_stiffness(const SpringSystem& system, const Eigen::Matr
     u = U.middleRows(row, 3);
   };
   Eigen::Matrix<double, 3, Eigen::Dynamic> u(3, m);
-  Eigen::RowVectorXd delta(m), size(m);
-  auto add = [&](double k, const Vector6d& strain) {
+  Eigen::RowVectorXd delta(m), size(m);  // δ per column, and the magnitudes it is summed from
+  for_each_spring_gradient(system, [&](double k, int count, const int* particle,
+                                       const Eigen::Vector3d* gradient, const Vector6d& strain) {
+    delta.noalias() = strain.transpose() * S;
+    size = delta.cwiseAbs();
+    for (int p = 0; p < count; ++p) {
+      displacement(particle[p], u);
+      delta.noalias() -= gradient[p].transpose() * u;
+      size += gradient[p].cwiseAbs().transpose() * u.cwiseAbs();
+    }
     out.solved.noalias() += k * delta.transpose() * delta;
     out.mixed.noalias() += k * strain * delta;
     magnitude_sum += (std::abs(k) * delta.cwiseAbs().cwiseProduct(size)).transpose();
     energy_sum += (std::abs(k) * delta.cwiseAbs2()).transpose();
-  };
-  for (const PeriodicBond& bond : system.bonds) {
-    const Eigen::Vector3d a = arm(system.positions, box, bond.i, bond.j, bond.shift);
-    const Eigen::Vector3d n = length_gradient(a);
-    const Vector6d strain = strain_gradient(n * a.transpose());
-    delta.noalias() = strain.transpose() * S;
-    size = delta.cwiseAbs();
-    displacement(bond.j, u);
-    delta.noalias() -= n.transpose() * u;
-    size += n.cwiseAbs().transpose() * u.cwiseAbs();
-    displacement(bond.i, u);
-    delta.noalias() += n.transpose() * u;
-    size += n.cwiseAbs().transpose() * u.cwiseAbs();
-    add(bond.stiffness, strain);
-  }
-  for (const PeriodicAngle& spring : system.angles) {
-    const Eigen::Vector3d a = arm(system.positions, box, spring.vertex, spring.arm1, spring.shift1);
-    const Eigen::Vector3d b = arm(system.positions, box, spring.vertex, spring.arm2, spring.shift2);
-    const AngleParticleGradients g = angle_particle_gradients(spring, a, b);
-    const Vector6d strain =
-        strain_gradient(g.arms.head<3>() * a.transpose() + g.arms.tail<3>() * b.transpose());
-    delta.noalias() = strain.transpose() * S;
-    size = delta.cwiseAbs();
-    for (int p = 0; p < 3; ++p) {
-      displacement(g.particle[p], u);
-      delta.noalias() -= g.g[p].transpose() * u;
-      size += g.g[p].cwiseAbs().transpose() * u.cwiseAbs();
-    }
-    add(spring.stiffness, strain);
-  }
+  });
   constexpr double eps = std::numeric_limits<double>::epsilon();
   const double springs = static_cast<double>(system.bonds.size() + system.angles.size());
   out.rounding = 4.0 * eps * magnitude_sum + eps * std::sqrt(std::max(springs, 1.0)) * energy_sum;

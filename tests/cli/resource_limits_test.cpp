@@ -5,6 +5,8 @@
 // refused at once, without raw control bytes in the message.
 #include <gtest/gtest.h>
 
+#include "address_sanitizer.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -19,17 +21,6 @@ namespace {
 using namespace qrl_cli_test;
 using Clock = std::chrono::steady_clock;
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kAddressSanitizer = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kAddressSanitizer = true;
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
 
 bool mentions_memory(const std::string& text) {
   return text.find("memory") != std::string::npos || text.find("address space") != std::string::npos;

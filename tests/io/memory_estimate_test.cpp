@@ -2,6 +2,8 @@
 // up-front refusal it drives.
 #include <gtest/gtest.h>
 
+#include "address_sanitizer.hpp"
+
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,17 +23,6 @@ namespace {
 using qrl::internal::MemoryCase;
 using qrl::internal::estimate_memory;
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kAddressSanitizer = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kAddressSanitizer = true;
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
 
 constexpr double kMiB = 1048576.0;
 // The estimate is for refusing runs that cannot fit, so it may be high but hardly low: it lies
