@@ -6,7 +6,8 @@
 //                    --cg-preconditioners (where StaticOptions has cg_preconditioner:
 //                    block-jacobi, two-level; otherwise block Jacobi only);
 //   dynamic-*        the paper's dynamic relaxation, sampled at checkpoints (see below);
-//   nonlinear        Ceres LBFGS at ±ε, at its default settings;
+//   nonlinear        Ceres at ±ε, at its default settings (automatic formulation: least squares
+//                    for k ≥ 0, LBFGS with negative stiffnesses);
 // and every result is compared with the reference: a CSV row per (method, setting) with the
 // wall time, the relative errors of C11, C12, C44 and their maximum, the CPU time, the values,
 // and a log–log PNG of the maximum error against wall time (gnuplot; --from-csv redraws it from
@@ -345,7 +346,7 @@ void plot_series(const std::vector<Row>& rows, std::vector<std::string>& names,
     if (m.rfind("static-cg-", 0) == 0)
       name = fmt::format("static CG, {} ({} ... {})", m.substr(10), s.front()->setting, s.back()->setting);
     else if (m == "nonlinear")
-      name = "nonlinear (Ceres LBFGS, defaults)";
+      name = "nonlinear (Ceres, defaults)";
     if (failed) name += any_value ? " (failed at the end)" : ": failed, no value";
     names.push_back(name);
     series.push_back(s);
@@ -721,11 +722,11 @@ int run(int argc, char** argv) {
 
   // Nonlinear (Ceres) at its defaults.
   if (!no_nonlinear) {
-    progress("nonlinear (Ceres LBFGS, defaults)");
+    progress("nonlinear (Ceres, defaults)");
     Row row;
     row.method = "nonlinear";
     qrl::NonlinearOptions o;
-    row.setting = fmt::format("defaults (LBFGS; eps {:g}; gradient tol {:g})", o.strain,
+    row.setting = fmt::format("defaults (automatic formulation; eps {:g}; gradient tol {:g})", o.strain,
                               o.gradient_tolerance);
     const auto t0 = Clock::now();
     const double c0 = cpu_seconds();
@@ -740,7 +741,8 @@ int run(int argc, char** argv) {
         iterations += s.iterations;
         force = std::max(force, s.relative_force);
       }
-      row.detail = fmt::format("{} iterations, largest relative residual force {:.2e}", iterations, force);
+      row.detail = fmt::format("{}: {} iterations, largest relative residual force {:.2e}, own error estimate {:.2e}",
+                               r.formulation, iterations, force, r.error_estimate);
     } catch (const qrl::Error& e) {
       row.wall = seconds_since(t0);
       row.cpu = cpu_seconds() - c0;

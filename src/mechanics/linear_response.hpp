@@ -6,6 +6,7 @@
 // to (u, ε), which is how this assembles H, Ξ and B.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <vector>
 
 #include "mechanics/block_sparse.hpp"
 #include "mechanics/spring_system.hpp"
@@ -50,6 +51,13 @@ struct RelaxedStiffness {
 };
 RelaxedStiffness relaxed_stiffness(const SpringSystem& system, const Eigen::Matrix<double, 6, Eigen::Dynamic>& S,
                                    const MultiVector& U, int fixed_particle);
+
+// Groups of particles joined by strong springs: those whose Hessian weight |k|·Σ_p‖∂q/∂x_p‖²
+// (the trace of the spring's k·g⊗g) exceeds `contrast` times the median weight. Union–find over
+// the strong springs' particles; only groups of two or more particles are returned, each sorted
+// ascending, the groups ordered by their first particle. Empty when no spring is strong — the
+// case of every network without stiffness contrast.
+std::vector<std::vector<int>> strongly_coupled_particles(const SpringSystem& system, double contrast);
 
 // Throws qrl::InvalidInput, naming the first spring not at rest in the reference configuration:
 // the expansion above assumes a stress-free reference. A bond is at rest when

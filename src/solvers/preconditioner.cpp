@@ -4,6 +4,7 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace qrl::internal {
 
@@ -43,8 +44,63 @@ void BlockJacobi::apply(const MultiVector& R, MultiVector& Z) const {
   }
 }
 
-TwoLevel::TwoLevel(const BlockSparse3& H, std::vector<int> aggregate, int aggregates)
+namespace {
+
+// Moves each group whole into the aggregate of its first row, then renumbers the aggregates that
+// are still occupied by first appearance of their old numbers (so without groups nothing moves).
+void keep_groups_whole(const std::vector<std::vector<int>>& groups, std::vector<int>& aggregate,
+                       int& aggregates) {
+  for (const auto& group : groups)
+    for (int b : group) aggregate[size_t(b)] = aggregate[size_t(group.front())];
+  std::vector<int> renumber(size_t(aggregates), -1);
+  for (int a : aggregate) renumber[size_t(a)] = 0;
+  int count = 0;
+  for (auto& r : renumber)
+    if (r == 0) r = count++;
+  for (auto& a : aggregate) a = renumber[size_t(a)];
+  aggregates = count;
+}
+
+// H restricted to the groups' rows, couplings between different groups dropped: block diagonal
+// after the rows are numbered group by group (`rows`, the order of the result). Upper triangle.
+Eigen::SparseMatrix<double> group_blocks(const BlockSparse3& H, const std::vector<std::vector<int>>& groups,
+                                         std::vector<int>& rows) {
+  std::vector<int> local(size_t(H.rows() / 3), -1), group_of(size_t(H.rows() / 3), -1);
+  rows.clear();
+  for (size_t g = 0; g < groups.size(); ++g)
+    for (int b : groups[g]) {
+      local[size_t(b)] = static_cast<int>(rows.size());
+      group_of[size_t(b)] = static_cast<int>(g);
+      rows.push_back(b);
+    }
+  std::vector<Eigen::Triplet<double>> entries;
+  for (int b : rows) {
+    const int i = local[size_t(b)];
+    H.for_each_block(b, [&](int J, const double* block) {
+      const int j = local[size_t(J)];
+      if (j < i || group_of[size_t(J)] != group_of[size_t(b)]) return;
+      // Block (b, J) row-major; the upper triangle in local numbering: (3i + r, 3j + c) with
+      // 3i + r ≤ 3j + c.
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          if (3 * i + r <= 3 * j + c) entries.emplace_back(3 * i + r, 3 * j + c, block[3 * r + c]);
+    });
+  }
+  const Eigen::Index n = 3 * static_cast<Eigen::Index>(rows.size());
+  Eigen::SparseMatrix<double> upper(n, n);
+  upper.setFromTriplets(entries.begin(), entries.end());
+  return upper;
+}
+
+}  // namespace
+
+TwoLevel::TwoLevel(const BlockSparse3& H, std::vector<int> aggregate, int aggregates,
+                   const std::vector<std::vector<int>>& strong_groups)
     : smoother_(H), aggregate_(std::move(aggregate)), aggregates_(aggregates) {
+  if (!strong_groups.empty()) {
+    keep_groups_whole(strong_groups, aggregate_, aggregates_);
+    groups_ = std::make_unique<CholmodFactor>(group_blocks(H, strong_groups, grouped_), "amd");
+  }
   // Ac block (A, B) = Σ over particles I ∈ A, J ∈ B of H_IJ, assembled column by column as the
   // upper triangle CHOLMOD takes: column A holds the blocks B ≤ A.
   std::vector<int> start(size_t(aggregates_) + 1, 0);
@@ -97,6 +153,15 @@ TwoLevel::TwoLevel(const BlockSparse3& H, std::vector<int> aggregate, int aggreg
 void TwoLevel::apply(const MultiVector& R, MultiVector& Z) const {
   smoother_.apply(R, Z);
   const Eigen::Index m = R.cols();
+  if (groups_) {
+    // The grouped rows: the exact solve of their restricted H replaces block Jacobi's.
+    Eigen::MatrixXd gathered(3 * static_cast<Eigen::Index>(grouped_.size()), m);
+    for (size_t i = 0; i < grouped_.size(); ++i)
+      gathered.middleRows<3>(3 * static_cast<Eigen::Index>(i)) = R.middleRows<3>(3L * grouped_[i]);
+    const Eigen::MatrixXd solved = groups_->solve(gathered);
+    for (size_t i = 0; i < grouped_.size(); ++i)
+      Z.middleRows<3>(3L * grouped_[i]) = solved.middleRows<3>(3 * static_cast<Eigen::Index>(i));
+  }
   Eigen::MatrixXd restricted = Eigen::MatrixXd::Zero(3L * aggregates_, m);
   for (size_t b = 0; b < aggregate_.size(); ++b)
     restricted.middleRows<3>(3L * aggregate_[b]) += R.middleRows<3>(static_cast<Eigen::Index>(3 * b));

@@ -109,7 +109,35 @@ bool has_negative_stiffness(const SpringSystem& system) {
   return false;
 }
 
+// A spring is strong when its Hessian weight exceeds this many times the median. Below it plain
+// two-level CG converges to the promise (measured: every 10th bond ×100, N = 8: 443 iterations,
+// error 1.6e-13); the paper's lattices stay below it (largest weight/median measured < 32 at
+// k_dev = 0.99, < 8 at k_dev ≤ 0.67, with c_φ0 = 0, 1 and −0.11), so theirs is unchanged.
+constexpr double kStrongContrast = 100.0;
+// Strong groups are solved exactly only while they are islands: when one holds more than this
+// share of the particles the strong springs form the lattice's skeleton themselves (e.g. angle
+// springs far stiffer than the bonds, or a random tenth of the bonds percolating), which the plain
+// two-level method treats like any lattice, and its exact solve would cost a fair part of a full
+// factorisation. (Measured N = 8, every n-th bond stiffened: n = 10, 20 give one group of 86–100 %
+// of the particles; n = 40 gives 457 groups of at most 16.)
+constexpr double kMaxGroupShare = 0.25;
+
+// The strong groups as block rows of H with particle 0 fixed (row = particle − 1).
+std::vector<std::vector<int>> strong_groups(const SpringSystem& system) {
+  std::vector<std::vector<int>> groups = internal::strongly_coupled_particles(system, kStrongContrast);
+  for (auto& group : groups) {
+    if (group.front() == 0) group.erase(group.begin());  // sorted: particle 0 can only come first
+    for (int& p : group) --p;
+  }
+  groups.erase(std::remove_if(groups.begin(), groups.end(), [](const auto& g) { return g.size() < 2; }),
+               groups.end());
+  for (const auto& group : groups)
+    if (static_cast<double>(group.size()) > kMaxGroupShare * system.particles) return {};
+  return groups;
+}
+
 std::unique_ptr<internal::Preconditioner> make_preconditioner(const Network& network,
+                                                             const SpringSystem& system,
                                                              const internal::BlockSparse3& H,
                                                              const StaticOptions& options) {
   if (options.cg_preconditioner == "block-jacobi")
@@ -126,7 +154,7 @@ std::unique_ptr<internal::Preconditioner> make_preconditioner(const Network& net
   // cheap (≤ 12 000 unknowns) at the price of a few more iterations.
   const double per_aggregate = std::max(32.0, static_cast<double>(kept.size()) / 4000.0);
   std::vector<int> aggregate = internal::spatial_aggregates(kept, network.box(), per_aggregate, &aggregates);
-  return std::make_unique<internal::TwoLevel>(H, std::move(aggregate), aggregates);
+  return std::make_unique<internal::TwoLevel>(H, std::move(aggregate), aggregates, strong_groups(system));
 }
 
 using StrainDirections = Eigen::Matrix<double, 6, Eigen::Dynamic>;
@@ -309,7 +337,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
       cg.energy_tolerance = 0.25 * promise;
       cg.energy_offset.assign(born_diagonal.data(), born_diagonal.data() + m);
       t = Clock::now();
-      const std::unique_ptr<internal::Preconditioner> M = make_preconditioner(network, blocks, options);
+      const std::unique_ptr<internal::Preconditioner> M = make_preconditioner(network, system, blocks, options);
       time.analyse = seconds_since(t);
       t = Clock::now();
       const internal::MultiVector rhs = xi;

@@ -64,11 +64,27 @@ Outcome solve(const qrl::Network& net, qrl::LinearSolver solver) {
   return o;
 }
 
+enum class Stiffened { every_tenth_bond, every_fortieth_bond, inclusion };
+
 struct ContrastCase {
   const char* name;
   double R;
-  bool inclusion;
+  Stiffened which;
 };
+
+// Every 10th bond stiffened percolates (one strong group of nearly every particle); every 40th
+// and the inclusion leave islands of strong springs, which the two-level preconditioner solves
+// exactly (static_stiffness.cpp), so CG alone must meet the promise there at any contrast.
+bool islands(Stiffened which) { return which != Stiffened::every_tenth_bond; }
+
+qrl::Network stiffened(const qrl::Network& base, const ContrastCase& c) {
+  switch (c.which) {
+    case Stiffened::every_tenth_bond: return every_tenth(base, c.R);
+    case Stiffened::every_fortieth_bond: return qrl::internal::with_every_nth_bond_stiffened(base, c.R, 40);
+    case Stiffened::inclusion: return inclusion(base, c.R);
+  }
+  return base;
+}
 
 class Contrast : public ::testing::TestWithParam<ContrastCase> {};
 
@@ -79,7 +95,7 @@ class Contrast : public ::testing::TestWithParam<ContrastCase> {};
 TEST_P(Contrast, AcceptedResultsMeetThePromiseAndTheRestAreRefused) {
   const ContrastCase c = GetParam();
   const qrl::Network base = quasi_random(4);
-  const qrl::Network net = c.inclusion ? inclusion(base, c.R) : every_tenth(base, c.R);
+  const qrl::Network net = stiffened(base, c);
   const auto reference = qrl::internal::extended_precision_stiffness(net);
   ASSERT_TRUE(reference.positive_definite);
   const double promise = qrl::promised_relative_error(qrl::StaticOptions{});
@@ -95,7 +111,7 @@ TEST_P(Contrast, AcceptedResultsMeetThePromiseAndTheRestAreRefused) {
     } else {
       EXPECT_NE(o.message.find("above the promised"), std::string::npos) << o.message;
     }
-    if (c.R <= 1e8 && solver != qrl::LinearSolver::cg) {
+    if (c.R <= 1e8 && (solver != qrl::LinearSolver::cg || islands(c.which))) {
       EXPECT_TRUE(o.accepted) << o.message;
     }
     if (c.R >= 1e12) {
@@ -109,11 +125,41 @@ TEST_P(Contrast, AcceptedResultsMeetThePromiseAndTheRestAreRefused) {
 
 INSTANTIATE_TEST_SUITE_P(
     Static, Contrast,
-    ::testing::Values(ContrastCase{"tenth_1e2", 1e2, false}, ContrastCase{"tenth_1e4", 1e4, false},
-                      ContrastCase{"tenth_1e6", 1e6, false}, ContrastCase{"tenth_1e8", 1e8, false},
-                      ContrastCase{"tenth_1e12", 1e12, false}, ContrastCase{"inclusion_1e4", 1e4, true},
-                      ContrastCase{"inclusion_1e8", 1e8, true}, ContrastCase{"inclusion_1e12", 1e12, true}),
+    ::testing::Values(ContrastCase{"tenth_1e2", 1e2, Stiffened::every_tenth_bond},
+                      ContrastCase{"tenth_1e4", 1e4, Stiffened::every_tenth_bond},
+                      ContrastCase{"tenth_1e6", 1e6, Stiffened::every_tenth_bond},
+                      ContrastCase{"tenth_1e8", 1e8, Stiffened::every_tenth_bond},
+                      ContrastCase{"tenth_1e12", 1e12, Stiffened::every_tenth_bond},
+                      ContrastCase{"fortieth_1e4", 1e4, Stiffened::every_fortieth_bond},
+                      ContrastCase{"fortieth_1e8", 1e8, Stiffened::every_fortieth_bond},
+                      ContrastCase{"inclusion_1e4", 1e4, Stiffened::inclusion},
+                      ContrastCase{"inclusion_1e8", 1e8, Stiffened::inclusion},
+                      ContrastCase{"inclusion_1e12", 1e12, Stiffened::inclusion}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// The preconditioner follows the strong springs: on islands of strong springs CG's iteration
+// count does not grow with the contrast. Measured N = 6: without contrast (R = 1) 143
+// iterations; an inclusion 119 at every R = 1e2 … 1e8; every 40th bond 182–184 at R = 1e4 … 1e8
+// (plain two-level stagnated from R = 1e4 on both). Asserted: within 1.5× the contrast-free count
+// (the stiff islands change the spectrum's shape, not its spread: +29 % measured), and from
+// R = 1e4 to 1e8 — four decades of contrast — within 10 % of the count at 1e4.
+TEST(Preconditioner, IterationsOnStrongIslandsDoNotGrowWithContrast) {
+  const qrl::Network base = quasi_random(6);
+  const long uniform = qrl::static_stiffness(base, with_solver(qrl::LinearSolver::cg)).diagnostics.iterations;
+  for (Stiffened which : {Stiffened::inclusion, Stiffened::every_fortieth_bond}) {
+    SCOPED_TRACE(static_cast<int>(which));
+    long at_1e4 = 0;
+    for (double R : {1e4, 1e6, 1e8}) {
+      SCOPED_TRACE(R);
+      const auto r = qrl::static_stiffness(stiffened(base, ContrastCase{"", R, which}),
+                                           with_solver(qrl::LinearSolver::cg));
+      EXPECT_EQ(r.diagnostics.solver, "cg");
+      if (R == 1e4) at_1e4 = r.diagnostics.iterations;
+      EXPECT_LE(r.diagnostics.iterations, 1.5 * uniform);
+      EXPECT_LE(r.diagnostics.iterations, 1.1 * at_1e4);
+    }
+  }
+}
 
 // CG's estimate is an upper estimate of its actual error at every tolerance, and the error is
 // inside the promise (the tolerance is tightened when the first answer misses it).
