@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mechanics/spring_terms.hpp"
+#include "network/disjoint_sets.hpp"
 #include "network/network_source.hpp"
 #include "qrl/error.hpp"
 
@@ -238,39 +239,17 @@ std::vector<std::vector<int>> strongly_coupled_particles(const SpringSystem& sys
   auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
   std::nth_element(sorted.begin(), middle, sorted.end());
   const double threshold = contrast * *middle;
-  std::vector<int> parent(static_cast<size_t>(system.particles));
-  for (size_t p = 0; p < parent.size(); ++p) parent[p] = static_cast<int>(p);
-  auto find = [&](int p) {
-    while (parent[size_t(p)] != p) p = parent[size_t(p)] = parent[size_t(parent[size_t(p)])];
-    return p;
-  };
+  DisjointSets joined(system.particles);
   bool any = false;
   size_t s = 0;
   for_each_spring_gradient(system, [&](double, int count, const int* particle, const Eigen::Vector3d*,
                                        const Vector6d&) {
     if (weight[s++] > threshold) {
       any = true;
-      // The smaller root becomes the parent, so each group's root is its first particle.
-      for (int p = 1; p < count; ++p) {
-        const int a = find(particle[0]), b = find(particle[p]);
-        parent[size_t(std::max(a, b))] = std::min(a, b);
-      }
+      for (int p = 1; p < count; ++p) joined.join(particle[0], particle[p]);
     }
   });
-  if (!any) return {};
-  std::vector<int> group_of(parent.size(), -1);
-  std::vector<std::vector<int>> groups;
-  for (int p = 0; p < system.particles; ++p) {
-    const int root = find(p);
-    if (group_of[size_t(root)] < 0) {
-      group_of[size_t(root)] = static_cast<int>(groups.size());
-      groups.emplace_back();
-    }
-    groups[size_t(group_of[size_t(root)])].push_back(p);
-  }
-  groups.erase(std::remove_if(groups.begin(), groups.end(), [](const auto& g) { return g.size() < 2; }),
-               groups.end());
-  return groups;
+  return any ? joined.sets(2) : std::vector<std::vector<int>>{};
 }
 
 void require_stress_free(const SpringSystem& system, double tolerance) {

@@ -80,4 +80,12 @@ Eigen::VectorXd reference_coordinates(const Network& network) {
   return x;
 }
 
+bool has_negative_stiffness(const SpringSystem& system) {
+  for (const auto& b : system.bonds)
+    if (b.stiffness < 0) return true;
+  for (const auto& a : system.angles)
+    if (a.stiffness < 0) return true;
+  return false;
+}
+
 }  // namespace qrl::internal

@@ -54,6 +54,10 @@ UnitScale natural_units(const SpringSystem& system);
 // (unit.stiffness·unit.length²).
 void rescale(SpringSystem& system, const UnitScale& unit);
 
+// Whether any bond or angle spring has k < 0 (then the energy is not a sum of squares and H's
+// positive definiteness must be proven, not assumed).
+bool has_negative_stiffness(const SpringSystem& system);
+
 // Reference positions as one vector (x0, y0, z0, x1, ...).
 Eigen::VectorXd reference_coordinates(const Network& network);
 

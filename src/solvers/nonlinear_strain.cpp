@@ -493,14 +493,6 @@ Minimum minimise_least_squares(const SpringSystem& system, const Eigen::Matrix3d
   return m;
 }
 
-bool has_negative_stiffness(const SpringSystem& system) {
-  for (const auto& b : system.bonds)
-    if (b.stiffness < 0) return true;
-  for (const auto& a : system.angles)
-    if (a.stiffness < 0) return true;
-  return false;
-}
-
 }  // namespace
 
 }  // namespace qrl::internal

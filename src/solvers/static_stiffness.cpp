@@ -16,6 +16,7 @@
 #include "mechanics/linear_response.hpp"
 #include "mechanics/spring_system.hpp"
 #include "mechanics/spring_terms.hpp"
+#include "network/disjoint_sets.hpp"
 #include "qrl/error.hpp"
 #include "qrl/stiffness.hpp"
 #include "solvers/block_cg.hpp"
@@ -101,14 +102,6 @@ double stiffness_contrast(const SpringSystem& system) {
   return *middle > 0 ? largest / *middle : std::numeric_limits<double>::infinity();
 }
 
-bool has_negative_stiffness(const SpringSystem& system) {
-  for (const auto& b : system.bonds)
-    if (b.stiffness < 0) return true;
-  for (const auto& a : system.angles)
-    if (a.stiffness < 0) return true;
-  return false;
-}
-
 // A spring is strong when its Hessian weight exceeds this many times the median. Below it plain
 // two-level CG converges to the promise (measured: every 10th bond ×100, N = 8: 443 iterations,
 // error 1.6e-13); the paper's lattices stay below it (largest weight/median measured < 32 at
@@ -192,24 +185,14 @@ PaperConstants paper_from_directions(Components components, const internal::Rela
 // against each other at no energy cost (a zero mode whatever the stiffnesses), which CHOLMOD
 // refuses as a singular H and CG would silently average over. Refused alike for every solver.
 void require_connected(const Network& network) {
-  const int n = network.particle_count();
-  std::vector<int> parent(static_cast<size_t>(n));
-  for (int p = 0; p < n; ++p) parent[size_t(p)] = p;
-  auto find = [&](int p) {
-    while (parent[size_t(p)] != p) p = parent[size_t(p)] = parent[size_t(parent[size_t(p)])];
-    return p;
-  };
-  auto join = [&](int a, int b) { parent[size_t(find(a))] = find(b); };
-  for (const auto& b : network.bonds()) join(b.i, b.j);
+  internal::DisjointSets joined(network.particle_count());
+  for (const auto& b : network.bonds()) joined.join(b.i, b.j);
   for (const auto& a : network.angles()) {
-    join(a.vertex, a.arm1);
-    join(a.vertex, a.arm2);
+    joined.join(a.vertex, a.arm1);
+    joined.join(a.vertex, a.arm2);
   }
-  std::vector<int> size(static_cast<size_t>(n), 0);
-  for (int p = 0; p < n; ++p) ++size[size_t(find(p))];
   std::vector<int> parts;
-  for (int p = 0; p < n; ++p)
-    if (size[size_t(p)] > 0) parts.push_back(size[size_t(p)]);
+  for (const auto& part : joined.sets()) parts.push_back(static_cast<int>(part.size()));
   if (parts.size() <= 1) return;
   std::sort(parts.begin(), parts.end(), std::greater<int>());
   std::string sizes;
@@ -272,7 +255,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   diag.xi_norm = xi.norm();
 
   const double scale = std::sqrt(hessian_scale(system)) * std::sqrt(std::max(strain.born.trace(), 0.0));
-  const bool negative = has_negative_stiffness(system);
+  const bool negative = internal::has_negative_stiffness(system);
   const bool needs_relaxation = scale > 0 && diag.xi_norm > kNoRelaxation * scale;
   internal::RelaxedStiffness relaxed;
   Eigen::VectorXd solver_error = Eigen::VectorXd::Zero(m);  // estimated ‖e_c‖²_H per column
