@@ -225,7 +225,7 @@ RelaxedStiffness relaxed_stiffness(const SpringSystem& system, const Eigen::Matr
   return out;
 }
 
-std::vector<std::vector<int>> strongly_coupled_particles(const SpringSystem& system, double contrast) {
+std::vector<double> spring_hessian_weights(const SpringSystem& system) {
   std::vector<double> weight;
   weight.reserve(system.bonds.size() + system.angles.size());
   for_each_spring_gradient(system, [&](double k, int count, const int*, const Eigen::Vector3d* g,
@@ -234,6 +234,17 @@ std::vector<std::vector<int>> strongly_coupled_particles(const SpringSystem& sys
     for (int p = 0; p < count; ++p) trace += g[p].squaredNorm();
     weight.push_back(std::abs(k) * trace);
   });
+  return weight;
+}
+
+double hessian_trace(const SpringSystem& system) {
+  double trace = 0.0;
+  for (double w : spring_hessian_weights(system)) trace += w;
+  return trace;
+}
+
+std::vector<std::vector<int>> strongly_coupled_particles(const SpringSystem& system, double contrast) {
+  const std::vector<double> weight = spring_hessian_weights(system);
   if (weight.empty()) return {};
   std::vector<double> sorted = weight;
   auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);

@@ -52,6 +52,14 @@ struct RelaxedStiffness {
 RelaxedStiffness relaxed_stiffness(const SpringSystem& system, const Eigen::Matrix<double, 6, Eigen::Dynamic>& S,
                                    const MultiVector& U, int fixed_particle);
 
+// Each spring's Hessian weight |k|·Σ_p‖∂q/∂x_p‖² (the trace of its k·g⊗g over the particles it
+// moves), bonds first, then angle springs, in the system's order.
+std::vector<double> spring_hessian_weights(const SpringSystem& system);
+
+// Σ of those weights: the trace of H with |k|, the scale Ξ is measured against (each spring's
+// k·g_u⊗g_ε is bounded by this and the Born term's trace, by Cauchy–Schwarz).
+double hessian_trace(const SpringSystem& system);
+
 // Groups of particles joined by strong springs: those whose Hessian weight |k|·Σ_p‖∂q/∂x_p‖²
 // (the trace of the spring's k·g⊗g) exceeds `contrast` times the median weight. Union–find over
 // the strong springs' particles; only groups of two or more particles are returned, each sorted

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 namespace qrl::internal {
 
@@ -86,6 +88,18 @@ bool has_negative_stiffness(const SpringSystem& system) {
   for (const auto& a : system.angles)
     if (a.stiffness < 0) return true;
   return false;
+}
+
+double stiffness_contrast(const SpringSystem& system) {
+  std::vector<double> k;
+  k.reserve(system.bonds.size() + system.angles.size());
+  for (const auto& b : system.bonds) k.push_back(std::abs(b.stiffness));
+  for (const auto& a : system.angles) k.push_back(std::abs(a.stiffness));
+  if (k.empty()) return 1.0;
+  const double largest = *std::max_element(k.begin(), k.end());
+  auto middle = k.begin() + static_cast<std::ptrdiff_t>(k.size() / 2);
+  std::nth_element(k.begin(), middle, k.end());
+  return *middle > 0 ? largest / *middle : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace qrl::internal

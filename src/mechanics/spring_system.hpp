@@ -58,6 +58,12 @@ void rescale(SpringSystem& system, const UnitScale& unit);
 // positive definiteness must be proven, not assumed).
 bool has_negative_stiffness(const SpringSystem& system);
 
+// max|k| / median|k| over the springs, for a system in natural_units (where an angle spring's k
+// compares with a bond's); 1 without springs, +inf when the median is 0. Assembling H rounds each
+// 3×3 block to ε of its largest spring, which perturbs the soft springs beside a stiff one by
+// ≈ ε·contrast of their own size.
+double stiffness_contrast(const SpringSystem& system);
+
 // Reference positions as one vector (x0, y0, z0, x1, ...).
 Eigen::VectorXd reference_coordinates(const Network& network);
 

@@ -16,7 +16,7 @@
 #include "mechanics/linear_response.hpp"
 #include "mechanics/spring_system.hpp"
 #include "mechanics/spring_terms.hpp"
-#include "network/disjoint_sets.hpp"
+#include "network/connectivity.hpp"
 #include "qrl/error.hpp"
 #include "qrl/stiffness.hpp"
 #include "solvers/block_cg.hpp"
@@ -44,63 +44,6 @@ double seconds_since(Clock::time_point start) {
 // whose every site is an inversion centre Ξ is exactly zero and only round-off (~1e-16 of the
 // scale) remains; the relaxation term is then O(ρ²) of the Born term, far below double precision.
 constexpr double kNoRelaxation = 1e-10;
-
-// Σ |k|·|∂q/∂u|² over the springs: the trace of H with |k|, the scale Ξ is measured against
-// (each spring's k·g_u⊗g_ε is bounded by this and the Born term's trace, by Cauchy–Schwarz).
-double hessian_scale(const SpringSystem& system) {
-  double trace = 0.0;
-  for (const auto& b : system.bonds) trace += 2.0 * std::abs(b.stiffness);
-  const Eigen::Matrix3d box = system.box.asDiagonal();
-  for (const auto& a : system.angles) {
-    const Eigen::Vector3d r1 = internal::arm(system.positions, box, a.vertex, a.arm1, a.shift1);
-    const Eigen::Vector3d r2 = internal::arm(system.positions, box, a.vertex, a.arm2, a.shift2);
-    const internal::Vector6d g = internal::angle_gradient(r1, r2);
-    const Eigen::Vector3d g1 = g.head<3>(), g2 = g.tail<3>();
-    trace += std::abs(a.stiffness) * (g1.squaredNorm() + g2.squaredNorm() + (g1 + g2).squaredNorm());
-  }
-  return trace;
-}
-
-// A particle that fewer than three springs (bonds or angle springs) touch has a zero-energy mode
-// whatever the stiffnesses: each spring adds one direction k·g⊗g to its 3×3 block, so moving it
-// normal to those ≤ 2 directions, all else fixed, costs nothing. Floppy, whatever a solver says.
-void require_coordination(const Network& network) {
-  std::vector<int> count(static_cast<size_t>(network.particle_count()), 0);
-  for (const auto& b : network.bonds()) {
-    ++count[static_cast<size_t>(b.i)];
-    ++count[static_cast<size_t>(b.j)];
-  }
-  for (const auto& a : network.angles()) {
-    ++count[static_cast<size_t>(a.vertex)];
-    ++count[static_cast<size_t>(a.arm1)];
-    ++count[static_cast<size_t>(a.arm2)];
-  }
-  const long floppy = std::count_if(count.begin(), count.end(), [](int c) { return c < 3; });
-  if (floppy > 0) {
-    const int min_count = *std::min_element(count.begin(), count.end());
-    throw UnstableLattice(std::to_string(floppy) + " of " + std::to_string(count.size()) +
-                          " particles are held by fewer than 3 springs (the fewest: " +
-                          std::to_string(min_count) +
-                          "), so the lattice is floppy: each can move normal to its springs at no "
-                          "energy cost. Raise the cutoff a_cut or lower k_dev.");
-  }
-}
-
-// max|k| / median|k| over the springs (in the units of natural_units, where an angle spring's k
-// compares with a bond's). Assembling H rounds each 3×3 block to ε of its largest spring, which
-// perturbs the soft springs beside a stiff one by ≈ ε·contrast of their own size; the energy form
-// of C turns that into a relative error ≈ (ε·contrast)² (quadratic: C is stationary in U).
-double stiffness_contrast(const SpringSystem& system) {
-  std::vector<double> k;
-  k.reserve(system.bonds.size() + system.angles.size());
-  for (const auto& b : system.bonds) k.push_back(std::abs(b.stiffness));
-  for (const auto& a : system.angles) k.push_back(std::abs(a.stiffness));
-  if (k.empty()) return 1.0;
-  const double largest = *std::max_element(k.begin(), k.end());
-  auto middle = k.begin() + static_cast<std::ptrdiff_t>(k.size() / 2);
-  std::nth_element(k.begin(), middle, k.end());
-  return *middle > 0 ? largest / *middle : std::numeric_limits<double>::infinity();
-}
 
 // A spring is strong when its Hessian weight exceeds this many times the median. Below it plain
 // two-level CG converges to the promise (measured: every 10th bond ×100, N = 8: 443 iterations,
@@ -181,30 +124,6 @@ PaperConstants paper_from_directions(Components components, const internal::Rela
   return {r.solved(0, 0), 0.5 * r.solved(0, 1), r.solved(2, 2)};
 }
 
-// Particles joined by springs, as a graph: more than one connected part means parts that move
-// against each other at no energy cost (a zero mode whatever the stiffnesses), which CHOLMOD
-// refuses as a singular H and CG would silently average over. Refused alike for every solver.
-void require_connected(const Network& network) {
-  internal::DisjointSets joined(network.particle_count());
-  for (const auto& b : network.bonds()) joined.join(b.i, b.j);
-  for (const auto& a : network.angles()) {
-    joined.join(a.vertex, a.arm1);
-    joined.join(a.vertex, a.arm2);
-  }
-  std::vector<int> parts;
-  for (const auto& part : joined.sets()) parts.push_back(static_cast<int>(part.size()));
-  if (parts.size() <= 1) return;
-  std::sort(parts.begin(), parts.end(), std::greater<int>());
-  std::string sizes;
-  for (size_t k = 0; k < std::min<size_t>(parts.size(), 5); ++k)
-    sizes += (k ? ", " : "") + std::to_string(parts[k]);
-  if (parts.size() > 5) sizes += ", …";
-  throw UnstableLattice("the network falls apart into " + std::to_string(parts.size()) +
-                        " parts not joined by any spring (particles per part: " + sizes +
-                        "), so the lattice is floppy: the parts move against each other at no "
-                        "energy cost");
-}
-
 // A fixed pseudo-random vector (the same on every run and thread count), entries in [−½, ½).
 internal::MultiVector pseudo_random_column(Eigen::Index rows) {
   internal::MultiVector v(rows, 1);
@@ -233,8 +152,8 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   const internal::UnitScale unit = internal::natural_units(system);
   internal::rescale(system, unit);
   internal::require_stress_free(system);
-  require_coordination(network);
-  require_connected(network);
+  internal::require_coordination(network);
+  internal::require_connected(network);
 
   StiffnessResult result;
   StiffnessDiagnostics& diag = result.diagnostics;
@@ -254,7 +173,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   Eigen::MatrixXd xi = (strain.xi * S).bottomRows(strain.xi.rows() - 3);  // particle 0 fixed
   diag.xi_norm = xi.norm();
 
-  const double scale = std::sqrt(hessian_scale(system)) * std::sqrt(std::max(strain.born.trace(), 0.0));
+  const double scale = std::sqrt(internal::hessian_trace(system)) * std::sqrt(std::max(strain.born.trace(), 0.0));
   const bool negative = internal::has_negative_stiffness(system);
   const bool needs_relaxation = scale > 0 && diag.xi_norm > kNoRelaxation * scale;
   internal::RelaxedStiffness relaxed;
@@ -458,11 +377,13 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   const double c_scale = relaxed.solved.diagonal().cwiseAbs().maxCoeff();
   diag.solver_error = c_scale > 0 ? solver_error.maxCoeff() / c_scale : 0.0;
   if (diag.relaxed) {
-    const double assembly = 4.0 * std::numeric_limits<double>::epsilon() * stiffness_contrast(system);
+    // The rounding of H's assembly under contrast, ≈ ε·contrast of the soft springs beside a stiff
+    // one; the energy form of C turns it into a relative error ≈ (ε·contrast)² (C is stationary in U).
+    const double assembly = 4.0 * std::numeric_limits<double>::epsilon() * internal::stiffness_contrast(system);
     diag.solver_error += assembly * assembly;
     if (!(diag.solver_error <= promise_met))
       throw SolverFailure("the stiffness contrast of the springs (largest/median " +
-                          general(stiffness_contrast(system)) + ") limits C in double precision to a relative "
+                          general(internal::stiffness_contrast(system)) + ") limits C in double precision to a relative "
                           "accuracy of about " + general(diag.solver_error) + ", above the promised " +
                           general(promise_met));
   }
