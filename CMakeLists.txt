@@ -2,8 +2,9 @@ cmake_minimum_required(VERSION 3.25)
 project(qrl VERSION 0.1.0 LANGUAGES CXX)
 
 # qrl: effective elastic stiffness of quasi-random lattices and periodic spring networks.
-# The library is built as one static library per pipeline stage (geometry -> network ->
-# mechanics -> solvers; elasticity and io beside them) and exported as the single target qrl::qrl.
+# The library is built as one static library per layer, with one direction of flow (geometry ->
+# network -> mechanics -> linalg -> stiffness -> studies -> io; elasticity, the moduli of a C,
+# beside them), and exported as the single target qrl::qrl.
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -74,17 +75,25 @@ if(TARGET qrl_mechanics)
   target_link_libraries(qrl_mechanics PRIVATE OpenMP::OpenMP_CXX)
 endif()
 qrl_stage(elasticity)
-qrl_stage(solvers qrl_mechanics qrl_elasticity Threads::Threads)
-if(TARGET qrl_solvers)
-  target_link_libraries(qrl_solvers PRIVATE qrl_cholmod Ceres::ceres OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
+qrl_stage(linalg qrl_mechanics)
+if(TARGET qrl_linalg)
+  target_link_libraries(qrl_linalg PRIVATE qrl_cholmod OpenMP::OpenMP_CXX)
 endif()
-qrl_stage(io qrl_solvers fmt::fmt)
+qrl_stage(stiffness qrl_linalg qrl_elasticity Threads::Threads)
+if(TARGET qrl_stiffness)
+  target_link_libraries(qrl_stiffness PRIVATE qrl_cholmod Ceres::ceres OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
+endif()
+qrl_stage(studies qrl_stiffness Threads::Threads)
+if(TARGET qrl_studies)
+  target_link_libraries(qrl_studies PRIVATE qrl_cholmod OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
+endif()
+qrl_stage(io qrl_studies fmt::fmt)
 if(TARGET qrl_io)
   target_link_libraries(qrl_io PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11)
 endif()
 
 add_library(qrl INTERFACE)
-target_link_libraries(qrl INTERFACE qrl_geometry qrl_network qrl_mechanics qrl_elasticity qrl_solvers qrl_io)
+target_link_libraries(qrl INTERFACE qrl_geometry qrl_network qrl_mechanics qrl_linalg qrl_elasticity qrl_stiffness qrl_studies qrl_io)
 add_library(qrl::qrl ALIAS qrl)
 
 # Command-line tools: tools/<name>.cpp -> executable <name> (underscores become dashes).

@@ -39,7 +39,7 @@ endif()
 
 # The stage libraries that exist (a stage without sources is skipped by qrl_stage), in link order.
 set(qrl_install_targets "")
-foreach(stage io solvers elasticity mechanics network geometry)
+foreach(stage io studies stiffness elasticity linalg mechanics network geometry)
   if(TARGET qrl_${stage})
     list(APPEND qrl_install_targets qrl_${stage})
   endif()

@@ -20,7 +20,7 @@
 #include "io/tool_main.hpp"
 #include "qrl/calibration.hpp"
 #include "qrl/error.hpp"
-#include "solvers/sweep_table.hpp"
+#include "studies/sweep_table.hpp"
 
 namespace {
 

@@ -26,7 +26,7 @@
 #include "io/tool_main.hpp"
 #include "qrl/error.hpp"
 #include "qrl/sweep.hpp"
-#include "solvers/sweep_table.hpp"  // also shortest_text
+#include "studies/sweep_table.hpp"  // also shortest_text
 
 namespace {
 

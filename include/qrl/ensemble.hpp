@@ -17,7 +17,7 @@ struct EnsembleOptions {
   StaticOptions solver;
   // Threads in all, 0 = all hardware threads: min(realizations, threads) workers over
   // realizations, the rest shared among them for the solver's OpenMP loops. With threads = T the
-  // run uses at most T cores (BLAS is kept on one thread, see solvers/cholmod_factor.cpp).
+  // run uses at most T cores (BLAS is kept on one thread, see linalg/cholmod_factor.cpp).
   int threads = 0;
   // Called (serialized) with a one-line message as each realization finishes; may be empty.
   std::function<void(const std::string&)> progress;

@@ -6,7 +6,7 @@
 // 128 MiB buffer; under an address-space limit (ulimit -v) a buffer that cannot be had is asked
 // for again forever (blas_memory_alloc), at full CPU, and exit() then waits for that thread for
 // ever too. Without a limit the workers still spin a while at start (CPU beyond --threads). qrl
-// keeps BLAS on one thread anyway (solvers/cholmod_factor.cpp), so the workers only cost. Only
+// keeps BLAS on one thread anyway (linalg/cholmod_factor.cpp), so the workers only cost. Only
 // the environment at load time stops them, and setenv() before that is lost: glibc resets the
 // environment from the original envp when libc initialises. So the function below, run from the
 // executable's .preinit_array before any library initialiser, executes the program again at once

@@ -39,7 +39,7 @@ constexpr double kReferenceBondsPerParticle = 20.3;
 // Dynamic relaxation: positions, velocities, forces and the springs (52 MB at N = 20).
 constexpr double kDynamicPerParticle = 600, kDynamicPerBond = 40, kDynamicPerAngle = 110;
 // Address space beyond the resident pages: OpenBLAS's buffer per thread that calls BLAS (see
-// solvers/cholmod_factor.cpp), glibc's malloc arena per worker thread (HEAP_MAX_SIZE, 64 MiB on
+// linalg/cholmod_factor.cpp), glibc's malloc arena per worker thread (HEAP_MAX_SIZE, 64 MiB on
 // 64-bit), and room for vectors whose capacity outgrows their size.
 constexpr double kBlasBuffer = 128 * kMiB + 4096, kMallocArena = 64 * kMiB;
 constexpr double kUntouchedShare = 0.25;

@@ -9,7 +9,7 @@
 
 #include "io/gnuplot.hpp"
 #include "qrl/error.hpp"
-#include "solvers/sweep_table.hpp"
+#include "studies/sweep_table.hpp"
 
 namespace qrl::internal {
 

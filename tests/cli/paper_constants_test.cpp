@@ -5,8 +5,8 @@
 // same definition applied to the full static C of the same lattice.
 //
 // Tolerances (against the full static C from CHOLMOD, whose own error is its error_estimate):
-//   nonlinear  central differences: (5·ε² + residual force)·max|C|, as tests/solvers/nonlinear_test
-//   dynamic    one-sided: 3·ε·max|C|, as tests/solvers/dynamic_test (bound 2 there)
+//   nonlinear  central differences: (5·ε² + residual force)·max|C|, as tests/stiffness/nonlinear_test
+//   dynamic    one-sided: 3·ε·max|C|, as tests/stiffness/dynamic_test (bound 2 there)
 //   cubic, CG  the promise 100·tol² relative to the scale of its solved strains, max_j s_jᵀCs_j,
 //              at most 4·max|C| (s = e_1, e_2 + e_3, e_6: |s|² ≤ 2, and each entry of the 2×2
 //              block of C is ≤ max|C|), plus the reference's error_estimate·max|C|.

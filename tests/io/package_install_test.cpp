@@ -80,7 +80,7 @@ class PackageInstall : public ::testing::Test {
     for (const char* file : {"/include/qrl/network.hpp", "/include/qrl/stiffness.hpp",
                              "/lib/cmake/qrl/qrlConfig.cmake", "/lib/cmake/qrl/qrlConfigVersion.cmake",
                              "/lib/cmake/qrl/qrlTargets.cmake", "/lib/pkgconfig/qrl.pc",
-                             "/lib/libqrl_solvers.a"})
+                             "/lib/libqrl_stiffness.a"})
       ASSERT_TRUE(std::ifstream(prefix_ + file).good()) << prefix_ + file << " not installed";
   }
   void TearDown() override {

@@ -1,6 +1,6 @@
 // The cross-checks of qrl/cross_checks.hpp at N = 8 (2048 particles, ~40000 bonds), label slow
-// (~40 s on two shared cores). Tolerances as derived in tests/solvers/dynamic_test.cpp and
-// tests/solvers/nonlinear_test.cpp: one-sided dynamic within 3ε·max|C| (nonlinearity of the
+// (~40 s on two shared cores). Tolerances as derived in tests/stiffness/dynamic_test.cpp and
+// tests/stiffness/nonlinear_test.cpp: one-sided dynamic within 3ε·max|C| (nonlinearity of the
 // springs; the stopping error is ~tol·e^{−18}), nonlinear central differences within
 // (5ε² + relative residual force)·max|C|.
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // The nonlinear cross-check at the sizes of issue 12 (label slow: minutes). N = 20 bonds only
 // (32000 particles) ended in exit 4 after 3.6 s (LBFGS stalled at a residual force 1.03e-5);
 // the automatic formulation now takes least squares (LM, CGNR) there. N = 12 with negative
-// angle stiffness must use LBFGS. Tolerance as in tests/solvers/nonlinear_test.cpp: the
+// angle stiffness must use LBFGS. Tolerance as in tests/stiffness/nonlinear_test.cpp: the
 // measured columns within (5ε² + solver_error)·max|C| of static.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "solvers/preconditioner.hpp"
+#include "linalg/preconditioner.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/SparseCore>

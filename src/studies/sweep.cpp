@@ -14,7 +14,7 @@
 
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
-#include "solvers/sweep_table.hpp"
+#include "studies/sweep_table.hpp"
 
 namespace qrl {
 

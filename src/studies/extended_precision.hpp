@@ -1,6 +1,6 @@
 #pragma once
 // An independent, higher-precision check of the static stiffness for small networks (used by
-// tests/solvers/extreme_cases_test.cpp and qrl-extreme; header-only, not part of the library):
+// tests/studies/extreme_cases_test.cpp and qrl-extreme; header-only, not part of the library):
 // the Hessian H, the non-affine force matrix Ξ and the Born term B are assembled in long double
 // (x87 extended: 64-bit significand, unit round-off 5.4e-20) straight from the network's
 // positions and springs — neither mechanics/linear_response nor CHOLMOD nor CG is used — and

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "mechanics/block_sparse.hpp"
-#include "solvers/preconditioner.hpp"
+#include "linalg/preconditioner.hpp"
 
 namespace qrl::internal {
 

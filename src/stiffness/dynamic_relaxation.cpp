@@ -1,6 +1,6 @@
 // The paper's dynamic relaxation (Tsaplin & Kuzkin 2018, Table 1; SPEC §4): strain box and
 // particles affinely, integrate with viscous friction until the virial stress is stationary.
-#include "solvers/dynamic_relaxation.hpp"
+#include "stiffness/dynamic_relaxation.hpp"
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -11,7 +11,7 @@
 
 #include "mechanics/energy.hpp"
 #include "qrl/error.hpp"
-#include "solvers/nonlinear_strain.hpp"
+#include "stiffness/nonlinear_strain.hpp"
 
 namespace qrl::internal {
 

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "mechanics/block_sparse.hpp"
-#include "solvers/cholmod_factor.hpp"
+#include "linalg/cholmod_factor.hpp"
 
 namespace qrl::internal {
 

@@ -10,7 +10,7 @@
 #include "elasticity/root_finding.hpp"
 #include "qrl/ensemble.hpp"
 #include "qrl/error.hpp"
-#include "solvers/sweep_table.hpp"
+#include "studies/sweep_table.hpp"
 
 namespace qrl {
 

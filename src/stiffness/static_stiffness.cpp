@@ -19,8 +19,8 @@
 #include "network/connectivity.hpp"
 #include "qrl/error.hpp"
 #include "qrl/stiffness.hpp"
-#include "solvers/block_cg.hpp"
-#include "solvers/cholmod_factor.hpp"
+#include "linalg/block_cg.hpp"
+#include "linalg/cholmod_factor.hpp"
 
 namespace qrl {
 

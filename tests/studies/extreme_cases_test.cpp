@@ -2,7 +2,7 @@
 // shown against an independent check, or refused with a clear message. The same cases, at N = 4
 // and with more diagnostics, make the report docs/extreme_cases.md (tools/qrl_extreme.cpp).
 //
-// Independent check. extended_precision_stiffness (src/solvers/extended_precision.hpp) assembles
+// Independent check. extended_precision_stiffness (src/studies/extended_precision.hpp) assembles
 // H, Ξ and B in long double straight from the network and solves with a dense long-double
 // Cholesky: independent of mechanics/linear_response, CHOLMOD and CG, with unit round-off
 // 5.4e-20, so for our purposes it is exact.
@@ -31,7 +31,7 @@
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
-#include "solvers/extended_precision.hpp"
+#include "studies/extended_precision.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "qrl/error.hpp"
-#include "solvers/sweep_table.hpp"
+#include "studies/sweep_table.hpp"
 
 namespace {
 

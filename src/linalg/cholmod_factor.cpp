@@ -1,4 +1,4 @@
-#include "solvers/cholmod_factor.hpp"
+#include "linalg/cholmod_factor.hpp"
 
 #include <cholmod.h>
 

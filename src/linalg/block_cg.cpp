@@ -1,4 +1,4 @@
-#include "solvers/block_cg.hpp"
+#include "linalg/block_cg.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>

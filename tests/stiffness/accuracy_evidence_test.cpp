@@ -16,7 +16,7 @@
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
 #include "network/network_transform.hpp"
-#include "solvers/extended_precision.hpp"
+#include "studies/extended_precision.hpp"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // The nonlinear cross-check (qrl/cross_checks.hpp): at e_J = ±ε minimise the full energy over the
 // particle positions (particle 0 fixed: removes the translations) with Ceres, read the
 // energy-conjugate stress P = virial·F⁻ᵀ and take central differences.
-#include "solvers/nonlinear_strain.hpp"
+#include "stiffness/nonlinear_strain.hpp"
 
 #include <ceres/ceres.h>
 
