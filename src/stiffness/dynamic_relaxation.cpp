@@ -11,7 +11,7 @@
 
 #include "mechanics/energy.hpp"
 #include "qrl/error.hpp"
-#include "stiffness/nonlinear_strain.hpp"
+#include "stiffness/finite_strain.hpp"
 
 namespace qrl::internal {
 

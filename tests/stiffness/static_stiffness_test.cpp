@@ -6,7 +6,7 @@
 
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
-#include "stiffness/finite_strain.hpp"
+#include "stiffness/newton_oracle.hpp"
 
 namespace {
 
