@@ -5,6 +5,8 @@
 // measured columns within (5ε² + solver_error)·max|C| of static.
 #include <gtest/gtest.h>
 
+#include <ostream>
+
 #include "qrl/cross_checks.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
@@ -17,6 +19,11 @@ struct Case {
   double cphi0;
   const char* formulation;
 };
+
+// Printed by name in test listings (gtest would print the struct's bytes).
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name << " (N = " << c.cells << ", c_phi0 = " << c.cphi0 << ", " << c.formulation << ")";
+}
 
 class NonlinearLarge : public ::testing::TestWithParam<Case> {};
 

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ostream>
 #include <string>
 
 #include "qrl/error.hpp"
@@ -85,6 +86,9 @@ qrl::Network stiffened(const qrl::Network& base, const ContrastCase& c) {
   }
   return base;
 }
+
+// Printed by name in test listings (gtest would print the struct's bytes).
+void PrintTo(const ContrastCase& c, std::ostream* os) { *os << c.name << " (R = " << c.R << ")"; }
 
 class Contrast : public ::testing::TestWithParam<ContrastCase> {};
 

@@ -24,6 +24,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <ostream>
 
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
@@ -54,6 +55,11 @@ struct Case {
   int cells;
   double cphi0;
 };
+
+// Printed by name in test listings (gtest would print the struct's bytes).
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name << " (N = " << c.cells << ", c_phi0 = " << c.cphi0 << ")";
+}
 
 class DynamicAgainstStatic : public ::testing::TestWithParam<Case> {
  protected:

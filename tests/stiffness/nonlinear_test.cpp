@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ostream>
 #include <string>
 
 #include "qrl/cross_checks.hpp"
@@ -52,6 +53,11 @@ struct Case {
   int cells;
   double cphi0;
 };
+
+// Printed by name in test listings (gtest would print the struct's bytes).
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name << " (N = " << c.cells << ", c_phi0 = " << c.cphi0 << ")";
+}
 
 class NonlinearAgainstStatic : public ::testing::TestWithParam<Case> {};
 

@@ -25,6 +25,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <ostream>
 #include <string>
 
 #include "qrl/cross_checks.hpp"
@@ -125,6 +126,9 @@ struct Stiff {
   double cphi0;
   double ld_tolerance;  // see the header: 1e-12, or 100× the measurement
 };
+
+// Printed by name in test listings (gtest would print the struct's bytes).
+void PrintTo(const Stiff& c, std::ostream* os) { *os << c.name << " (c_phi0 = " << c.cphi0 << ")"; }
 
 class StiffAngles : public ::testing::TestWithParam<Stiff> {};
 
@@ -294,6 +298,10 @@ struct Units {
   const char* name;
   double d, cL, m;
 };
+
+void PrintTo(const Units& u, std::ostream* os) {
+  *os << u.name << " (d × " << u.d << ", c_L × " << u.cL << ", m × " << u.m << ")";
+}
 
 class ScaledUnits : public ::testing::TestWithParam<Units> {};
 
