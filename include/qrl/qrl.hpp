@@ -1,0 +1,21 @@
+#pragma once
+// The whole public API of qrl in one include. Each header also stands alone.
+//   lattice        quasi-random lattice parameters and the generator
+//   network        a periodic spring network as plain data; network_io: the qrl-network v1 format
+//   stiffness      the static stiffness C with its error estimate
+//   cross_checks   the dynamic and nonlinear (Ceres) routes to C
+//   elasticity     moduli of a 6×6 C (Voigt, Reuss, Hill, cubic constants, anisotropy)
+//   ensemble       many realizations in parallel; sweep and calibration: studies over parameters
+//   error          the exceptions qrl throws
+//   version        this qrl's version
+#include "qrl/calibration.hpp"
+#include "qrl/cross_checks.hpp"
+#include "qrl/elasticity.hpp"
+#include "qrl/ensemble.hpp"
+#include "qrl/error.hpp"
+#include "qrl/lattice.hpp"
+#include "qrl/network.hpp"
+#include "qrl/network_io.hpp"
+#include "qrl/stiffness.hpp"
+#include "qrl/sweep.hpp"
+#include "qrl/version.hpp"
