@@ -1,5 +1,5 @@
 #pragma once
-// Two independent cross-checks of the static stiffness (qrl/stiffness.hpp, SPEC §4). Both strain
+// Two independent cross-checks of the static stiffness (qrl/stiffness.hpp, conventions §4). Both strain
 // the box and the particles by a small homogeneous strain, relax the full nonlinear energy (the
 // same force loop as everything else) and read C off the virial stress:
 //   dynamic_stiffness   - the paper's method (Tsaplin & Kuzkin 2018, Table 1): leapfrog

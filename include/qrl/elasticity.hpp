@@ -1,6 +1,6 @@
 #pragma once
 // Analysis of a 6×6 stiffness in Voigt order (11, 22, 33, 23, 13, 12) with engineering shear
-// strains (σ_I = C_IJ·ε_J, ε_4 = 2ε_23 ...), as in SPEC §4. Moduli (C, K, G, E) are in the units
+// strains (σ_I = C_IJ·ε_J, ε_4 = 2ε_23 ...), as in conventions §4. Moduli (C, K, G, E) are in the units
 // of C; eta, nu and A_U are dimensionless.
 #include <Eigen/Core>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Quasi-random lattices (Tsaplin & Kuzkin 2018; SPEC §2–3): FCC sites randomly displaced towards
+// Quasi-random lattices (Tsaplin & Kuzkin 2018; conventions §2–3): FCC sites randomly displaced towards
 // their octahedral holes, joined by linear springs within a_cut and by angle springs on triangles
 // whose sides all lie in (L_min, a_cut).
 #include <Eigen/Core>
@@ -10,7 +10,7 @@
 
 namespace qrl {
 
-// The parameters of the model, in the units of SPEC §1. Defaults are the paper's.
+// The parameters of the model, in the units of conventions §1. Defaults are the paper's.
 struct QrlParameters {
   int cells = 20;          // N: FCC cubic cells per box side (box side N·√2·d); box ≥ 2·a_cut
   double kdev = 0.67;      // displacement amplitude k_dev = 1 − d_min/d, 0 ≤ k_dev < 1
@@ -35,7 +35,7 @@ Eigen::Vector3d lattice_box(const QrlParameters& parameters);
 // (seed, realization) on every compiler and thread count.
 std::vector<Eigen::Vector3d> quasi_random_sites(const QrlParameters& parameters, int realization);
 
-// Rules that join given points into a spring network (SPEC §3). All lengths absolute.
+// Rules that join given points into a spring network (conventions §3). All lengths absolute.
 struct SpringRules {
   double cutoff = 1.9;       // bonds for pairs with distance < cutoff
   double c_L = 1.0;          // bond stiffness c_L·d/r0

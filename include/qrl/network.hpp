@@ -3,7 +3,7 @@
 // linear springs (bonds) and angular springs. Plain data, independent of how it was made: build one
 // by hand, generate a quasi-random lattice (qrl/lattice.hpp) or read a file (qrl/network_io.hpp).
 //
-// Conventions (SPEC §3, §5):
+// Conventions (conventions §3, §5):
 //   bond  (i, j, r0, k):              energy ½·k·(r − r0)², r = |minimum image of x_j − x_i|
 //   angle (i, j, k, theta0, kphi):    energy ½·kphi·(θ − θ0)², θ the angle at vertex i between the
 //                                     minimum-image arms x_j − x_i and x_k − x_i (radians)

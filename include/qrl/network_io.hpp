@@ -1,5 +1,5 @@
 #pragma once
-// The `qrl-network v1` text format (SPEC §5):
+// The `qrl-network v1` text format (conventions §5):
 //   # qrl-network v1
 //   box Lx Ly Lz
 //   particles N      then N lines  x y z

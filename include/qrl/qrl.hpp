@@ -1,5 +1,6 @@
 #pragma once
-// The whole public API of qrl in one include. Each header also stands alone.
+// The whole public API of qrl in one include. Each header also stands alone. "conventions §n" in
+// the headers is a section of docs/conventions.md (units, geometry, springs, C, file formats).
 //   lattice        quasi-random lattice parameters and the generator
 //   network        a periodic spring network as plain data; network_io: the qrl-network v1 format
 //   stiffness      the static stiffness C with its error estimate

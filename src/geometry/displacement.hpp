@@ -1,7 +1,7 @@
 #pragma once
-// The parts of qrl::quasi_random_sites (SPEC §2), exposed so that tests can check each on its own:
-// the perfect FCC sites in their fixed order, the random stream of one realization, and the
-// per-site displacement sampler.
+// The parts of qrl::quasi_random_sites (conventions §2), exposed so that tests can check each on
+// its own: the perfect FCC sites in their fixed order, the random stream of one realization, and
+// the per-site displacement sampler.
 #include <Eigen/Core>
 #include <cstdint>
 #include <random>
@@ -29,7 +29,7 @@ inline double uniform01(std::mt19937_64& engine) {
   return static_cast<double>(engine() >> 11) * two_to_minus_53;
 }
 
-// One displacement u, uniform over the allowed set of SPEC §2 for 0 < kdev < 1: inside the
+// One displacement u, uniform over the allowed set of conventions §2 for 0 < kdev < 1: inside the
 // rhombic dodecahedron scaled by kdev, outside its inscribed sphere (|u| > kdev·d/2) and outside
 // the cube max|u_c| ≤ kdev·a/2. Then kdev·d/2 < |u| ≤ kdev·d/√2.
 Eigen::Vector3d sample_displacement(double kdev, double d, std::mt19937_64& engine);

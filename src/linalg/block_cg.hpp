@@ -14,7 +14,7 @@ namespace qrl::internal {
 
 struct BlockCgOptions {
   double tolerance = 1e-10;       // per column: ‖r‖ ≤ max(tolerance·‖b‖, absolute_floor)
-  double absolute_floor = 0.0;    // SPEC §4: an absolute floor besides the relative tolerance
+  double absolute_floor = 0.0;    // conventions §4: an absolute floor besides the relative tolerance
   int max_iterations = 20000;
   // Error control in the energy norm (0: off). A column also has to meet
   //   estimated ‖x − x_k‖²_H ≤ energy_tolerance · max_j (c_j − b_jᵀx_j),

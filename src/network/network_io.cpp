@@ -1,4 +1,4 @@
-// Reader and writer of the `qrl-network v1` text format (SPEC §5).
+// Reader and writer of the `qrl-network v1` text format (conventions §5).
 //
 // The reader is the front door for untrusted files. Every record is one line; every refusal names
 // "<source>:<line>:", what was expected there and what was found. Decisions:
@@ -313,7 +313,7 @@ class NetworkParser {
     return static_cast<int>(index);
   }
 
-  // SPEC §5: the box must be at least twice the longest bond, so that every minimum image is
+  // conventions §5: the box must be at least twice the longest bond, so that every minimum image is
   // unique; a length of exactly half the box side is already ambiguous.
   void check_within_half_box(double length, const Field& field) const {
     const double half_box = 0.5 * network_.box().minCoeff();

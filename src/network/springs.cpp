@@ -1,4 +1,4 @@
-// connect_springs (SPEC §3): bonds from a cell-list neighbour search, angle springs on the
+// connect_springs (conventions §3): bonds from a cell-list neighbour search, angle springs on the
 // triangles of the bond shell (angle_min, cutoff).
 //
 // Output order, deterministic and independent of the cell grid: bonds sorted by (i, j) with i < j;
@@ -221,7 +221,7 @@ struct Triangle {
 
 // Every triangle whose three sides lie in the shell and close in the infinite periodic lattice.
 //
-// SPEC §3 asks for arms r_ij, r_ik (minimum images from the vertex) with the third side
+// conventions §3 asks for arms r_ij, r_ik (minimum images from the vertex) with the third side
 // |r_ik − r_ij| in the shell. As |r_ik − r_ij| < cutoff ≤ L/2, that vector is then itself the
 // minimum image r_jk, so the triangle is exactly: i–j, i–k and j–k are shell bonds and their images
 // close, r_ij + r_jk = r_ik. Otherwise r_ij + r_jk − r_ik is a nonzero box vector, of length

@@ -1,4 +1,4 @@
-// The paper's dynamic relaxation (Tsaplin & Kuzkin 2018, Table 1; SPEC §4): strain box and
+// The paper's dynamic relaxation (Tsaplin & Kuzkin 2018, Table 1; conventions §4): strain box and
 // particles affinely, integrate with viscous friction until the virial stress is stationary.
 #include "stiffness/dynamic_relaxation.hpp"
 

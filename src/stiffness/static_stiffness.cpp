@@ -1,4 +1,4 @@
-// C = (B − ΞᵀH⁻¹Ξ)/V at the stress-free reference (SPEC §4), with the stages timed separately
+// C = (B − ΞᵀH⁻¹Ξ)/V at the stress-free reference (conventions §4), with the stages timed separately
 // and everything a case does not need left out.
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCore>

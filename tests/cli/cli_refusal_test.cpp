@@ -145,7 +145,7 @@ INSTANTIATE_TEST_SUITE_P(
         Refusal{"NetworkMissing", {"--network", "missing.qrl"}, {"cannot open network file 'missing.qrl'"}}),
     [](const ::testing::TestParamInfo<Refusal>& info) { return std::string(info.param.name); });
 
-// Network files (SPEC §5): the message names the file and, for a problem of one record, its line.
+// Network files (conventions §5): the message names the file and, for a problem of one record, its line.
 INSTANTIATE_TEST_SUITE_P(
     NetworkFiles, Refuses,
     ::testing::Values(

@@ -35,7 +35,7 @@ TEST(Moduli, IsotropicMaterialHasEtaOneAndKnownModuli) {
 }
 
 TEST(Moduli, PerfectFccReferenceValues) {
-  // SPEC §7: C11 = √2 + 2 + 2√6, C12 = C44 = √2/2 + √6 → η ≈ 1.224295, ν ≈ 0.275210.
+  // conventions §7: C11 = √2 + 2 + 2√6, C12 = C44 = √2/2 + √6 → η ≈ 1.224295, ν ≈ 0.275210.
   const double C11 = std::sqrt(2.0) + 2.0 + 2.0 * std::sqrt(6.0);
   const double C12 = std::sqrt(2.0) / 2.0 + std::sqrt(6.0);
   const qrl::Moduli m = qrl::analyze_cubic(C11, C12, C12);

@@ -1,4 +1,4 @@
-// The per-site displacement sampler and the random stream (SPEC §2).
+// The per-site displacement sampler and the random stream (conventions §2).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -18,7 +18,7 @@ using qrl::internal::uniform01;
 
 constexpr double pi = 3.14159265358979323846;
 
-// The allowed set of SPEC §2, written from its definition (12 dodecahedron faces, sphere, cube),
+// The allowed set of conventions §2, written from its definition (12 dodecahedron faces, sphere, cube),
 // not from the pyramid construction the sampler uses. `tolerance` loosens every condition.
 bool in_allowed_set(const Eigen::Vector3d& u, double kdev, double d, double tolerance) {
   const double a = d / std::sqrt(2.0);

@@ -1,4 +1,4 @@
-// qrl::quasi_random_sites (SPEC §2): allowed displacements, minimum distance, reproducibility.
+// qrl::quasi_random_sites (conventions §2): allowed displacements, minimum distance, reproducibility.
 #include <gtest/gtest.h>
 
 #include <cmath>

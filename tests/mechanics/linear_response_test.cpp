@@ -227,7 +227,7 @@ TEST(LinearResponse, InvariantUnderTranslationWithWrapping) {
   }
 }
 
-// SPEC §7: the perfect FCC with a_cut = 1.9 d and c = c_L·d/r has no relaxation (every site is an
+// conventions §7: the perfect FCC with a_cut = 1.9 d and c = c_L·d/r has no relaxation (every site is an
 // inversion centre, so Ξ is round-off) and C = C_Born = B/V with C11 = √2 + 2 + 2√6,
 // C12 = C44 = √2/2 + √6. Built by hand here (3 cells per side, the smallest box ≥ 2·a_cut).
 TEST(LinearResponse, PerfectFccBornStiffness) {

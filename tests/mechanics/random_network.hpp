@@ -21,7 +21,7 @@
 
 namespace qrl::test {
 
-// Uniform doubles from the raw 64-bit engine output, as SPEC §2 asks, so the test networks are
+// Uniform doubles from the raw 64-bit engine output, as conventions §2 asks, so the test networks are
 // the same on every standard library.
 class Uniform {
  public:
@@ -86,7 +86,7 @@ inline Network random_network(const RandomNetworkOptions& opt) {
     const Eigen::Vector3d b = net.minimum_image(net.positions()[k] - net.positions()[v]);
     const double theta = internal::angle(a, b);
     if (std::sin(theta) < opt.min_sin_angle) continue;
-    // Stiffnesses of both signs (SPEC §1 allows c_φ0 < 0).
+    // Stiffnesses of both signs (conventions §1 allows c_φ0 < 0).
     net.add_angle(v, j, k, std::clamp(theta + uniform(-0.3, 0.3), 0.05, 3.09), uniform(-1.0, 1.0));
   }
   return net;

@@ -208,7 +208,7 @@ TEST(NetworkIo, ReadsAFile) {
 }
 
 // data/networks/fcc-3cells.txt was written by tools/check_network.py --write-fcc, independently of
-// qrl: the perfect FCC of SPEC §7 with 3 cells, a_cut = 1.9 d.
+// qrl: the perfect FCC of conventions §7 with 3 cells, a_cut = 1.9 d.
 TEST(NetworkIo, ReadsThePerfectFccReferenceFile) {
   const qrl::Network network =
       qrl::read_network_file(std::string(QRL_SOURCE_DIR) + "/data/networks/fcc-3cells.txt");

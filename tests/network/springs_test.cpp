@@ -1,4 +1,4 @@
-// qrl::connect_springs and qrl::make_quasi_random_network (SPEC §3).
+// qrl::connect_springs and qrl::make_quasi_random_network (conventions §3).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -44,7 +44,7 @@ qrl::QrlParameters lattice(int cells, double kdev, double d = 1.0) {
 using Triple = std::array<int, 3>;
 
 // The reference: O(N²) pairs and O(N·27·shell²) triangles over explicit periodic images, written
-// from SPEC §3's definitions and sharing no code with connect_springs.
+// from conventions §3's definitions and sharing no code with connect_springs.
 struct Reference {
   std::map<std::pair<int, int>, double> bonds;  // (i < j) → rest length
   // Distinct triangles of the infinite periodic lattice with all three sides in the shell, as

@@ -158,7 +158,7 @@ TEST(Dynamic, PerfectLatticeNeedsNoRelaxation) {
   const qrl::DynamicOptions o = paper_options(p);
   const qrl::DynamicResult r = qrl::dynamic_stiffness(net, o);
   for (const auto& run : r.runs) EXPECT_EQ(run.steps, o.window - 1);
-  const double C11 = std::sqrt(2.0) + 2.0 + 2.0 * std::sqrt(6.0);  // SPEC §7
+  const double C11 = std::sqrt(2.0) + 2.0 + 2.0 * std::sqrt(6.0);  // conventions §7
   const double C12 = std::sqrt(2.0) / 2.0 + std::sqrt(6.0);
   EXPECT_NEAR(r.columns(0, 0), C11, 3 * o.strain * C11);  // one-sided bound 2
   EXPECT_NEAR(r.columns(1, 0), C12, 3 * o.strain * C11);

@@ -94,7 +94,7 @@ TEST_P(KdevExtremes, AccurateAgainstLongDoubleAndCg) {
     EXPECT_LT(relative(qrl::static_stiffness(net, cg(1e-12)).C, r.C), 1e-12);
   }
   if (kdev < 1e-6) {
-    // SPEC §7: the perfect FCC has C = C_Born in closed form. At k_dev = 1e-9 the Born term
+    // conventions §7: the perfect FCC has C = C_Born in closed form. At k_dev = 1e-9 the Born term
     // moves linearly with the site displacements (≤ 0.71·k_dev·d), the relaxation term only
     // quadratically (1e-18): a few × k_dev.
     const double C11 = std::sqrt(2.0) + 2.0 + 2.0 * std::sqrt(6.0);

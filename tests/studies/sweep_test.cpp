@@ -96,7 +96,7 @@ TEST(Sweep, CsvColumnsCountsAndMonotoneOrder) {
     EXPECT_FALSE(rows[r][column("eta_mean")].empty());
     EXPECT_EQ(rows[r][column("angles_per_particle")], "0");
   }
-  // k_dev = 0: the perfect FCC (SPEC §7), no scatter, 21 bonds per particle.
+  // k_dev = 0: the perfect FCC (conventions §7), no scatter, 21 bonds per particle.
   EXPECT_NEAR(std::stod(rows[1][column("eta_mean")]), 1.224295, 1e-6);
   EXPECT_NEAR(std::stod(rows[1][column("nu_mean")]), 0.275210, 1e-6);
   EXPECT_EQ(rows[1][column("eta_sem")], "0");
