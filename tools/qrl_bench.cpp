@@ -143,9 +143,9 @@ std::string measure(const qrl::QrlParameters& p, const std::string& solver, doub
     o.cg_tolerance = tol;
     if (solver == "reference") o.cg_tolerance = 1e-13;
     o.solver = solver.rfind("cholmod", 0) == 0 ? qrl::LinearSolver::cholmod : qrl::LinearSolver::cg;
-    o.ordering = solver == "cholmod-amd" ? "amd" : "metis";
-    if (solver == "cg-block-jacobi") o.cg_preconditioner = "block-jacobi";
-    if (solver == "cg-jacobi") o.cg_preconditioner = "jacobi";
+    o.ordering = solver == "cholmod-amd" ? qrl::Ordering::amd : qrl::Ordering::metis;
+    if (solver == "cg-block-jacobi") o.cg_preconditioner = qrl::CgPreconditioner::block_jacobi;
+    if (solver == "cg-jacobi") o.cg_preconditioner = qrl::CgPreconditioner::jacobi;
     r = qrl::static_stiffness(net, o);
   }
   std::ostringstream s;

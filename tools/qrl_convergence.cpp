@@ -82,27 +82,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// CG preconditioner choice, where StaticOptions has one (cg_preconditioner); otherwise CG is
-// block Jacobi.
-template <typename T, typename = void>
-struct HasPreconditioner : std::false_type {};
-template <typename T>
-struct HasPreconditioner<T, std::void_t<decltype(std::declval<T&>().cg_preconditioner)>>
-    : std::true_type {};
-
-template <typename O>
-std::string preconditioner_of(const O& o) {
-  if constexpr (HasPreconditioner<O>::value) return o.cg_preconditioner;
-  else return "block-jacobi";
-}
-
-template <typename O>
-void set_preconditioner(O& o, const std::string& name) {
-  if constexpr (HasPreconditioner<O>::value) {
-    o.cg_preconditioner = name;
-  } else if (name != "block-jacobi") {
-    throw qrl::InvalidInput("--cg-preconditioners: this qrl has block-Jacobi CG only");
-  }
+// --cg-preconditioners names, as qrl::from_string(…, CgPreconditioner*) reads them.
+void set_preconditioner(qrl::StaticOptions& o, const std::string& name) {
+  if (!qrl::from_string(name, &o.cg_preconditioner))
+    throw qrl::InvalidInput("--cg-preconditioners: '" + name +
+                            "' is not a preconditioner: allowed are two-level, block-jacobi, jacobi");
 }
 
 double seconds_since(Clock::time_point start) {
@@ -467,7 +451,7 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   numbers.add_real(app, "--reference-cg-tol", reference_cg_tol, "CG tolerance of the cg reference", "0 < tol < 1", [](double v) { return v > 0 && v < 1; }, false);
   app.add_option("--cg-tols", cg_list, "comma-separated CG tolerances")->capture_default_str();
-  std::string preconditioner_list = preconditioner_of(qrl::StaticOptions{});
+  std::string preconditioner_list = qrl::to_string(qrl::StaticOptions{}.cg_preconditioner);
   app.add_option("--cg-preconditioners", preconditioner_list,
                  "comma-separated CG preconditioners, one CG series each (the first also for the "
                  "cg reference); as StaticOptions::cg_preconditioner where this qrl has it")
@@ -510,7 +494,7 @@ int run(int argc, char** argv) {
     std::string item;
     while (std::getline(in, item, ',')) {
       qrl::StaticOptions check;
-      set_preconditioner(check, item);  // refuses an unknown one where there is no choice
+      set_preconditioner(check, item);  // refuses an unknown name
       preconditioners.push_back(item);
     }
     if (preconditioners.empty()) throw qrl::InvalidInput("--cg-preconditioners is empty");

@@ -190,7 +190,7 @@ double hessian_condition(const qrl::Network& net) {
 // CHOLMOD's verdict on H alone.
 bool hessian_positive_definite(const qrl::Network& net) {
   try {
-    const qrl::internal::CholmodFactor factor(hessian_upper(net), "metis");
+    const qrl::internal::CholmodFactor factor(hessian_upper(net), qrl::Ordering::metis);
     return true;
   } catch (const qrl::UnstableLattice&) {
     return false;

@@ -26,6 +26,31 @@ enum class LinearSolver {
   cg,         // block-Jacobi preconditioned conjugate gradients
 };
 
+// The preconditioner of CG.
+enum class CgPreconditioner {
+  two_level,     // block Jacobi plus a coarse correction on spatial aggregates of ~32 particles,
+                 // factorised by CHOLMOD, following strong springs under stiffness contrast
+                 // (measured: ~27 iterations per strain column at N = 8 … 20, against 100–240 for
+                 // block Jacobi)
+  block_jacobi,  // the 3×3 particle blocks alone
+  jacobi,        // the diagonal alone (for comparison)
+};
+
+// CHOLMOD's fill-reducing ordering.
+enum class Ordering { metis, amd };
+
+// Names as the command line and the JSON spell them: "all", "cubic"; "auto", "cholmod", "cg";
+// "two-level", "block-jacobi", "jacobi"; "metis", "amd". from_string returns false (and leaves
+// *value alone) for any other text.
+const char* to_string(Components value);
+const char* to_string(LinearSolver value);
+const char* to_string(CgPreconditioner value);
+const char* to_string(Ordering value);
+bool from_string(const std::string& text, Components* value);
+bool from_string(const std::string& text, LinearSolver* value);
+bool from_string(const std::string& text, CgPreconditioner* value);
+bool from_string(const std::string& text, Ordering* value);
+
 struct StaticOptions {
   Components components = Components::all;
   LinearSolver solver = LinearSolver::automatic;
@@ -39,11 +64,7 @@ struct StaticOptions {
   // Measured on QRLs (k_dev 0.67, N = 10) the error is ≈ 30·cg_tolerance².
   double cg_tolerance = 1e-6;
   int cg_max_iterations = 20000;
-  // "two-level": block Jacobi plus a coarse correction on spatial aggregates of ~32 particles,
-  // factorised by CHOLMOD (measured: ~27 iterations per strain column at N = 8 … 20, against
-  // 100–240 for block Jacobi); "block-jacobi": the 3×3 particle blocks alone; "jacobi": the
-  // diagonal alone (for comparison).
-  std::string cg_preconditioner = "two-level";
+  CgPreconditioner cg_preconditioner = CgPreconditioner::two_level;
   // `automatic` picks CHOLMOD below cg_min_unknowns (3N − 3; measured: below this size the
   // factorisation is as fast as CG) and, when some stiffness is negative, up to
   // cholmod_max_unknowns_negative: there H is not positive semi-definite by construction and
@@ -54,8 +75,12 @@ struct StaticOptions {
   // `automatic` falls back to CHOLMOD when CG cannot meet the promised accuracy (strong stiffness
   // contrast) up to this many unknowns (N = 20: 95 997 unknowns, ~6 GB and ~70 s for the factor).
   long cholmod_fallback_max_unknowns = 100000;
-  // CHOLMOD fill-reducing ordering: "metis" or "amd".
-  std::string ordering = "metis";
+  Ordering ordering = Ordering::metis;
+
+  // Checked by static_stiffness before any work (as Ceres's Options::IsValid): false, with the
+  // option, its value and the allowed range in *why (when given), for a tolerance outside (0, 1)
+  // or a count below 1.
+  bool is_valid(std::string* why = nullptr) const;
 };
 
 struct StiffnessDiagnostics {

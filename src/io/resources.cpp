@@ -171,7 +171,7 @@ MemoryEstimate estimate_memory(const MemoryCase& c) {
       const double entries = kFactorEntriesPerP15 * std::pow(c.particles, 1.5) *
                              std::pow(per_particle / kReferenceBondsPerParticle, 2.0 / 3.0);
       // AMD's ordering fills more than METIS's (the default): 1.44x at N = 10 (data/bench.csv).
-      one += kBytesPerFactorEntry * entries * (c.solver.ordering == "amd" ? 1.5 : 1.0) + kCholmodFixed;
+      one += kBytesPerFactorEntry * entries * (c.solver.ordering == qrl::Ordering::amd ? 1.5 : 1.0) + kCholmodFixed;
     }
     e.route = c.method == "nonlinear" ? "nonlinear minimisation"
               : e.cholmod             ? "static, CHOLMOD"
@@ -179,7 +179,7 @@ MemoryEstimate estimate_memory(const MemoryCase& c) {
   }
   const int workers = std::max(1, c.concurrent);
   e.resident_bytes = kBaseResident + workers * one;
-  const bool blas = c.method == "static" && (e.cholmod || c.solver.cg_preconditioner == "two-level");
+  const bool blas = c.method == "static" && (e.cholmod || c.solver.cg_preconditioner == qrl::CgPreconditioner::two_level);
   e.address_space_bytes = mapped_now() + (1 + kUntouchedShare) * workers * one +
                           (workers - 1) * (thread_stack() + kMallocArena) +
                           std::max(0, c.threads - workers) * thread_stack() +

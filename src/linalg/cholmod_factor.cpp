@@ -112,7 +112,7 @@ struct CholmodFactor::State {
   cholmod_factor* factor = nullptr;
 };
 
-CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std::string& ordering)
+CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, Ordering ordering)
     : state_(std::make_unique<State>()) {
   if (!upper.isCompressed()) throw SolverFailure("internal: CHOLMOD needs a compressed matrix");
   keep_blas_single_threaded();
@@ -123,14 +123,7 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std
   c.print = 0;  // qrl reports failures itself
   c.supernodal = CHOLMOD_SUPERNODAL;
   c.nmethods = 1;
-  if (ordering == "metis") {
-    c.method[0].ordering = CHOLMOD_METIS;
-  } else if (ordering == "amd") {
-    c.method[0].ordering = CHOLMOD_AMD;
-  } else {
-    cholmod_finish(&c);
-    throw InvalidInput("ordering = '" + ordering + "' is not known: allowed are metis, amd");
-  }
+  c.method[0].ordering = ordering == Ordering::amd ? CHOLMOD_AMD : CHOLMOD_METIS;
   c.postorder = 1;
 
   cholmod_sparse a = view_upper(upper);

@@ -6,6 +6,8 @@
 #include <memory>
 #include <string>
 
+#include "qrl/stiffness.hpp"
+
 namespace qrl::internal {
 
 struct CholmodStatistics {
@@ -19,11 +21,10 @@ struct CholmodStatistics {
 
 class CholmodFactor {
  public:
-  // upper: the upper triangle of a symmetric matrix (compressed, column-major). ordering: "metis"
-  // or "amd". Throws qrl::UnstableLattice (naming the failing column) if the matrix is not
+  // upper: the upper triangle of a symmetric matrix (compressed, column-major). Throws qrl::UnstableLattice (naming the failing column) if the matrix is not
   // positive definite, qrl::OutOfMemory when the factor cannot be allocated (checked before the
   // factorisation starts, see cholmod_factor.cpp), qrl::SolverFailure on any other CHOLMOD failure.
-  CholmodFactor(const Eigen::SparseMatrix<double>& upper, const std::string& ordering);
+  CholmodFactor(const Eigen::SparseMatrix<double>& upper, Ordering ordering);
   ~CholmodFactor();
   CholmodFactor(const CholmodFactor&) = delete;
   CholmodFactor& operator=(const CholmodFactor&) = delete;

@@ -99,7 +99,7 @@ TwoLevel::TwoLevel(const BlockSparse3& H, std::vector<int> aggregate, int aggreg
     : smoother_(H), aggregate_(std::move(aggregate)), aggregates_(aggregates) {
   if (!strong_groups.empty()) {
     keep_groups_whole(strong_groups, aggregate_, aggregates_);
-    groups_ = std::make_unique<CholmodFactor>(group_blocks(H, strong_groups, grouped_), "amd");
+    groups_ = std::make_unique<CholmodFactor>(group_blocks(H, strong_groups, grouped_), Ordering::amd);
   }
   // Ac block (A, B) = Σ over particles I ∈ A, J ∈ B of H_IJ, assembled column by column as the
   // upper triangle CHOLMOD takes: column A holds the blocks B ≤ A.
@@ -147,7 +147,7 @@ TwoLevel::TwoLevel(const BlockSparse3& H, std::vector<int> aggregate, int aggreg
   }
   const Eigen::Map<const Eigen::SparseMatrix<double>> Ac(n, n, static_cast<Eigen::Index>(inner.size()),
                                                          outer.data(), inner.data(), value.data());
-  coarse_ = std::make_unique<CholmodFactor>(Eigen::SparseMatrix<double>(Ac), "metis");
+  coarse_ = std::make_unique<CholmodFactor>(Eigen::SparseMatrix<double>(Ac), Ordering::metis);
 }
 
 void TwoLevel::apply(const MultiVector& R, MultiVector& Z) const {

@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mechanics/linear_response.hpp"
@@ -76,12 +77,9 @@ std::unique_ptr<internal::Preconditioner> make_preconditioner(const Network& net
                                                              const SpringSystem& system,
                                                              const internal::BlockSparse3& H,
                                                              const StaticOptions& options) {
-  if (options.cg_preconditioner == "block-jacobi")
+  if (options.cg_preconditioner == CgPreconditioner::block_jacobi)
     return std::make_unique<internal::BlockJacobi>(H);
-  if (options.cg_preconditioner == "jacobi") return std::make_unique<internal::Jacobi>(H);
-  if (options.cg_preconditioner != "two-level")
-    throw InvalidInput("cg_preconditioner = '" + options.cg_preconditioner +
-                       "' is not known: allowed are two-level, block-jacobi, jacobi");
+  if (options.cg_preconditioner == CgPreconditioner::jacobi) return std::make_unique<internal::Jacobi>(H);
   // Particle 0 is fixed: the unknowns are particles 1 … N−1.
   const std::vector<Eigen::Vector3d> kept(network.positions().begin() + 1, network.positions().end());
   int aggregates = 0;
@@ -145,8 +143,8 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   if (network.particle_count() < 2)
     throw InvalidInput("the network has " + std::to_string(network.particle_count()) +
                        " particles: the stiffness needs at least 2");
-  if (!(options.cg_tolerance > 0 && options.cg_tolerance < 1))
-    throw InvalidInput("cg_tolerance must lie in (0, 1)");
+  std::string invalid;
+  if (!options.is_valid(&invalid)) throw InvalidInput("static_stiffness: " + invalid);
   // Everything below works in units near 1 (powers of two: exact), whatever the network's units.
   SpringSystem system = internal::make_spring_system(network);
   const internal::UnitScale unit = internal::natural_units(system);
@@ -425,6 +423,60 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
 
 Moduli analyze(const StiffnessResult& result) {
   return result.complete ? analyze(result.C) : analyze_paper(result.paper);
+}
+
+namespace {
+
+// One table per enum: value, name. to_string and from_string read the same table.
+template <class E, size_t N>
+const char* name_of(const std::pair<E, const char*> (&table)[N], E value) {
+  for (const auto& [v, name] : table)
+    if (v == value) return name;
+  return "?";
+}
+template <class E, size_t N>
+bool value_of(const std::pair<E, const char*> (&table)[N], const std::string& text, E* value) {
+  for (const auto& [v, name] : table)
+    if (text == name) {
+      *value = v;
+      return true;
+    }
+  return false;
+}
+
+const std::pair<Components, const char*> kComponents[] = {{Components::all, "all"}, {Components::cubic, "cubic"}};
+const std::pair<LinearSolver, const char*> kSolvers[] = {
+    {LinearSolver::automatic, "auto"}, {LinearSolver::cholmod, "cholmod"}, {LinearSolver::cg, "cg"}};
+const std::pair<CgPreconditioner, const char*> kPreconditioners[] = {{CgPreconditioner::two_level, "two-level"},
+                                                                     {CgPreconditioner::block_jacobi, "block-jacobi"},
+                                                                     {CgPreconditioner::jacobi, "jacobi"}};
+const std::pair<Ordering, const char*> kOrderings[] = {{Ordering::metis, "metis"}, {Ordering::amd, "amd"}};
+
+}  // namespace
+
+const char* to_string(Components value) { return name_of(kComponents, value); }
+const char* to_string(LinearSolver value) { return name_of(kSolvers, value); }
+const char* to_string(CgPreconditioner value) { return name_of(kPreconditioners, value); }
+const char* to_string(Ordering value) { return name_of(kOrderings, value); }
+bool from_string(const std::string& text, Components* value) { return value_of(kComponents, text, value); }
+bool from_string(const std::string& text, LinearSolver* value) { return value_of(kSolvers, text, value); }
+bool from_string(const std::string& text, CgPreconditioner* value) {
+  return value_of(kPreconditioners, text, value);
+}
+bool from_string(const std::string& text, Ordering* value) { return value_of(kOrderings, text, value); }
+
+bool StaticOptions::is_valid(std::string* why) const {
+  auto refuse = [&](const std::string& message) {
+    if (why != nullptr) *why = message;
+    return false;
+  };
+  if (!(cg_tolerance > 0 && cg_tolerance < 1))
+    return refuse("cg_tolerance = " + general(cg_tolerance) + " is out of range: allowed is 0 < cg_tolerance < 1");
+  if (cg_max_iterations < 1)
+    return refuse("cg_max_iterations = " + std::to_string(cg_max_iterations) + " is out of range: allowed is >= 1");
+  if (cg_min_unknowns < 0 || cholmod_max_unknowns_negative < 0 || cholmod_fallback_max_unknowns < 0)
+    return refuse("cg_min_unknowns, cholmod_max_unknowns_negative and cholmod_fallback_max_unknowns must be >= 0");
+  return true;
 }
 
 double promised_relative_error(const StaticOptions& options) {

@@ -38,9 +38,9 @@ MemoryCase case_of(double particles, double bonds, double angles, const std::str
     c.method = "dynamic";
   } else {
     c.solver.solver = method.rfind("cholmod", 0) == 0 ? qrl::LinearSolver::cholmod : qrl::LinearSolver::cg;
-    if (method == "cg-block-jacobi") c.solver.cg_preconditioner = "block-jacobi";
-    if (method == "cg-jacobi") c.solver.cg_preconditioner = "jacobi";
-    if (method == "cholmod-amd") c.solver.ordering = "amd";
+    if (method == "cg-block-jacobi") c.solver.cg_preconditioner = qrl::CgPreconditioner::block_jacobi;
+    if (method == "cg-jacobi") c.solver.cg_preconditioner = qrl::CgPreconditioner::jacobi;
+    if (method == "cholmod-amd") c.solver.ordering = qrl::Ordering::amd;
   }
   return c;
 }

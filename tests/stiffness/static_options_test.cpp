@@ -1,0 +1,62 @@
+// StaticOptions: the names of its enums read back as written, unknown names are refused, and an
+// invalid option is refused before any work with the option, its value and the allowed range.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "qrl/error.hpp"
+#include "qrl/lattice.hpp"
+#include "qrl/stiffness.hpp"
+
+namespace {
+
+template <class E>
+void expect_round_trip(std::initializer_list<std::pair<E, const char*>> names) {
+  for (const auto& [value, name] : names) {
+    EXPECT_STREQ(qrl::to_string(value), name);
+    E parsed{};
+    ASSERT_TRUE(qrl::from_string(name, &parsed)) << name;
+    EXPECT_EQ(parsed, value) << name;
+  }
+  E untouched = names.begin()->first;
+  EXPECT_FALSE(qrl::from_string("bogus", &untouched));
+  EXPECT_FALSE(qrl::from_string("", &untouched));
+  EXPECT_EQ(untouched, names.begin()->first);
+}
+
+// The names are those of the command line (--solver, --components) and of the tools' lists.
+TEST(StaticOptions, EnumNamesRoundTrip) {
+  expect_round_trip<qrl::Components>({{qrl::Components::all, "all"}, {qrl::Components::cubic, "cubic"}});
+  expect_round_trip<qrl::LinearSolver>({{qrl::LinearSolver::automatic, "auto"},
+                                        {qrl::LinearSolver::cholmod, "cholmod"},
+                                        {qrl::LinearSolver::cg, "cg"}});
+  expect_round_trip<qrl::CgPreconditioner>({{qrl::CgPreconditioner::two_level, "two-level"},
+                                            {qrl::CgPreconditioner::block_jacobi, "block-jacobi"},
+                                            {qrl::CgPreconditioner::jacobi, "jacobi"}});
+  expect_round_trip<qrl::Ordering>({{qrl::Ordering::metis, "metis"}, {qrl::Ordering::amd, "amd"}});
+}
+
+TEST(StaticOptions, InvalidOptionsAreRefusedBeforeAnyWork) {
+  EXPECT_TRUE(qrl::StaticOptions{}.is_valid());
+  qrl::QrlParameters p;
+  p.cells = 3;
+  const qrl::Network net = qrl::make_quasi_random_network(p, 0);
+  for (double tol : {0.0, 1.0, -1e-3, std::numeric_limits<double>::quiet_NaN()}) {
+    qrl::StaticOptions o;
+    o.cg_tolerance = tol;
+    std::string why;
+    EXPECT_FALSE(o.is_valid(&why));
+    EXPECT_NE(why.find("cg_tolerance"), std::string::npos) << why;
+    EXPECT_NE(why.find("0 < cg_tolerance < 1"), std::string::npos) << why;
+    EXPECT_THROW(qrl::static_stiffness(net, o), qrl::InvalidInput);
+  }
+  qrl::StaticOptions o;
+  o.cg_max_iterations = 0;
+  std::string why;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("cg_max_iterations = 0"), std::string::npos) << why;
+}
+
+}  // namespace
