@@ -35,32 +35,14 @@
 
 namespace {
 
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-
-// Symmetric strain tensor -> Voigt vector with engineering shear (the convention of C).
-Vector6d strain_to_voigt(const Eigen::Matrix3d& e) {
-  Vector6d v;
-  v << e(0, 0), e(1, 1), e(2, 2), 2 * e(1, 2), 2 * e(0, 2), 2 * e(0, 1);
-  return v;
-}
-
-// Voigt stress vector (σ_11, σ_22, σ_33, σ_23, σ_13, σ_12) -> symmetric tensor.
-Eigen::Matrix3d voigt_to_stress(const Vector6d& s) {
-  Eigen::Matrix3d t;
-  t << s[0], s[5], s[4],  //
-      s[5], s[1], s[3],   //
-      s[4], s[3], s[2];
-  return t;
-}
-
 // The material law a macroscopic model would call at each integration point.
 struct LinearElasticMaterial {
   qrl::Matrix6d C;
   Eigen::Matrix3d stress(const Eigen::Matrix3d& strain) const {
-    return voigt_to_stress(C * strain_to_voigt(strain));
+    return qrl::voigt_to_stress(C * qrl::strain_to_voigt(strain));
   }
   double energy_density(const Eigen::Matrix3d& strain) const {
-    const Vector6d e = strain_to_voigt(strain);
+    const qrl::Vector6d e = qrl::strain_to_voigt(strain);
     return 0.5 * e.dot(C * e);
   }
 };

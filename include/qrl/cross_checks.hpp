@@ -21,7 +21,6 @@
 
 namespace qrl {
 
-using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 enum class LoadCases {
   paper,  // the paper's two: e_1 = ε and e_6 = ε, columns 1 and 6 of C (`columns`, the rest NaN).

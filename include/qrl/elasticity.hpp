@@ -8,6 +8,16 @@
 namespace qrl {
 
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+// Voigt vectors in the order of C (11, 22, 33, 23, 13, 12), of the symmetric part of a tensor:
+//   strain_to_voigt   (ε11, ε22, ε33, 2ε23, 2ε13, 2ε12), engineering shear, so that σ = C·ε;
+//   stress_to_voigt   (σ11, σ22, σ33, σ23, σ13, σ12);
+// voigt_to_strain and voigt_to_stress are their inverses (symmetric tensors).
+Vector6d strain_to_voigt(const Eigen::Matrix3d& strain);
+Vector6d stress_to_voigt(const Eigen::Matrix3d& stress);
+Eigen::Matrix3d voigt_to_strain(const Vector6d& strain);
+Eigen::Matrix3d voigt_to_stress(const Vector6d& stress);
 
 struct Moduli {
   // The paper's quantities. From analyze(C): the cubic averages C11 = mean(C_11, C_22, C_33),

@@ -147,7 +147,7 @@ DynamicRun relax_at_strain(const SpringSystem& system, int J, double strain,
   run.strain = strain;
   for (long step = 0;; ++step) {
     const EnergyTerms terms = evaluate_energy(system, B, x, &g);
-    const Vector6d sigma = voigt_components(terms.virial) / volume;
+    const Vector6d sigma = stress_to_voigt(terms.virial) / volume;
     const Vector6d response = sigma - sigma0;
     if (!response.allFinite())
       throw SolverFailure("dynamic relaxation, " + load_name(J, strain) + ": the stress became " +
@@ -236,7 +236,7 @@ DynamicResult dynamic_stiffness(const Network& network, const DynamicOptions& op
   result.columns.setConstant(std::numeric_limits<double>::quiet_NaN());
   // σ(0): zero at the stress-free reference up to round-off; subtracted all the same.
   result.reference_stress =
-      voigt_components(evaluate_energy(system, system.box.asDiagonal(), system.positions, nullptr)
+      stress_to_voigt(evaluate_energy(system, system.box.asDiagonal(), system.positions, nullptr)
                            .virial) /
       network.volume();
   auto* history = options.record_history ? &result.history : nullptr;

@@ -24,13 +24,6 @@ Eigen::Matrix3d voigt_deformation(int J, double e) {
   return F;
 }
 
-Vector6d voigt_components(const Eigen::Matrix3d& m) {
-  Vector6d s;
-  s << m(0, 0), m(1, 1), m(2, 2), 0.5 * (m(1, 2) + m(2, 1)), 0.5 * (m(0, 2) + m(2, 0)),
-      0.5 * (m(0, 1) + m(1, 0));
-  return s;
-}
-
 Eigen::VectorXd affine_positions(const SpringSystem& system, const Eigen::Matrix3d& F) {
   Eigen::VectorXd x = system.positions;
   for (int p = 0; p < system.particles; ++p) x.segment<3>(3 * p) = F * x.segment<3>(3 * p);

@@ -14,9 +14,6 @@ namespace qrl::internal {
 // F = I + ε_ij for the Voigt strain e_J = e (engineering shear: e_6 = e is ε_12 = ε_21 = e/2).
 Eigen::Matrix3d voigt_deformation(int J, double e);
 
-// (m11, m22, m33, ½(m23 + m32), ½(m13 + m31), ½(m12 + m21)).
-Vector6d voigt_components(const Eigen::Matrix3d& m);
-
 // x → F·x for every particle of the reference positions.
 Eigen::VectorXd affine_positions(const SpringSystem& system, const Eigen::Matrix3d& F);
 

@@ -514,7 +514,7 @@ NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptio
           Eigen::VectorXd gx;
           const EnergyTerms at = evaluate_energy(system, B, x, &gx);
           const Vector6d column =
-              voigt_components(at.virial * F.inverse().transpose()) / (volume * solve.strain);
+              stress_to_voigt(at.virial * F.inverse().transpose()) / (volume * solve.strain);
           double largest = 0;
           for (int I : relevant_components(options.load_cases, J))
             largest = std::max(largest, std::abs(column(I)));
@@ -531,7 +531,7 @@ NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptio
       solve.iterations = m.iterations;
       solve.termination = m.termination;
       // ∂E/∂F at fixed reduced coordinates: Σ (∂E/∂arm) ⊗ (F⁻¹·arm) = virial·F⁻ᵀ.
-      stress[side] = voigt_components(terms.virial * F.inverse().transpose()) / volume;
+      stress[side] = stress_to_voigt(terms.virial * F.inverse().transpose()) / volume;
       solve.stress = stress[side] * stress_unit;
       solve.seconds = seconds_since(t);
       if (!(solve.relative_force <= options.accept_tolerance))
