@@ -4,6 +4,9 @@ project(qrl VERSION 0.1.0 LANGUAGES CXX)
 # qrl: effective elastic stiffness of quasi-random lattices and periodic spring networks.
 # The library is built as one static library per pipeline stage (geometry -> network ->
 # mechanics -> solvers; elasticity and io beside them) and exported as the single target qrl::qrl.
+# The command-line tools add an application layer on top (src/app, qrl_app: option parsing,
+# output-file checks, main(), plots, reports), which is neither installed nor part of qrl::qrl, so
+# that the installed library does not depend on CLI11.
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -79,13 +82,13 @@ if(TARGET qrl_solvers)
   target_link_libraries(qrl_solvers PRIVATE qrl_cholmod Ceres::ceres OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
 endif()
 qrl_stage(io qrl_solvers fmt::fmt)
-if(TARGET qrl_io)
-  target_link_libraries(qrl_io PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11)
-endif()
 
 add_library(qrl INTERFACE)
 target_link_libraries(qrl INTERFACE qrl_geometry qrl_network qrl_mechanics qrl_elasticity qrl_solvers qrl_io)
 add_library(qrl::qrl ALIAS qrl)
+
+# The application layer of the tools (and of the tests and fuzz targets that check it).
+qrl_stage(app qrl::qrl CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 
 # Command-line tools: tools/<name>.cpp -> executable <name> (underscores become dashes).
 file(GLOB tool_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
@@ -94,7 +97,7 @@ foreach(src ${tool_sources})
   string(REPLACE "_" "-" exe ${base})
   add_executable(${exe} ${src})
   target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(${exe} PRIVATE qrl::qrl CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+  target_link_libraries(${exe} PRIVATE qrl_app)
 endforeach()
 
 if(QRL_BUILD_TESTS)

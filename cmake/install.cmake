@@ -38,6 +38,7 @@ if(TARGET qrl_cholmod)
 endif()
 
 # The stage libraries that exist (a stage without sources is skipped by qrl_stage), in link order.
+# Not qrl_app: the tools' application layer (and CLI11, nlohmann_json with it) stays in the build.
 set(qrl_install_targets "")
 foreach(stage io solvers elasticity mechanics network geometry)
   if(TARGET qrl_${stage})

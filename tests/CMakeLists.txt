@@ -19,8 +19,10 @@ foreach(src ${test_sources})
   endif()
   target_compile_definitions(${name} PRIVATE
     QRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" QRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  # tests/cli/ run the built tools (QRL_BINARY_DIR "/qrl-stiffness", ...).
+  # tests/cli/ run the built tools (QRL_BINARY_DIR "/qrl-stiffness", ...), and check their option
+  # tables against the fuzzed copy (tests/fuzz/cli_options_check.hpp), which needs the app layer.
   if(stage STREQUAL "cli")
+    target_link_libraries(${name} PRIVATE qrl_app)
     # (homogenization-example is defined later, by cmake/install.cmake; its test skips without it.)
     add_dependencies(${name} qrl-stiffness qrl-sweep qrl-convergence qrl-calibrate qrl-extreme qrl-bench
                      qrl-bench-lattice)

@@ -26,13 +26,13 @@
 
 #include <Eigen/IterativeLinearSolvers>
 
-#include "io/atomic_file.hpp"
-#include "io/blas_startup.hpp"
-#include "io/child_process.hpp"
-#include "io/cli_numbers.hpp"
-#include "io/output_paths.hpp"
-#include "io/resources.hpp"
-#include "io/tool_main.hpp"
+#include "app/atomic_file.hpp"
+#include "app/blas_startup.hpp"
+#include "app/child_process.hpp"
+#include "app/cli_numbers.hpp"
+#include "app/output_paths.hpp"
+#include "app/resources.hpp"
+#include "app/tool_main.hpp"
 #include "mechanics/linear_response.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"

@@ -9,8 +9,8 @@
 #include <limits>
 #include <vector>
 
-#include "io/cli_numbers.hpp"
-#include "io/tool_main.hpp"
+#include "app/cli_numbers.hpp"
+#include "app/tool_main.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 

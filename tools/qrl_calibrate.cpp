@@ -12,12 +12,12 @@
 #include <string>
 #include <unistd.h>
 
-#include "io/atomic_file.hpp"
-#include "io/blas_startup.hpp"
-#include "io/cli_numbers.hpp"
-#include "io/output_paths.hpp"
-#include "io/resources.hpp"
-#include "io/tool_main.hpp"
+#include "app/atomic_file.hpp"
+#include "app/blas_startup.hpp"
+#include "app/cli_numbers.hpp"
+#include "app/output_paths.hpp"
+#include "app/resources.hpp"
+#include "app/tool_main.hpp"
 #include "qrl/calibration.hpp"
 #include "qrl/error.hpp"
 #include "solvers/sweep_table.hpp"

@@ -64,14 +64,14 @@
 #include <utility>
 #include <vector>
 
-#include "io/atomic_file.hpp"
-#include "io/blas_startup.hpp"
-#include "io/child_process.hpp"
-#include "io/cli_numbers.hpp"
-#include "io/gnuplot.hpp"
-#include "io/output_paths.hpp"
-#include "io/resources.hpp"
-#include "io/tool_main.hpp"
+#include "app/atomic_file.hpp"
+#include "app/blas_startup.hpp"
+#include "app/child_process.hpp"
+#include "app/cli_numbers.hpp"
+#include "app/gnuplot.hpp"
+#include "app/output_paths.hpp"
+#include "app/resources.hpp"
+#include "app/tool_main.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -267,7 +267,7 @@ double fastest_below(const std::vector<const Row*>& rows, double threshold, bool
   return t;
 }
 
-// Renders the plot with gnuplot (io/gnuplot.hpp: every text quoted, no shell), then writes the
+// Renders the plot with gnuplot (app/gnuplot.hpp: every text quoted, no shell), then writes the
 // PNG through write_file_atomically. Throws qrl::Error when gnuplot fails.
 void render_png(const std::string& png, const std::vector<std::string>& series_names,
                 const std::vector<std::vector<const Row*>>& series, double reference_wall,

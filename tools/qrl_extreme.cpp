@@ -30,18 +30,18 @@
 #include <string>
 #include <vector>
 
-#include "io/atomic_file.hpp"
-#include "io/blas_startup.hpp"
-#include "io/cli_numbers.hpp"
-#include "io/output_paths.hpp"
-#include "io/resources.hpp"
-#include "io/tool_main.hpp"
+#include "app/atomic_file.hpp"
+#include "app/blas_startup.hpp"
+#include "app/cli_numbers.hpp"
+#include "app/output_paths.hpp"
+#include "app/resources.hpp"
+#include "app/tool_main.hpp"
+#include "network/network_transform.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
 #include "solvers/cholmod_factor.hpp"
-#include "network/network_transform.hpp"
 #include "solvers/extended_precision.hpp"
 
 namespace {

@@ -15,15 +15,15 @@
 #include <string>
 #include <unistd.h>
 
-#include "io/atomic_file.hpp"
-#include "io/blas_startup.hpp"
-#include "io/child_process.hpp"
-#include "io/cli_numbers.hpp"
-#include "io/gnuplot.hpp"
-#include "io/output_paths.hpp"
-#include "io/resources.hpp"
-#include "io/sweep_plot.hpp"
-#include "io/tool_main.hpp"
+#include "app/atomic_file.hpp"
+#include "app/blas_startup.hpp"
+#include "app/child_process.hpp"
+#include "app/cli_numbers.hpp"
+#include "app/gnuplot.hpp"
+#include "app/output_paths.hpp"
+#include "app/resources.hpp"
+#include "app/sweep_plot.hpp"
+#include "app/tool_main.hpp"
 #include "qrl/error.hpp"
 #include "qrl/sweep.hpp"
 #include "solvers/sweep_table.hpp"  // also shortest_text

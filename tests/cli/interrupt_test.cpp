@@ -1,7 +1,7 @@
 // An interrupted qrl-stiffness (SIGINT, SIGTERM, SIGHUP) leaves what was there: output files that existed
 // keep their content, no temporary file (.out.json.tmp.*) remains, and the exit status is not 0.
 // The run is long (N = 14, 50 realizations: minutes), so the signal arrives while it computes;
-// an interruption inside a write is tested on the library level (tests/io/atomic_file_test.cpp),
+// an interruption inside a write is tested on the library level (tests/app/atomic_file_test.cpp),
 // since the tool writes its files only at the end.
 #include <gtest/gtest.h>
 #include <signal.h>

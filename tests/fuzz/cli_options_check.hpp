@@ -1,6 +1,6 @@
 #pragma once
 // What qrl-stiffness's option parsing must do with any argument vector (tests/fuzz/
-// fuzz_cli_options.cpp runs it under libFuzzer; tests/io/cli_options_corpus_test.cpp replays the
+// fuzz_cli_options.cpp runs it under libFuzzer; tests/app/cli_options_corpus_test.cpp replays the
 // seed corpus and the inputs that ever failed, tests/fuzz/regressions/cli_options/):
 //   - refuse with CLI::ParseError (CLI11: unknown option, missing value, not in a set) or
 //     qrl::InvalidInput (qrl::internal::NumberOptions, the cross-option checks, validate() of the
@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_numbers.hpp"
+#include "app/output_paths.hpp"
 #include "fuzz/violation.hpp"
-#include "io/cli_numbers.hpp"
-#include "io/output_paths.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"

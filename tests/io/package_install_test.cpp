@@ -82,6 +82,8 @@ class PackageInstall : public ::testing::Test {
                              "/lib/cmake/qrl/qrlTargets.cmake", "/lib/pkgconfig/qrl.pc",
                              "/lib/libqrl_solvers.a"})
       ASSERT_TRUE(std::ifstream(prefix_ + file).good()) << prefix_ + file << " not installed";
+    // The tools' application layer (src/app, with CLI11) is not part of the library.
+    ASSERT_FALSE(std::ifstream(prefix_ + "/lib/libqrl_app.a").good()) << "libqrl_app.a installed";
   }
   void TearDown() override {
     // Kept after a failure, for inspection; the parent goes once empty.
@@ -123,7 +125,9 @@ TEST_F(PackageInstall, CMakeConsumerFindsBuildsAndRuns) {
   const std::string log = dir_ + "/consumer.log";
   const std::string configure = shell_quoted(cmake_) + " -S " + shell_quoted(std::string(QRL_SOURCE_DIR) + "/tests/package") +
                           " -B " + shell_quoted(build) + " -DCMAKE_PREFIX_PATH=" + shell_quoted(prefix_) +
-                          " -DCMAKE_CXX_COMPILER=" + shell_quoted(cxx_) + " -DCMAKE_BUILD_TYPE=Release";
+                          " -DCMAKE_CXX_COMPILER=" + shell_quoted(cxx_) + " -DCMAKE_BUILD_TYPE=Release" +
+                          // The library needs neither: only the tools parse options and write JSON.
+                          " -DCMAKE_DISABLE_FIND_PACKAGE_CLI11=ON -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON";
   ASSERT_EQ(run(configure, log), 0) << slurp(log);
   // It found the installed package, not this build tree.
   const std::string consumer_cache = slurp(build + "/CMakeCache.txt");

@@ -1,4 +1,4 @@
-#include "io/cli_numbers.hpp"
+#include "app/cli_numbers.hpp"
 
 #include <cerrno>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "io/resources.hpp"
+#include "app/resources.hpp"
 
 #include <sys/resource.h>
 #include <unistd.h>

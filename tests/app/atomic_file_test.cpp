@@ -3,7 +3,7 @@
 // and a signal (SIGINT, SIGTERM, SIGHUP) that arrives while the file is being written all leave
 // the old file as it was and no temporary file beside it. What is not a regular file is never
 // replaced by one: a symbolic link stays a link, a FIFO or character device is written in place.
-#include "io/atomic_file.hpp"
+#include "app/atomic_file.hpp"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>

@@ -1,11 +1,11 @@
-#include "io/tool_main.hpp"
+#include "app/tool_main.hpp"
 
 #include <exception>
 #include <iostream>
 #include <new>
 
-#include "io/atomic_file.hpp"
-#include "io/resources.hpp"
+#include "app/atomic_file.hpp"
+#include "app/resources.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {

@@ -1,4 +1,4 @@
-#include "io/child_process.hpp"
+#include "app/child_process.hpp"
 
 #include <sys/prctl.h>
 #include <sys/resource.h>

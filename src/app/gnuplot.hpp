@@ -4,7 +4,7 @@
 //     @macro in double-quoted strings and bare words, but not in single-quoted ones);
 //   - gnuplot runs in a private temporary folder as its working directory, so the script names
 //     its files by plain relative names and no path (TMPDIR, the output) ever reaches it;
-//   - it is started with fork/exec, no shell, and ends with the tool (io/child_process.hpp);
+//   - it is started with fork/exec, no shell, and ends with the tool (app/child_process.hpp);
 //   - the PNG it renders is written to the output with write_file_atomically.
 // The folder is removed afterwards, and also when a signal ends the tool (remove_plot_folder()
 // in its handler, after kill_child_processes()).

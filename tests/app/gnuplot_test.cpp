@@ -1,6 +1,6 @@
 // gnuplot_quoted: any text becomes one gnuplot single-quoted string, inside which gnuplot
 // substitutes nothing (no `command`, no @macro) and which no character can end early.
-#include "io/gnuplot.hpp"
+#include "app/gnuplot.hpp"
 
 #include <gtest/gtest.h>
 

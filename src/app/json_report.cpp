@@ -1,8 +1,8 @@
-#include "io/json_report.hpp"
+#include "app/json_report.hpp"
 
 #include <cmath>
 
-#include "io/table.hpp"
+#include "app/table.hpp"
 
 namespace qrl::internal {
 

@@ -1,4 +1,4 @@
-#include "io/atomic_file.hpp"
+#include "app/atomic_file.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -17,8 +17,8 @@
 #include <streambuf>
 #include <vector>
 
-#include "io/child_process.hpp"
-#include "io/gnuplot.hpp"
+#include "app/child_process.hpp"
+#include "app/gnuplot.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {

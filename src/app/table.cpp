@@ -1,4 +1,4 @@
-#include "io/table.hpp"
+#include "app/table.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>

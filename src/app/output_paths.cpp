@@ -1,4 +1,4 @@
-#include "io/output_paths.hpp"
+#include "app/output_paths.hpp"
 
 #include <sys/stat.h>
 
@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <utility>
 
-#include "io/atomic_file.hpp"
+#include "app/atomic_file.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {

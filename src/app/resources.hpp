@@ -53,7 +53,7 @@ struct MemoryEstimate {
 // Calibrated against measured peak resident memory (ru_maxrss): qrl-stiffness --threads 1 at
 // N = 4, 6, 8 with either solver, angle springs and a_cut = 3, and the rows of data/bench.csv
 // and data/bench_large.csv (N = 5 … 60, CG, CHOLMOD, dynamic); within about −5 % … +60 % of each
-// (tests/io/resources_test.cpp).
+// (tests/app/memory_estimate_test.cpp).
 MemoryEstimate estimate_memory(const MemoryCase& c);
 
 struct MemoryAvailable {

@@ -1,4 +1,4 @@
-// The memory estimate of io/resources.hpp against measured peak resident memory, and the
+// The memory estimate of app/resources.hpp against measured peak resident memory, and the
 // up-front refusal it drives.
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "io/resources.hpp"
+#include "app/resources.hpp"
 #include "qrl/error.hpp"
 
 namespace {

@@ -2,7 +2,7 @@
 // A sweep plotted with gnuplot (pngcairo) into a PNG: the mean of a quantity against the swept
 // parameter (or against another quantity, e.g. angle springs per particle), error bars of one
 // standard error, optionally a second quantity on the right axis, horizontal reference lines and
-// a dashed line where the lattice turns unstable. gnuplot runs as io/gnuplot.hpp runs it (every
+// a dashed line where the lattice turns unstable. gnuplot runs as app/gnuplot.hpp runs it (every
 // text quoted, a private temporary folder, no shell); the PNG is written with
 // write_file_atomically, so the target is either the old file or the complete new one.
 #include <string>

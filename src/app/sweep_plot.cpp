@@ -1,4 +1,4 @@
-#include "io/sweep_plot.hpp"
+#include "app/sweep_plot.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "io/gnuplot.hpp"
+#include "app/gnuplot.hpp"
 #include "qrl/error.hpp"
 #include "solvers/sweep_table.hpp"
 

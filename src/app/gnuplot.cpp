@@ -1,4 +1,4 @@
-#include "io/gnuplot.hpp"
+#include "app/gnuplot.hpp"
 
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -13,8 +13,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/atomic_file.hpp"
-#include "io/child_process.hpp"
+#include "app/atomic_file.hpp"
+#include "app/child_process.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
