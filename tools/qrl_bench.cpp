@@ -314,14 +314,9 @@ int run(int argc, char** argv) {
   numbers.add_int(app, "--max-cholmod-cells", max_cholmod, "skip CHOLMOD above this N",
                   "integer >= 0", 0, 100000, false);
   app.add_option("--csv", csv, "write the rows as CSV");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "qrl-bench: " << e.what() << " (see --help for every option and its allowed range)\n";
-    return 2;
-  }
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-bench",
+                                                          qrl::internal::kSeeHelpRanges))
+    return *stop;
   numbers.convert();
   const std::vector<std::string> solvers = parse_solvers(solvers_list);
   const std::vector<int> cells = parse_cells(cells_list, p);

@@ -43,14 +43,9 @@ static int run(int argc, char** argv) {
                    [](double v) { return v >= 0 && v < 1; }, false);
   numbers.add_int(app, "--repeats", repeats, "runs per stage; the best is reported",
                   "integer >= 1", 1, 1000000, false);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "qrl-bench-lattice: " << e.what() << " (see --help)\n";
-    return 2;
-  }
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-bench-lattice",
+                                                          qrl::internal::kSeeHelp))
+    return *stop;
   numbers.convert();
 
   qrl::validate(parameters);

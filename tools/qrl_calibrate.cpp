@@ -97,14 +97,9 @@ int run(int argc, char** argv) {
                  "achieved moduli as JSON to FILE");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "qrl-calibrate: " << e.what() << " (see --help for every option and its allowed range)\n";
-    return 2;
-  }
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-calibrate",
+                                                          qrl::internal::kSeeHelpRanges))
+    return *stop;
   qrl::internal::check_file_options(app, {}, {"--json"});
   numbers.convert();
   if (app.count("--nu") == 0) throw qrl::InvalidInput("--nu is required: the target Poisson's ratio, -1 < nu < 0.5");

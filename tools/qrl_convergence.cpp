@@ -487,14 +487,9 @@ int run(int argc, char** argv) {
                  "redraw --png from the CSV of an earlier run (nothing is computed)");
   app.add_option("--png", png, "write the log-log plot as PNG to FILE (gnuplot)");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "qrl-convergence: " << e.what() << " (see --help)\n";
-    return 2;
-  }
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-convergence",
+                                                          qrl::internal::kSeeHelp))
+    return *stop;
   qrl::internal::check_file_options(app, {"--from-csv"}, {"--csv", "--png"});
   numbers.convert();
   qrl::internal::settle_default_lmin(p, app.count("--lmin") > 0, p.a_cut, p.c_phi0 != 0);

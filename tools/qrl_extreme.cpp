@@ -797,14 +797,9 @@ int run(int argc, char** argv) {
   app.add_option("--bisect-cells", bisect_list, "comma-separated N for the stability bisection")->capture_default_str();
   app.add_option("--markdown", markdown_file, "write the report to FILE");
   app.add_flag("-q,--quiet", ctx.quiet, "no progress on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "qrl-extreme: " << e.what() << " (see --help)\n";
-    return 2;
-  }
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-extreme",
+                                                          qrl::internal::kSeeHelp))
+    return *stop;
   qrl::internal::check_file_options(app, {}, {"--markdown"});
   numbers.convert();
   std::vector<int> bisect_cells;

@@ -211,14 +211,9 @@ int run(int argc, char** argv) {
                  "dynamic: write the stress against time (CSV, every 100 steps) to FILE");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "qrl-stiffness: " << e.what() << " (see --help for every option and its allowed range)\n";
-    return 2;
-  }
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-stiffness",
+                                                          qrl::internal::kSeeHelpRanges))
+    return *stop;
   qrl::internal::check_file_options(app, {"--network"},
                                     {"--json", "--write-network", "--write-lammps", "--write-xyz",
                                      "--write-vtk", "--history"});

@@ -168,14 +168,9 @@ int run(int argc, char** argv) {
                  "read a sweep CSV written by qrl-sweep instead of computing (plot and crossings only)");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "qrl-sweep: " << e.what() << " (see --help for every option and its allowed range)\n";
-    return 2;
-  }
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-sweep",
+                                                          qrl::internal::kSeeHelpRanges))
+    return *stop;
   qrl::internal::check_file_options(app, {"--replot"}, {"--csv", "--realizations-csv", "--plot"});
   numbers.convert();
 

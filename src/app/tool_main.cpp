@@ -32,4 +32,17 @@ int tool_main(const char* name, int (*run)(int, char**), int argc, char** argv) 
   }
 }
 
+std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, const char* name,
+                                      const char* see) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << name << ": " << e.what() << " (" << see << ")\n";
+    return 2;
+  }
+  return std::nullopt;
+}
+
 }  // namespace qrl::internal

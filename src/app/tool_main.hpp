@@ -3,8 +3,22 @@
 // then run(argc, argv), with the exit codes of SPEC §5: 2 invalid input, 3 unstable or floppy,
 // 4 a solver did not converge or missed its promised accuracy, 1 out of memory or any other
 // failure; each message prefixed with the tool's name.
+#include <CLI/CLI.hpp>
+#include <optional>
+
 namespace qrl::internal {
 
 int tool_main(const char* name, int (*run)(int, char**), int argc, char** argv);
+
+// What a refusal of the command line points to, after the tool's name and CLI11's message.
+inline constexpr const char* kSeeHelp = "see --help";
+inline constexpr const char* kSeeHelpRanges = "see --help for every option and its allowed range";
+
+// Parses the command line into `app`, the one parse of every tool: --help prints the help to
+// stdout, exit code 0; a command line CLI11 refuses (unknown option, missing value, not in a set)
+// prints "<name>: <CLI11's message> (<see>)" to stderr, exit code 2. Returns that exit code when
+// the tool must stop, nothing when it goes on.
+std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, const char* name,
+                                      const char* see);
 
 }  // namespace qrl::internal
