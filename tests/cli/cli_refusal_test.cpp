@@ -370,10 +370,10 @@ TEST(FilePaths, AFifoIsWrittenInPlaceAndAWriteErrorSaysWhatWasWritten) {
 
 namespace {
 
-// The libFuzzer target of the option parsing runs a copy of the tool's option table
-// (tests/fuzz/cli_options_check.hpp). Both must have the same options: when this fails, add the
-// option (with the same NumberOptions call or CLI11 check) to qrl_fuzz::StiffnessCli too.
-TEST(OptionTable, TheFuzzedCopyHasTheOptionsOfTheTool) {
+// The libFuzzer target of the option parsing runs the tool's option table
+// (qrl::internal::StiffnessCommandLine, tests/fuzz/cli_options_check.hpp). When this fails, the
+// tool declares an option outside that table: declare it in app/stiffness_options.cpp instead.
+TEST(OptionTable, TheFuzzedTableHasTheOptionsOfTheTool) {
   const auto o = qrl_cli_test::run_tool({"--help"});
   ASSERT_TRUE(o.exited && o.exit_code == 0) << o.describe();
   std::set<std::string> tool;
@@ -386,7 +386,7 @@ TEST(OptionTable, TheFuzzedCopyHasTheOptionsOfTheTool) {
     for (std::string name; std::getline(names, name, ',');)
       if (name.rfind("--", 0) == 0) tool.insert(name);
   }
-  qrl_fuzz::StiffnessCli copy;
+  qrl::internal::StiffnessCommandLine copy;
   std::set<std::string> fuzzed;
   for (const CLI::Option* option : copy.app.get_options())
     for (const auto& name : option->get_lnames()) fuzzed.insert("--" + name);

@@ -9,11 +9,11 @@
 //   - or accept, and then every value lies in its documented range (README "Options").
 // A broken rule throws qrl_fuzz::Violation.
 //
-// The option table is a copy of the one in tools/qrl_stiffness.cpp's run() (same flags, same
-// NumberOptions calls and ranges, same CLI11 checks, same post-parse checks), so that the parsing
-// layer can run in-process, thousands of times a second, without touching the tool while other
-// work goes on in it. tests/cli/cli_refusal_test.cpp checks the real binary at every boundary; a
-// flag added to the tool should be added here too.
+// The option table is the tool's own (qrl::internal::StiffnessCommandLine, app/stiffness_options),
+// so that the parsing layer runs in-process, thousands of times a second; the checks after parsing
+// are a copy of those in tools/qrl_stiffness.cpp's run(), in its order: a cross-option check added
+// to the tool should be added here too. tests/cli/cli_refusal_test.cpp checks the real binary at
+// every boundary.
 #include <CLI/CLI.hpp>
 #include <climits>
 #include <cmath>
@@ -24,7 +24,8 @@
 #include <vector>
 
 #include "app/cli_numbers.hpp"
-#include "app/output_paths.hpp"
+#include "app/resources.hpp"
+#include "app/stiffness_options.hpp"
 #include "fuzz/violation.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -38,77 +39,9 @@ inline void require(bool ok, const std::string& rule) {
   if (!ok) throw Violation(rule);
 }
 
-// qrl-stiffness's option table and the values it fills (the variables of the tool's run()).
-struct StiffnessCli {
-  qrl::QrlParameters lattice;
-  qrl::StaticOptions solver;
-  qrl::internal::NumberOptions numbers;
-  std::string network_file, write_network, json_file, components = "all", solver_name = "auto";
-  std::string method = "static", load_cases = "paper", history_file;
-  std::string write_lammps, write_xyz, write_vtk;
-  double strain = 1e-4, tol = 1e-8;
-  int max_steps = 200000;
-  int realizations = 10, threads = 0;
-  double mass = 1.0;
-  bool quiet = false;
-  CLI::App app{"qrl-stiffness (fuzzed copy of the option table)"};
-
-  StiffnessCli() {
-    app.set_help_flag("-h,--help", "Print this help and exit");
-    numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
-                    "integer >= 1 with N*sqrt(2) >= 2*acut", 1, 100000, true);
-    numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
-                     "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
-    numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
-    numbers.add_real(app, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", "1e-50 <= cL <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
-    numbers.add_real(app, "--d", lattice.d, "nearest-neighbour distance d (length unit)", "1e-50 <= d <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
-    numbers.add_real(app, "--mass", mass, "particle mass m (dynamic method)", "mass > 0", [](double v) { return v > 0; }, false);
-    numbers.add_real(app, "--cphi0", lattice.c_phi0,
-                     "angular stiffness c_phi0, in units of cL*d^2 (0: no angle springs)",
-                     "-1e8 <= cphi0 <= 1e8", [](double v) { return std::abs(v) <= 1e8; }, true);
-    numbers.add_real(app, "--lmin", lattice.L_min,
-                     "angle springs on triangles with all sides in (lmin, acut), in units of d",
-                     "0 <= lmin <= acut", [](double v) { return v >= 0; }, true);
-    numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r)", true);
-    numbers.add_int(app, "--realizations", realizations, "number of realizations", "integer >= 1",
-                    1, 1000000, true);
-    numbers.add_int(app, "--threads", threads, "worker threads (0: all cores)", "integer >= 0", 0,
-                    4096, false);
-    numbers.add_real(app, "--cg-tol", solver.cg_tolerance,
-                     "CG relative residual tolerance; the promised relative error of C is 100*tol^2 (estimated for every result, exit 4 when not met)", "0 < cg-tol < 1", [](double v) { return v > 0 && v < 1; }, false);
-    app.add_option("--network", network_file, "read the network from FILE");
-    app.add_option("--write-network", write_network, "write the network to FILE");
-    app.add_option("--write-lammps", write_lammps, "LAMMPS data file");
-    app.add_option("--write-xyz", write_xyz, "extended XYZ");
-    app.add_option("--write-vtk", write_vtk, "legacy VTK");
-    app.add_option("--json", json_file, "write the results as JSON to FILE");
-    app.add_option("--components", components, "all or cubic")
-        ->check(CLI::IsMember({"all", "cubic"}))
-        ->capture_default_str();
-    app.add_option("--solver", solver_name, "auto, cholmod, cg")
-        ->check(CLI::IsMember({"auto", "cholmod", "cg"}))
-        ->capture_default_str();
-    app.add_option("--method", method, "static, dynamic, nonlinear")
-        ->check(CLI::IsMember({"static", "dynamic", "nonlinear"}))
-        ->capture_default_str();
-    numbers.add_real(app, "--strain", strain, "dynamic, nonlinear: applied strain eps",
-                     "0 < strain <= 0.1", [](double v) { return v > 0 && v <= 0.1; }, false);
-    numbers.add_real(app, "--tol", tol, "dynamic, nonlinear: tolerance", "0 < tol < 1",
-                     [](double v) { return v > 0 && v < 1; }, false);
-    numbers.add_int(app, "--max-steps", max_steps,
-                    "dynamic: step limit per load case; nonlinear: iteration limit per solve",
-                    "integer >= 1000", 1000, INT_MAX, false);
-    app.add_option("--load-cases", load_cases, "paper or all")
-        ->check(CLI::IsMember({"paper", "all"}))
-        ->capture_default_str();
-    app.add_option("--history", history_file, "dynamic: stress history CSV");
-    app.add_flag("-q,--quiet", quiet, "no progress on stderr");
-  }
-};
-
 // Parses args (without the program name) as qrl-stiffness does; checks the rules above.
 inline CliOutcome check_cli_arguments(const std::vector<std::string>& args) {
-  StiffnessCli cli;
+  qrl::internal::StiffnessCommandLine cli;
   auto& [lattice, solver, numbers, network_file, write_network, json_file, components, solver_name,
          method, load_cases, history_file, write_lammps, write_xyz, write_vtk, strain, tol,
          max_steps, realizations, threads, mass, quiet, app] = cli;
@@ -129,9 +62,7 @@ inline CliOutcome check_cli_arguments(const std::vector<std::string>& args) {
 
   // The checks after parsing, in the tool's order (the file options' only look at the file system).
   try {
-    qrl::internal::check_file_options(app, {"--network"},
-                                      {"--json", "--write-network", "--write-lammps", "--write-xyz",
-                                       "--write-vtk", "--history"});
+    cli.check_files();
     try {
       numbers.convert();
     } catch (const qrl::InvalidInput& e) {
@@ -162,7 +93,7 @@ inline CliOutcome check_cli_arguments(const std::vector<std::string>& args) {
   }
 
   // Accepted: every value in its range.
-  require(lattice.cells >= 1 && lattice.cells <= 100000, "cells out of range");
+  require(lattice.cells >= 1 && lattice.cells <= qrl::internal::kMaxCells, "cells out of range");
   require(std::isfinite(lattice.kdev) && lattice.kdev >= 0 && lattice.kdev < 1, "kdev out of range");
   require(std::isfinite(lattice.a_cut) && lattice.a_cut > 0, "acut out of range");
   require(std::isfinite(lattice.c_L) && lattice.c_L > 0, "cL out of range");

@@ -1,0 +1,91 @@
+#include "app/stiffness_options.hpp"
+
+#include <climits>
+#include <cmath>
+
+#include "app/output_paths.hpp"
+#include "app/resources.hpp"
+
+namespace qrl::internal {
+
+StiffnessCommandLine::StiffnessCommandLine() {
+  app.set_help_flag("-h,--help", "Print this help and exit");
+  numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
+                  kCellsAllowed, 1, kMaxCells, true);
+  numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
+                   "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
+  numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
+  numbers.add_real(app, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", "1e-50 <= cL <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
+  numbers.add_real(app, "--d", lattice.d, "nearest-neighbour distance d (length unit)", "1e-50 <= d <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
+  numbers.add_real(app, "--mass", mass, "particle mass m (dynamic method)", "mass > 0", [](double v) { return v > 0; }, false);
+  numbers.add_real(app, "--cphi0", lattice.c_phi0,
+                   "angular stiffness c_phi0, in units of cL*d^2 (0: no angle springs)",
+                   "-1e8 <= cphi0 <= 1e8", [](double v) { return std::abs(v) <= 1e8; }, true);
+  numbers.add_real(app, "--lmin", lattice.L_min,
+                   "angle springs on triangles with all sides in (lmin, acut), in units of d",
+                   "0 <= lmin <= acut", [](double v) { return v >= 0; }, true);
+  numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r)", true);
+  numbers.add_int(app, "--realizations", realizations, "number of realizations", "integer >= 1",
+                  1, 1000000, true);
+  numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)", "integer >= 0", 0,
+                  4096, false);
+  numbers.add_real(app, "--cg-tol", solver.cg_tolerance,
+                   "CG relative residual tolerance; the promised relative error of C is 100*tol^2 (estimated for every result, exit 4 when not met)", "0 < cg-tol < 1", [](double v) { return v > 0 && v < 1; }, false);
+  app.add_option("--network", network_file,
+                 "read the network from FILE (qrl-network v1) instead of generating one");
+  app.add_option("--write-network", write_network,
+                 "write the network (realization 0) to FILE in qrl-network v1");
+  app.add_option("--write-lammps", write_lammps,
+                 "write the network (realization 0) to FILE as a LAMMPS data file (atom_style "
+                 "angle, or bond without angle springs; bond/angle_style harmonic; mass --mass)");
+  app.add_option("--write-xyz", write_xyz,
+                 "write the particles (realization 0) to FILE as extended XYZ (OVITO), with "
+                 "their coordination");
+  app.add_option("--write-vtk", write_vtk,
+                 "write the network (realization 0) to FILE as legacy VTK POLYDATA (a line per "
+                 "bond; bonds across the boundary end at an extra image point)");
+  app.add_option("--json", json_file, "write the results as JSON to FILE");
+  app.add_option("--components", components,
+                 "all: the full 6x6 C, C11 C12 C44 its cubic averages; cubic: only the paper's "
+                 "C11 = C_11, C12 = (C_21 + C_31)/2, C44 = C_66 (strains e11, e22+e33, e12), every "
+                 "other entry of C and the Voigt/Reuss/Hill moduli and A_U null")
+      ->check(CLI::IsMember({"all", "cubic"}))
+      ->capture_default_str();
+  app.add_option("--solver", solver_name,
+                 "linear solver: auto (CG; CHOLMOD below 3000 unknowns, and up to 60000 "
+                 "unknowns when some stiffness is negative, to prove stability), cholmod, cg")
+      ->check(CLI::IsMember({"auto", "cholmod", "cg"}))
+      ->capture_default_str();
+  app.add_option("--method", method,
+                 "static: exact linear response; dynamic: the paper's leapfrog relaxation with "
+                 "friction; nonlinear: Ceres minimisation at +-strain, central differences")
+      ->check(CLI::IsMember({"static", "dynamic", "nonlinear"}))
+      ->capture_default_str();
+  numbers.add_real(app, "--strain", strain, "dynamic, nonlinear: applied strain eps",
+                   "0 < strain <= 0.1", [](double v) { return v > 0 && v <= 0.1; }, false);
+  numbers.add_real(app, "--tol", tol,
+                   "dynamic: relative change of the stress over the last 1000 steps; nonlinear: "
+                   "residual force relative to the initial one (default there 1e-10)",
+                   "0 < tol < 1", [](double v) { return v > 0 && v < 1; }, false);
+  numbers.add_int(app, "--max-steps", max_steps,
+                  "dynamic: step limit per load case; nonlinear: iteration limit per solve",
+                  "integer >= 1000", 1000, INT_MAX, false);
+  app.add_option("--load-cases", load_cases,
+                 "dynamic, nonlinear: paper (strains e11 and e12: columns 1 and 6 of C as "
+                 "measured, the others null; C11 = C_11, C12 = (C_21 + C_31)/2, C44 = C_66; "
+                 "Voigt/Reuss/Hill moduli and A_U null) or all (six strains, full C, C11 C12 C44 "
+                 "its cubic averages)")
+      ->check(CLI::IsMember({"paper", "all"}))
+      ->capture_default_str();
+  app.add_option("--history", history_file,
+                 "dynamic: write the stress against time (CSV, every 100 steps) to FILE");
+  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+}
+
+void StiffnessCommandLine::check_files() const {
+  check_file_options(app, {"--network"},
+                     {"--json", "--write-network", "--write-lammps", "--write-xyz", "--write-vtk",
+                      "--history"});
+}
+
+}  // namespace qrl::internal
