@@ -15,6 +15,7 @@
 #include "app/atomic_file.hpp"
 #include "app/blas_startup.hpp"
 #include "app/cli_numbers.hpp"
+#include "app/option_groups.hpp"
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
 #include "app/tool_main.hpp"
@@ -61,8 +62,7 @@ int run(int argc, char** argv) {
   numbers.add_uint64(app, "--seed", o.lattice.seed, "random seed; realization r uses (seed, r)", false);
   numbers.add_int(app, "--realizations", o.realizations, "number of realizations", "integer >= 1",
                   1, 1000000, false);
-  numbers.add_int(app, "--threads", o.threads, "threads in all, BLAS and OpenMP included (0: all cores)",
-                  "integer >= 0", 0, 4096, false);
+  qrl::internal::add_threads_option(app, numbers, o.threads);
   app.add_flag("--find-kdev", o.find_kdev,
                "find k_dev with eta = 1 by a root find (no angle springs) in [--kdev-lower, --kdev-upper]");
   numbers.add_real(app, "--kdev-lower", o.kdev_lower, "lower end of the k_dev bracket",
@@ -82,9 +82,7 @@ int run(int argc, char** argv) {
                    [](double v) { return v > 0 && v < 1; }, false);
   numbers.add_real(app, "--nu-tol", o.nu_tolerance, "stop when |nu - target| <= this",
                    "0 < nu-tol < 0.1", [](double v) { return v > 0 && v < 0.1; }, false);
-  numbers.add_real(app, "--cg-tol", o.solver.cg_tolerance,
-                   "CG relative residual tolerance; the promised relative error of C is 100*tol^2 (estimated for every result, exit 4 when not met)", "0 < cg-tol < 1",
-                   [](double v) { return v > 0 && v < 1; }, false);
+  qrl::internal::add_cg_tol_option(app, numbers, o.solver);
   app.add_option("--components", components,
                  "all: the full 6x6 C; cubic: only the e11 and e12 columns (faster, more scatter)")
       ->check(CLI::IsMember({"all", "cubic"}))

@@ -20,6 +20,7 @@
 #include "app/child_process.hpp"
 #include "app/cli_numbers.hpp"
 #include "app/gnuplot.hpp"
+#include "app/option_groups.hpp"
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
 #include "app/sweep_plot.hpp"
@@ -112,37 +113,24 @@ int run(int argc, char** argv) {
                  "START:STOP:STEP, STOP included (STEP < 0 sweeps downwards), e.g. 0:0.9:0.05");
   app.add_option("--values", values_text,
                  "comma-separated values, merged with --range (e.g. finer points near a crossing)");
-  numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
-                  qrl::internal::kCellsAllowed, 1, qrl::internal::kMaxCells, true);
-  numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
-                   "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
-  numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
+  qrl::internal::add_lattice_size_options(app, numbers, lattice);
   numbers.add_real(app, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", "cL > 0", [](double v) { return v > 0; }, true);
   numbers.add_real(app, "--d", lattice.d, "nearest-neighbour distance d (length unit)", "d > 0", [](double v) { return v > 0; }, true);
   numbers.add_real(app, "--cphi0", lattice.c_phi0,
                    "angular stiffness c_phi0, in units of cL*d^2 (0: no angle springs)",
                    "any finite real", [](double) { return true; }, true);
-  numbers.add_real(app, "--lmin", lattice.L_min,
-                   "angle springs on triangles with all sides in (lmin, acut), in units of d",
-                   "0 <= lmin <= acut", [](double v) { return v >= 0; }, true);
+  qrl::internal::add_lmin_option(app, numbers, lattice);
   numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r), at every value", true);
   numbers.add_int(app, "--realizations", realizations, "realizations at each value", "integer >= 1",
                   1, 1000000, true);
-  numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)",
-                  "integer >= 0", 0, 4096, false);
-  numbers.add_real(app, "--cg-tol", solver.cg_tolerance,
-                   "CG relative residual tolerance; the promised relative error of C is 100*tol^2 (estimated for every result, exit 4 when not met)", "0 < cg-tol < 1",
-                   [](double v) { return v > 0 && v < 1; }, false);
+  qrl::internal::add_threads_option(app, numbers, threads);
+  qrl::internal::add_cg_tol_option(app, numbers, solver);
   app.add_option("--components", components,
                  "all: the full 6x6 C; cubic: only the e11 and e12 columns (C11, C12, C44; about "
                  "3x faster, enough for eta and nu of a lattice cubic on average)")
       ->check(CLI::IsMember({"all", "cubic"}))
       ->capture_default_str();
-  app.add_option("--solver", solver_name,
-                 "linear solver: auto (CG; CHOLMOD below 3000 unknowns, and up to 60000 "
-                 "unknowns when some stiffness is negative, to prove stability), cholmod, cg")
-      ->check(CLI::IsMember({"auto", "cholmod", "cg"}))
-      ->capture_default_str();
+  qrl::internal::add_solver_option(app, solver_name);
   app.add_flag("--stop-on-unstable", stop_on_unstable,
                "stop after the first value whose lattice is unstable (or whose solver fails)");
   app.add_option("--csv", csv_file, "write the sweep as CSV to FILE (default: to stdout)");

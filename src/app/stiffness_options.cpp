@@ -3,34 +3,26 @@
 #include <climits>
 #include <cmath>
 
+#include "app/option_groups.hpp"
 #include "app/output_paths.hpp"
-#include "app/resources.hpp"
 
 namespace qrl::internal {
 
 StiffnessCommandLine::StiffnessCommandLine() {
   app.set_help_flag("-h,--help", "Print this help and exit");
-  numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
-                  kCellsAllowed, 1, kMaxCells, true);
-  numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
-                   "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
-  numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
+  add_lattice_size_options(app, numbers, lattice);
   numbers.add_real(app, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", "1e-50 <= cL <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
   numbers.add_real(app, "--d", lattice.d, "nearest-neighbour distance d (length unit)", "1e-50 <= d <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
   numbers.add_real(app, "--mass", mass, "particle mass m (dynamic method)", "mass > 0", [](double v) { return v > 0; }, false);
   numbers.add_real(app, "--cphi0", lattice.c_phi0,
                    "angular stiffness c_phi0, in units of cL*d^2 (0: no angle springs)",
                    "-1e8 <= cphi0 <= 1e8", [](double v) { return std::abs(v) <= 1e8; }, true);
-  numbers.add_real(app, "--lmin", lattice.L_min,
-                   "angle springs on triangles with all sides in (lmin, acut), in units of d",
-                   "0 <= lmin <= acut", [](double v) { return v >= 0; }, true);
+  add_lmin_option(app, numbers, lattice);
   numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r)", true);
   numbers.add_int(app, "--realizations", realizations, "number of realizations", "integer >= 1",
                   1, 1000000, true);
-  numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)", "integer >= 0", 0,
-                  4096, false);
-  numbers.add_real(app, "--cg-tol", solver.cg_tolerance,
-                   "CG relative residual tolerance; the promised relative error of C is 100*tol^2 (estimated for every result, exit 4 when not met)", "0 < cg-tol < 1", [](double v) { return v > 0 && v < 1; }, false);
+  add_threads_option(app, numbers, threads);
+  add_cg_tol_option(app, numbers, solver);
   app.add_option("--network", network_file,
                  "read the network from FILE (qrl-network v1) instead of generating one");
   app.add_option("--write-network", write_network,
@@ -51,11 +43,7 @@ StiffnessCommandLine::StiffnessCommandLine() {
                  "other entry of C and the Voigt/Reuss/Hill moduli and A_U null")
       ->check(CLI::IsMember({"all", "cubic"}))
       ->capture_default_str();
-  app.add_option("--solver", solver_name,
-                 "linear solver: auto (CG; CHOLMOD below 3000 unknowns, and up to 60000 "
-                 "unknowns when some stiffness is negative, to prove stability), cholmod, cg")
-      ->check(CLI::IsMember({"auto", "cholmod", "cg"}))
-      ->capture_default_str();
+  add_solver_option(app, solver_name);
   app.add_option("--method", method,
                  "static: exact linear response; dynamic: the paper's leapfrog relaxation with "
                  "friction; nonlinear: Ceres minimisation at +-strain, central differences")

@@ -1,0 +1,40 @@
+#include "app/option_groups.hpp"
+
+#include "app/resources.hpp"
+
+namespace qrl::internal {
+
+void add_lattice_size_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
+  numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
+                  kCellsAllowed, 1, kMaxCells, true);
+  numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
+                   "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
+  numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
+}
+
+void add_lmin_option(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
+  numbers.add_real(app, "--lmin", lattice.L_min,
+                   "angle springs on triangles with all sides in (lmin, acut), in units of d",
+                   "0 <= lmin <= acut", [](double v) { return v >= 0; }, true);
+}
+
+void add_threads_option(CLI::App& app, NumberOptions& numbers, int& threads) {
+  numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)",
+                  "integer >= 0", 0, 4096, false);
+}
+
+void add_cg_tol_option(CLI::App& app, NumberOptions& numbers, StaticOptions& solver) {
+  numbers.add_real(app, "--cg-tol", solver.cg_tolerance,
+                   "CG relative residual tolerance; the promised relative error of C is 100*tol^2 (estimated for every result, exit 4 when not met)", "0 < cg-tol < 1",
+                   [](double v) { return v > 0 && v < 1; }, false);
+}
+
+void add_solver_option(CLI::App& app, std::string& solver_name) {
+  app.add_option("--solver", solver_name,
+                 "linear solver: auto (CG; CHOLMOD below 3000 unknowns, and up to 60000 "
+                 "unknowns when some stiffness is negative, to prove stability), cholmod, cg")
+      ->check(CLI::IsMember({"auto", "cholmod", "cg"}))
+      ->capture_default_str();
+}
+
+}  // namespace qrl::internal

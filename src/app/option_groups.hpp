@@ -1,0 +1,25 @@
+#pragma once
+// Options that several tools declare alike, each declared here once so that their help, default
+// display and allowed range read the same in every tool that has them. A tool adds them where they
+// stand in its --help (CLI11 lists options in the order they are added).
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "app/cli_numbers.hpp"
+#include "qrl/lattice.hpp"
+#include "qrl/stiffness.hpp"
+
+namespace qrl::internal {
+
+// --cells, --kdev, --acut of a generated lattice (generator options: refused with --network).
+void add_lattice_size_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice);
+// --lmin, the lower bound of the angle-spring triangles (a generator option).
+void add_lmin_option(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice);
+// --threads: threads in all (0: all cores).
+void add_threads_option(CLI::App& app, NumberOptions& numbers, int& threads);
+// --cg-tol: CG's relative residual tolerance, with the accuracy it promises.
+void add_cg_tol_option(CLI::App& app, NumberOptions& numbers, StaticOptions& solver);
+// --solver: auto, cholmod or cg.
+void add_solver_option(CLI::App& app, std::string& solver_name);
+
+}  // namespace qrl::internal
