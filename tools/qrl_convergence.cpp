@@ -64,14 +64,14 @@
 #include <utility>
 #include <vector>
 
-#include "io/atomic_file.hpp"
-#include "io/blas_startup.hpp"
-#include "io/child_process.hpp"
-#include "io/cli_numbers.hpp"
-#include "io/gnuplot.hpp"
-#include "io/output_paths.hpp"
-#include "io/resources.hpp"
-#include "io/tool_main.hpp"
+#include "app/atomic_file.hpp"
+#include "app/blas_startup.hpp"
+#include "app/child_process.hpp"
+#include "app/cli_numbers.hpp"
+#include "app/gnuplot.hpp"
+#include "app/output_paths.hpp"
+#include "app/resources.hpp"
+#include "app/tool_main.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -251,7 +251,7 @@ double fastest_below(const std::vector<const Row*>& rows, double threshold, bool
   return t;
 }
 
-// Renders the plot with gnuplot (io/gnuplot.hpp: every text quoted, no shell), then writes the
+// Renders the plot with gnuplot (app/gnuplot.hpp: every text quoted, no shell), then writes the
 // PNG through write_file_atomically. Throws qrl::Error when gnuplot fails.
 void render_png(const std::string& png, const std::vector<std::string>& series_names,
                 const std::vector<std::vector<const Row*>>& series, double reference_wall,
@@ -471,14 +471,9 @@ int run(int argc, char** argv) {
                  "redraw --png from the CSV of an earlier run (nothing is computed)");
   app.add_option("--png", png, "write the log-log plot as PNG to FILE (gnuplot)");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "qrl-convergence: " << e.what() << " (see --help)\n";
-    return 2;
-  }
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-convergence",
+                                                          qrl::internal::kSeeHelp))
+    return *stop;
   qrl::internal::check_file_options(app, {"--from-csv"}, {"--csv", "--png"});
   numbers.convert();
   qrl::internal::settle_default_lmin(p, app.count("--lmin") > 0, p.a_cut, p.c_phi0 != 0);

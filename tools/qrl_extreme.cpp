@@ -30,12 +30,13 @@
 #include <string>
 #include <vector>
 
-#include "io/atomic_file.hpp"
-#include "io/blas_startup.hpp"
-#include "io/cli_numbers.hpp"
-#include "io/output_paths.hpp"
-#include "io/resources.hpp"
-#include "io/tool_main.hpp"
+#include "app/atomic_file.hpp"
+#include "app/blas_startup.hpp"
+#include "app/cli_numbers.hpp"
+#include "app/output_paths.hpp"
+#include "app/resources.hpp"
+#include "app/tool_main.hpp"
+#include "network/network_transform.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -797,14 +798,9 @@ int run(int argc, char** argv) {
   app.add_option("--bisect-cells", bisect_list, "comma-separated N for the stability bisection")->capture_default_str();
   app.add_option("--markdown", markdown_file, "write the report to FILE");
   app.add_flag("-q,--quiet", ctx.quiet, "no progress on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "qrl-extreme: " << e.what() << " (see --help)\n";
-    return 2;
-  }
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-extreme",
+                                                          qrl::internal::kSeeHelp))
+    return *stop;
   qrl::internal::check_file_options(app, {}, {"--markdown"});
   numbers.convert();
   std::vector<int> bisect_cells;

@@ -1,11 +1,11 @@
-#include "io/tool_main.hpp"
+#include "app/tool_main.hpp"
 
 #include <exception>
 #include <iostream>
 #include <new>
 
-#include "io/atomic_file.hpp"
-#include "io/resources.hpp"
+#include "app/atomic_file.hpp"
+#include "app/resources.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -30,6 +30,19 @@ int tool_main(const char* name, int (*run)(int, char**), int argc, char** argv) 
     std::cerr << name << ": error: " << e.what() << "\n";
     return 1;
   }
+}
+
+std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, const char* name,
+                                      const char* see) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << name << ": " << e.what() << " (" << see << ")\n";
+    return 2;
+  }
+  return std::nullopt;
 }
 
 }  // namespace qrl::internal
