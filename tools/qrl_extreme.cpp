@@ -7,7 +7,7 @@
 //   CG        static CG at tolerance 1e-12 against the CHOLMOD answer;
 //   NL        the nonlinear path (Ceres at ±1e-4: least squares for non-negative stiffnesses,
 //             LBFGS otherwise), O(ε²) ≈ 1e-8 plus the minimiser's tolerance;
-//   exact     the closed form of the perfect FCC (SPEC §7), or the exact scaling law of C.
+//   exact     the closed form of the perfect FCC (conventions §7), or the exact scaling law of C.
 // A case is "accurate" when static succeeded and every check agrees within its bound (stated in
 // the report), "refused" when static threw (the message is shown), and "WRONG" when static
 // succeeded but a check disagrees: solved silently wrong, a bug.
@@ -353,7 +353,7 @@ void kdev_cases(const Context& ctx, std::vector<Outcome>& out) {
     const qrl::Network net = qrl::make_quasi_random_network(lattice(ctx, kdev), 0);
     Outcome o = accurate_case(ctx, "k_dev", fmt::format("k_dev = {:g}", kdev), net);
     if (o.outcome != "refused" && kdev < 1e-6) {
-      // The perfect FCC (SPEC §7); at k_dev = 1e-9 the Born term moves by O(k_dev).
+      // The perfect FCC (conventions §7); at k_dev = 1e-9 the Born term moves by O(k_dev).
       const double C11 = std::sqrt(2.0) + 2.0 + 2.0 * std::sqrt(6.0);
       const double C12 = std::sqrt(2.0) / 2.0 + std::sqrt(6.0);
       qrl::Matrix6d exact = qrl::Matrix6d::Zero();
@@ -647,7 +647,7 @@ std::string markdown(const Context& ctx, const std::vector<Outcome>& rows,
         "largest relative residual force of the minimisations (a residual force f, relative to "
         "the force at the affine start, which is ∝ B − C, moves the stress by ≲ f·B/C); 1e-7 "
         "covers the O(ε⁴) remainder.\n"
-     << "- **exact** — the closed form of the perfect FCC (SPEC §7); **scaling** — C·d/c_L against "
+     << "- **exact** — the closed form of the perfect FCC (conventions §7); **scaling** — C·d/c_L against "
         "the unscaled lattice (static), **NL scaling** (nonlinear LBFGS), **dyn scaling** "
         "(dynamic relaxation, one-sided ε = 1e-4, paper's dt and friction).\n\n"
      << "Outcome: **accurate** = static succeeded and every check is within its bound; "

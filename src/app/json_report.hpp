@@ -1,5 +1,5 @@
 #pragma once
-// The JSON result of SPEC §6.
+// The JSON result of conventions §6.
 #include <nlohmann/json.hpp>
 #include <string>
 

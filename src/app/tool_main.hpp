@@ -1,6 +1,6 @@
 #pragma once
 // The main() of every qrl tool: the shared signal handler (temporaries, plot folder, children),
-// then run(argc, argv), with the exit codes of SPEC §5: 2 invalid input, 3 unstable or floppy,
+// then run(argc, argv), with the README's exit codes: 2 invalid input, 3 unstable or floppy,
 // 4 a solver did not converge or missed its promised accuracy, 1 out of memory or any other
 // failure; each message prefixed with the tool's name.
 #include <CLI/CLI.hpp>
