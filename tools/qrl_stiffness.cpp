@@ -24,13 +24,11 @@
 #include "app/stiffness_options.hpp"
 #include "app/table.hpp"
 #include "app/tool_main.hpp"
-#include "io/export_lammps.hpp"
-#include "io/export_vtk.hpp"
-#include "io/export_xyz.hpp"
 #include "io/network_file.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/ensemble.hpp"
 #include "qrl/error.hpp"
+#include "qrl/export.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/network_io.hpp"
 
@@ -295,11 +293,11 @@ int run(int argc, char** argv) {
   if (!cli.write_network.empty())
     qrl::internal::write_file_atomically(cli.write_network, [&](std::ostream& out) { qrl::write_network(out, first); });
   if (!cli.write_lammps.empty())
-    qrl::internal::write_file_atomically(cli.write_lammps, [&](std::ostream& out) { qrl::internal::write_lammps_data(out, first, cli.mass); });
+    qrl::internal::write_file_atomically(cli.write_lammps, [&](std::ostream& out) { qrl::write_lammps_data(out, first, cli.mass); });
   if (!cli.write_xyz.empty())
-    qrl::internal::write_file_atomically(cli.write_xyz, [&](std::ostream& out) { qrl::internal::write_extended_xyz(out, first); });
+    qrl::internal::write_file_atomically(cli.write_xyz, [&](std::ostream& out) { qrl::write_extended_xyz(out, first); });
   if (!cli.write_vtk.empty())
-    qrl::internal::write_file_atomically(cli.write_vtk, [&](std::ostream& out) { qrl::internal::write_vtk(out, first); });
+    qrl::internal::write_file_atomically(cli.write_vtk, [&](std::ostream& out) { qrl::write_vtk(out, first); });
   return 0;
 }
 

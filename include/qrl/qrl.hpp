@@ -6,6 +6,7 @@
 //   stiffness      the static stiffness C with its error estimate
 //   cross_checks   the dynamic and nonlinear (Ceres) routes to C
 //   elasticity     moduli of a 6×6 C (Voigt, Reuss, Hill, cubic constants, anisotropy)
+//   export         the network as a LAMMPS data file, extended XYZ, legacy VTK
 //   ensemble       many realizations in parallel; sweep and calibration: studies over parameters
 //   error          the exceptions qrl throws
 //   version        this qrl's version
@@ -14,6 +15,7 @@
 #include "qrl/elasticity.hpp"
 #include "qrl/ensemble.hpp"
 #include "qrl/error.hpp"
+#include "qrl/export.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/network.hpp"
 #include "qrl/network_io.hpp"

@@ -1,4 +1,4 @@
-// LAMMPS data file writer; the conventions are in export_lammps.hpp.
+// LAMMPS data file writer; the conventions are in qrl/export.hpp.
 #include "io/export_lammps.hpp"
 
 #include <cmath>
@@ -10,6 +10,7 @@
 
 #include "io/export_common.hpp"
 #include "qrl/error.hpp"
+#include "qrl/export.hpp"
 
 namespace qrl::internal {
 namespace {
@@ -59,6 +60,14 @@ double lammps_degrees(double theta0_radians) {
   }
   return best;
 }
+
+}  // namespace qrl::internal
+
+namespace qrl {
+
+using internal::lammps_degrees;
+using internal::TypeTable;
+namespace exporting = internal::exporting;
 
 LammpsExportCounts write_lammps_data(std::ostream& out, const Network& network, double mass) {
   validate(network);
@@ -123,4 +132,4 @@ LammpsExportCounts write_lammps_data(std::ostream& out, const Network& network, 
   return {static_cast<long>(bond_types.entries().size()), static_cast<long>(angle_types.entries().size())};
 }
 
-}  // namespace qrl::internal
+}  // namespace qrl

@@ -1,12 +1,14 @@
 // Legacy VTK POLYDATA writer; the layout (image points for bonds across the boundary) is
-// described in export_vtk.hpp.
-#include "io/export_vtk.hpp"
+// described in qrl/export.hpp.
+#include "qrl/export.hpp"
 
 #include <vector>
 
 #include "io/export_common.hpp"
 
-namespace qrl::internal {
+namespace qrl {
+
+namespace exporting = internal::exporting;
 
 VtkExportCounts write_vtk(std::ostream& out, const Network& network) {
   validate(network);
@@ -63,4 +65,4 @@ VtkExportCounts write_vtk(std::ostream& out, const Network& network) {
   return {points, static_cast<int>(images.size())};
 }
 
-}  // namespace qrl::internal
+}  // namespace qrl

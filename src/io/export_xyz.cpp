@@ -1,11 +1,13 @@
-// Extended XYZ writer; the format is described in export_xyz.hpp.
-#include "io/export_xyz.hpp"
+// Extended XYZ writer; the format is described in qrl/export.hpp.
+#include "qrl/export.hpp"
 
 #include <vector>
 
 #include "io/export_common.hpp"
 
-namespace qrl::internal {
+namespace qrl {
+
+namespace exporting = internal::exporting;
 
 void write_extended_xyz(std::ostream& out, const Network& network, bool coordination) {
   validate(network);
@@ -26,4 +28,4 @@ void write_extended_xyz(std::ostream& out, const Network& network, bool coordina
   w.flush();
 }
 
-}  // namespace qrl::internal
+}  // namespace qrl

@@ -19,8 +19,7 @@
 #include <vector>
 
 #include "io/export_lammps.hpp"
-#include "io/export_vtk.hpp"
-#include "io/export_xyz.hpp"
+#include "qrl/export.hpp"
 #include "mechanics/energy.hpp"
 #include "mechanics/random_network.hpp"
 #include "mechanics/spring_system.hpp"
@@ -176,7 +175,7 @@ EnergyForces lammps_energy(const LammpsData& data, const std::vector<Eigen::Vect
 
 std::string lammps_text(const qrl::Network& network, double mass = 1.0) {
   std::ostringstream out;
-  qrl::internal::write_lammps_data(out, network, mass);
+  qrl::write_lammps_data(out, network, mass);
   return out.str();
 }
 
@@ -390,14 +389,14 @@ TEST(LammpsExport, DegreesRoundTripThroughLammpsConversion) {
 TEST(LammpsExport, RefusesBadMassAndInvalidNetwork) {
   const qrl::Network network = quasi_random(0.67, 0.0);
   std::ostringstream out;
-  EXPECT_THROW(qrl::internal::write_lammps_data(out, network, 0.0), qrl::InvalidInput);
-  EXPECT_THROW(qrl::internal::write_lammps_data(out, network, std::nan("")), qrl::InvalidInput);
+  EXPECT_THROW(qrl::write_lammps_data(out, network, 0.0), qrl::InvalidInput);
+  EXPECT_THROW(qrl::write_lammps_data(out, network, std::nan("")), qrl::InvalidInput);
   qrl::Network bad(Eigen::Vector3d(4, 4, 4));
   bad.add_particle({0, 0, 0});
   bad.add_bond(0, 1, 1.0, 1.0);  // index out of range
-  EXPECT_THROW(qrl::internal::write_lammps_data(out, bad), qrl::InvalidInput);
-  EXPECT_THROW(qrl::internal::write_extended_xyz(out, bad), qrl::InvalidInput);
-  EXPECT_THROW(qrl::internal::write_vtk(out, bad), qrl::InvalidInput);
+  EXPECT_THROW(qrl::write_lammps_data(out, bad), qrl::InvalidInput);
+  EXPECT_THROW(qrl::write_extended_xyz(out, bad), qrl::InvalidInput);
+  EXPECT_THROW(qrl::write_vtk(out, bad), qrl::InvalidInput);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -405,7 +404,7 @@ TEST(LammpsExport, RefusesBadMassAndInvalidNetwork) {
 TEST(XyzExport, ParticlesLatticeAndCoordination) {
   const qrl::Network network = quasi_random(0.67, 0.0);
   std::ostringstream out;
-  qrl::internal::write_extended_xyz(out, network);
+  qrl::write_extended_xyz(out, network);
   std::istringstream in(out.str());
   std::string line;
   std::getline(in, line);
@@ -431,7 +430,7 @@ TEST(XyzExport, ParticlesLatticeAndCoordination) {
   EXPECT_FALSE(std::getline(in, line) && !words(line).empty());
 
   std::ostringstream plain;
-  qrl::internal::write_extended_xyz(plain, network, false);
+  qrl::write_extended_xyz(plain, network, false);
   EXPECT_NE(plain.str().find("Properties=species:S:1:pos:R:3 pbc"), std::string::npos);
 }
 
@@ -445,7 +444,7 @@ TEST(VtkExport, EveryBondIsALineOfItsLength) {
   options.seed = 9;
   const qrl::Network network = qrl::test::translated(qrl::test::random_network(options), {2.1, 0.3, 4.4});
   std::ostringstream out;
-  const auto counts = qrl::internal::write_vtk(out, network);
+  const auto counts = qrl::write_vtk(out, network);
 
   std::istringstream in(out.str());
   std::string line;
@@ -524,8 +523,8 @@ TEST(ExportCli, WritesRealizationZero) {
   EXPECT_EQ(qrl::read_network_file(dir + "/n.net"), network);
   EXPECT_EQ(slurp(dir + "/n.data"), lammps_text(network, 2.0));
   std::ostringstream xyz, vtk;
-  qrl::internal::write_extended_xyz(xyz, network);
-  qrl::internal::write_vtk(vtk, network);
+  qrl::write_extended_xyz(xyz, network);
+  qrl::write_vtk(vtk, network);
   EXPECT_EQ(slurp(dir + "/n.xyz"), xyz.str());
   EXPECT_EQ(slurp(dir + "/n.vtk"), vtk.str());
   std::system(("rm -rf '" + dir + "'").c_str());

@@ -78,6 +78,7 @@ class PackageInstall : public ::testing::Test {
               0)
         << slurp(log);
     for (const char* file : {"/include/qrl/network.hpp", "/include/qrl/stiffness.hpp",
+                             "/include/qrl/export.hpp", "/include/qrl/qrl.hpp",
                              "/lib/cmake/qrl/qrlConfig.cmake", "/lib/cmake/qrl/qrlConfigVersion.cmake",
                              "/lib/cmake/qrl/qrlTargets.cmake", "/lib/pkgconfig/qrl.pc",
                              "/lib/libqrl_stiffness.a"})

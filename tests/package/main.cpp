@@ -5,15 +5,21 @@
 //
 // Prints C (6×6, Voigt 11 22 33 23 13 12, %.17g) one row per line after "C =", and the cubic
 // moduli. With perturbation 0 it also checks C against the exact Born values
-// (C11 = k1 + 2 k2, C12 = C44 = k2) and exits 1 if they differ by more than 1e-12.
+// (C11 = k1 + 2 k2, C12 = C44 = k2) and exits 1 if they differ by more than 1e-12. It also writes
+// the network as extended XYZ (qrl/export.hpp) into memory and exits 1 unless that has one line
+// per particle after the two header lines.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <sstream>
+#include <string>
 
 #include "perturbed_cubic.hpp"
 #include "qrl/elasticity.hpp"
 #include "qrl/error.hpp"
+#include "qrl/export.hpp"
 #include "qrl/network.hpp"
 #include "qrl/stiffness.hpp"
 
@@ -26,6 +32,12 @@ int main(int argc, char** argv) {
     qrl::validate(network);
     std::printf("perturbed simple cubic: n = %d, perturbation %g, %d particles, %zu bonds\n", p.n,
                 p.perturbation, network.particle_count(), network.bonds().size());
+    std::ostringstream xyz;
+    qrl::write_extended_xyz(xyz, network);
+    const std::string text = xyz.str();
+    const long lines = static_cast<long>(std::count(text.begin(), text.end(), '\n'));
+    std::printf("extended XYZ: %ld lines\n", lines);
+    if (lines != network.particle_count() + 2) return 1;
     qrl::StaticOptions options;
     options.solver = qrl::LinearSolver::cholmod;
     const qrl::StiffnessResult result = qrl::static_stiffness(network, options);
