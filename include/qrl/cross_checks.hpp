@@ -80,6 +80,10 @@ struct DynamicOptions {
   std::function<void(const DynamicCheckpoint&)> checkpoint;
   // One-line progress messages (about every 10000 steps and at the end of each run); may be empty.
   std::function<void(const std::string&)> progress;
+
+  // Checked by dynamic_stiffness before any work (as StaticOptions::is_valid): false, with what
+  // is out of range and the allowed range in *why (when given).
+  bool is_valid(std::string* why = nullptr) const;
 };
 
 struct DynamicRun {
@@ -155,6 +159,10 @@ struct NonlinearOptions {
   int max_iterations = 200000;
   int lbfgs_rank = 20;
   std::function<void(const std::string&)> progress;  // may be empty
+
+  // Checked by nonlinear_stiffness before any work (as StaticOptions::is_valid): false, with what
+  // is out of range and the allowed range in *why (when given).
+  bool is_valid(std::string* why = nullptr) const;
 };
 
 struct NonlinearSolve {

@@ -5,18 +5,14 @@
 #include <sstream>
 #include <utility>
 
+#include "common/text.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
 
 namespace {
 
-std::string text(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
+std::string text(double v) { return significant(v, 10); }
 
 }  // namespace
 

@@ -10,15 +10,13 @@
 #include <mutex>
 #include <string>
 
+#include "common/text.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // A non-owning CHOLMOD view of an Eigen compressed column-major matrix (upper triangle stored).
 cholmod_sparse view_upper(const Eigen::SparseMatrix<double>& m) {

@@ -12,6 +12,7 @@
 #include "mechanics/spring_terms.hpp"
 #include "network/disjoint_sets.hpp"
 #include "network/network_source.hpp"
+#include "common/text.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -77,12 +78,7 @@ void for_each_spring_gradient(const SpringSystem& system, F f) {
   }
 }
 
-std::string describe(double value) {
-  std::ostringstream out;
-  out.precision(15);
-  out << value;
-  return out.str();
-}
+std::string describe(double value) { return significant(value, 15); }
 
 // Calls f(p, q) for every pair of distinct particles a spring couples (a bond its two particles,
 // an angle spring all three).

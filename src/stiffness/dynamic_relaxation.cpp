@@ -10,6 +10,7 @@
 #include <string>
 
 #include "mechanics/energy.hpp"
+#include "common/text.hpp"
 #include "qrl/error.hpp"
 #include "stiffness/finite_strain.hpp"
 
@@ -17,18 +18,9 @@ namespace qrl::internal {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
-std::string describe(double v, int precision = 3) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
+std::string describe(double v, int precision = 3) { return significant(v, precision); }
 
 std::string load_name(int J, double strain) {
   return "e_" + std::to_string(J + 1) + " = " + describe(strain);
@@ -211,19 +203,8 @@ namespace qrl {
 DynamicResult dynamic_stiffness(const Network& network, const DynamicOptions& options) {
   using namespace internal;
   const auto start = Clock::now();
-  require_strain(options.strain, "dynamic_stiffness");
-  if (!(options.tolerance > 0 && options.tolerance < 1))
-    throw InvalidInput("dynamic_stiffness: tolerance must lie in (0, 1)");
-  if (options.window < 1 || options.max_steps < options.window || options.checkpoint_interval < 1)
-    throw InvalidInput("dynamic_stiffness: need window >= 1, max_steps >= window and "
-                       "checkpoint_interval >= 1");
-  if (!(options.mass > 0 && std::isfinite(options.mass)))
-    throw InvalidInput("dynamic_stiffness: the mass must be positive and finite");
-  if (!(options.friction_factor > 0 && options.time_step_factor > 0 &&
-        options.bond_stiffness >= 0 && options.dmin_over_d >= 0 && options.time_step >= 0 &&
-        options.friction >= 0))
-    throw InvalidInput("dynamic_stiffness: friction_factor and time_step_factor must be positive; "
-                       "bond_stiffness, dmin_over_d, time_step and friction >= 0 (0: default)");
+  std::string invalid;
+  if (!options.is_valid(&invalid)) throw InvalidInput("dynamic_stiffness: " + invalid);
   const SpringSystem system = prepare_cross_check(network, "dynamic_stiffness");
   const DynamicScales scales = resolve_scales(system, options);
 
@@ -259,6 +240,24 @@ DynamicResult dynamic_stiffness(const Network& network, const DynamicOptions& op
   result.C = assemble_stiffness(options.load_cases, result.columns, &result.asymmetry);
   result.wall_seconds = seconds_since(start);
   return result;
+}
+
+// What is out of range in o, and the allowed range; empty when nothing is.
+static std::string problem_of(const DynamicOptions& o) {
+  if (const std::string s = internal::strain_out_of_range(o.strain); !s.empty()) return s;
+  if (!(o.tolerance > 0 && o.tolerance < 1)) return "tolerance must lie in (0, 1)";
+  if (o.window < 1 || o.max_steps < o.window || o.checkpoint_interval < 1)
+    return "need window >= 1, max_steps >= window and checkpoint_interval >= 1";
+  if (!(o.mass > 0 && std::isfinite(o.mass))) return "the mass must be positive and finite";
+  if (!(o.friction_factor > 0 && o.time_step_factor > 0 && o.bond_stiffness >= 0 &&
+        o.dmin_over_d >= 0 && o.time_step >= 0 && o.friction >= 0))
+    return "friction_factor and time_step_factor must be positive; "
+           "bond_stiffness, dmin_over_d, time_step and friction >= 0 (0: default)";
+  return "";
+}
+
+bool DynamicOptions::is_valid(std::string* why) const {
+  return internal::valid_unless(problem_of(*this), why);
 }
 
 }  // namespace qrl

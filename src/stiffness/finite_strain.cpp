@@ -64,10 +64,9 @@ SpringSystem prepare_cross_check(const Network& network, const char* who) {
   return system;
 }
 
-void require_strain(double strain, const char* who) {
-  if (!(strain > 0 && strain <= 0.1))
-    throw InvalidInput(std::string(who) + ": strain = " + std::to_string(strain) +
-                       " is out of range: allowed is 0 < strain <= 0.1");
+std::string strain_out_of_range(double strain) {
+  if (strain > 0 && strain <= 0.1) return "";
+  return "strain = " + std::to_string(strain) + " is out of range: allowed is 0 < strain <= 0.1";
 }
 
 }  // namespace qrl::internal

@@ -3,6 +3,7 @@
 // Voigt load case, affine positions, Voigt components of a stress, which columns and stress
 // components a set of load cases uses, and C assembled from the measured columns.
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "mechanics/spring_system.hpp"
@@ -33,7 +34,7 @@ Matrix6d assemble_stiffness(LoadCases cases, const Matrix6d& columns, double* as
 // qrl::InvalidInput otherwise); the network as the mechanics works on it.
 SpringSystem prepare_cross_check(const Network& network, const char* who);
 
-// Throws qrl::InvalidInput unless 0 < strain ≤ 0.1 (finite).
-void require_strain(double strain, const char* who);
+// Empty when 0 < strain ≤ 0.1 (finite); otherwise what is wrong and the allowed range.
+std::string strain_out_of_range(double strain);
 
 }  // namespace qrl::internal

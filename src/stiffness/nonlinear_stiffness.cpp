@@ -19,16 +19,13 @@
 #include "mechanics/energy.hpp"
 #include "mechanics/linear_response.hpp"
 #include "mechanics/spring_terms.hpp"
+#include "common/text.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // Σ of terms with Neumaier's compensation (Higham, Accuracy and Stability, §4.3): the error is
 // ~1e-16 of Σ|term| instead of ~1e-16·√M of it for M terms.
@@ -227,12 +224,7 @@ class AngleResidual final : public ceres::SizedCostFunction<1, 3, 3, 3> {
   double root_k_;
 };
 
-std::string describe(double v) {
-  std::ostringstream s;
-  s.precision(3);
-  s << v;
-  return s.str();
-}
+std::string describe(double v) { return significant(v, 3); }
 
 // Ceres lists the initial state as iteration 0.
 template <typename Summaries>
@@ -443,15 +435,8 @@ std::string formulation_name(NonlinearFormulation formulation) {
 NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptions& options) {
   using namespace internal;
   const auto start = Clock::now();
-  require_strain(options.strain, "nonlinear_stiffness");
-  if (!(options.gradient_tolerance > 0 && options.gradient_tolerance < 1))
-    throw InvalidInput("nonlinear_stiffness: gradient_tolerance must lie in (0, 1)");
-  if (!(options.accept_tolerance >= options.gradient_tolerance && options.accept_tolerance < 1))
-    throw InvalidInput("nonlinear_stiffness: accept_tolerance must lie in [gradient_tolerance, 1)");
-  if (options.max_iterations < 1 || options.lbfgs_rank < 1)
-    throw InvalidInput("nonlinear_stiffness: max_iterations and lbfgs_rank must be >= 1");
-  if (!(options.error_tolerance > 0 && options.error_tolerance < 1))
-    throw InvalidInput("nonlinear_stiffness: error_tolerance must lie in (0, 1)");
+  std::string invalid;
+  if (!options.is_valid(&invalid)) throw InvalidInput("nonlinear_stiffness: " + invalid);
   SpringSystem system = prepare_cross_check(network, "nonlinear_stiffness");
   NonlinearFormulation formulation = options.formulation;
   if (formulation == NonlinearFormulation::automatic)
@@ -577,6 +562,22 @@ NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptio
   result.C = assemble_stiffness(options.load_cases, result.columns, &result.asymmetry);
   result.wall_seconds = seconds_since(start);
   return result;
+}
+
+// What is out of range in o, and the allowed range; empty when nothing is.
+static std::string problem_of(const NonlinearOptions& o) {
+  if (const std::string s = internal::strain_out_of_range(o.strain); !s.empty()) return s;
+  if (!(o.gradient_tolerance > 0 && o.gradient_tolerance < 1))
+    return "gradient_tolerance must lie in (0, 1)";
+  if (!(o.accept_tolerance >= o.gradient_tolerance && o.accept_tolerance < 1))
+    return "accept_tolerance must lie in [gradient_tolerance, 1)";
+  if (o.max_iterations < 1 || o.lbfgs_rank < 1) return "max_iterations and lbfgs_rank must be >= 1";
+  if (!(o.error_tolerance > 0 && o.error_tolerance < 1)) return "error_tolerance must lie in (0, 1)";
+  return "";
+}
+
+bool NonlinearOptions::is_valid(std::string* why) const {
+  return internal::valid_unless(problem_of(*this), why);
 }
 
 }  // namespace qrl

@@ -18,6 +18,7 @@
 #include "mechanics/spring_system.hpp"
 #include "mechanics/spring_terms.hpp"
 #include "network/connectivity.hpp"
+#include "common/text.hpp"
 #include "qrl/error.hpp"
 #include "qrl/stiffness.hpp"
 #include "linalg/block_cg.hpp"
@@ -27,19 +28,13 @@ namespace qrl {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using internal::Clock;
+using internal::seconds_since;
 using internal::SpringSystem;
 
 // %g: a tiny value stays visible (std::to_string would print -0.000000).
-std::string general(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+std::string general(double v) { return internal::significant(v); }
 
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // Below this relative size of the non-affine forces the lattice needs no relaxation: on a lattice
 // whose every site is an inversion centre Ξ is exactly zero and only round-off (~1e-16 of the

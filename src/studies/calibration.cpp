@@ -9,6 +9,7 @@
 
 #include "elasticity/root_finding.hpp"
 #include "qrl/ensemble.hpp"
+#include "common/text.hpp"
 #include "qrl/error.hpp"
 #include "studies/sweep_table.hpp"
 
@@ -16,18 +17,12 @@ namespace qrl {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using internal::Clock;
+using internal::seconds_since;
 using internal::shortest_text;
 
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
-std::string fixed(double v, int digits = 5) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+std::string fixed(double v, int digits = 5) { return internal::fixed(v, digits); }
 
 class Calibrator {
  public:
@@ -256,14 +251,36 @@ class Calibrator {
     }
   }
 
-  [[noreturn]] void refuse(double nu_low, double nu_high, const std::string& low_at,
-                           const std::string& high_at) {
+  // The target is outside what the two knobs reach: nu_low at the largest c_φ0, nu_high at the
+  // smallest stable L_min (`why` says what bounds it).
+  [[noreturn]] void refuse(double nu_low, double nu_high, double stable_low, const std::string& why) {
+    const std::string low_at = "cphi0 = " + shortest_text(o_.cphi0_max) + " cL*d^2, lmin = " +
+                               shortest_text(o_.lmin_for_cphi0) + " d";
+    const std::string high_at = "lmin = " + fixed(stable_low, 4) + " d, cphi0 = " +
+                                shortest_text(o_.cphi0_for_lmin) + " cL*d^2 (" + why + ")";
     throw InvalidInput("nu = " + shortest_text(o_.target_nu) + " is not reachable: reachable is " +
                        fixed(nu_low) + " <= nu <= " + fixed(nu_high) + " (measured: nu = " +
                        fixed(nu_low) + " at " + low_at + ", nu = " + fixed(nu_high) + " at " +
                        high_at + "; N = " + std::to_string(o_.lattice.cells) + ", " +
                        std::to_string(o_.realizations) + " realizations, kdev = " +
                        shortest_text(result_.evaluations.back().lattice.kdev) + ")");
+  }
+
+  // ν − target of the lattice p, whose knob (`cphi0` or `lmin`) is at `value`; an unstable lattice
+  // stops the root search.
+  double nu_offset(const char* knob, const QrlParameters& p, double value) {
+    const CalibrationEvaluation e = evaluate(knob, p);
+    if (!e.stable)
+      throw UnstableLattice(std::string("at ") + knob + " = " + shortest_text(value) + ": " + e.message);
+    return e.nu.mean - o_.target_nu;
+  }
+
+  internal::RootOptions root_options(double x_tolerance) const {
+    internal::RootOptions r;
+    r.x_tolerance = x_tolerance;
+    r.f_tolerance = o_.nu_tolerance;
+    r.max_evaluations = o_.max_evaluations;
+    return r;
   }
 
   QrlParameters solve_cphi0(const QrlParameters& base) {
@@ -273,22 +290,15 @@ class Calibrator {
       double lo = 0, hi = 0, stable_low = 0, nu_max = 0;
       std::string why;
       scan_lmin(base, 1.0, lo, hi, stable_low, nu_max, why);  // ν = 1 is never reached
-      refuse(nu_end, nu_max,
-             "cphi0 = " + shortest_text(o_.cphi0_max) + " cL*d^2, lmin = " + shortest_text(o_.lmin_for_cphi0) + " d",
-             "lmin = " + fixed(stable_low, 4) + " d, cphi0 = " + shortest_text(o_.cphi0_for_lmin) + " cL*d^2 (" + why + ")");
+      refuse(nu_end, nu_max, stable_low, why);
     }
     QrlParameters p = base;
     p.L_min = o_.lmin_for_cphi0;
     auto f = [&](double cphi0) {
       p.c_phi0 = cphi0;
-      const CalibrationEvaluation e = evaluate("cphi0", p);
-      if (!e.stable) throw UnstableLattice("at cphi0 = " + shortest_text(cphi0) + ": " + e.message);
-      return e.nu.mean - target;
+      return nu_offset("cphi0", p, cphi0);
     };
-    internal::RootOptions r;
-    r.x_tolerance = o_.cphi0_tolerance;
-    r.f_tolerance = o_.nu_tolerance;
-    r.max_evaluations = o_.max_evaluations;
+    const internal::RootOptions r = root_options(o_.cphi0_tolerance);
     // ν(c_φ0 = 0) = ν0: the lattice without angle springs (the same springs and ν).
     const auto root = internal::brent_root(f, 0.0, o_.cphi0_max, result_.nu0 - target, nu_end - target, r);
     if (!root.converged) result_.converged = false;
@@ -302,24 +312,17 @@ class Calibrator {
     std::string why;
     if (!scan_lmin(base, target, lo, hi, stable_low, nu_max, why)) {
       const double nu_end = nu_at_cphi0_max(base);
-      refuse(nu_end, nu_max,
-             "cphi0 = " + shortest_text(o_.cphi0_max) + " cL*d^2, lmin = " + shortest_text(o_.lmin_for_cphi0) + " d",
-             "lmin = " + fixed(stable_low, 4) + " d, cphi0 = " + shortest_text(o_.cphi0_for_lmin) + " cL*d^2 (" + why + ")");
+      refuse(nu_end, nu_max, stable_low, why);
     }
     QrlParameters p = base;
     p.c_phi0 = o_.cphi0_for_lmin;
     auto f = [&](double L) {
       p.L_min = L;
       if (L >= base.a_cut) return result_.nu0 - target;  // no angle springs
-      const CalibrationEvaluation e = evaluate("lmin", p);
-      if (!e.stable) throw UnstableLattice("at lmin = " + shortest_text(L) + ": " + e.message);
-      return e.nu.mean - target;
+      return nu_offset("lmin", p, L);
     };
     const double flo = f(lo), fhi = f(hi);
-    internal::RootOptions r;
-    r.x_tolerance = o_.lmin_tolerance;
-    r.f_tolerance = o_.nu_tolerance;
-    r.max_evaluations = o_.max_evaluations;
+    const internal::RootOptions r = root_options(o_.lmin_tolerance);
     const auto root = internal::brent_root(f, lo, hi, flo, fhi, r);
     if (!root.converged) result_.converged = false;
     p.L_min = root.x;

@@ -9,17 +9,16 @@
 #include <mutex>
 #include <thread>
 
+#include "common/text.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using internal::Clock;
+using internal::seconds_since;
 
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 RealizationResult solve_one(const Network& network, const StaticOptions& options) {
   RealizationResult r;

@@ -1,0 +1,41 @@
+#pragma once
+// Small helpers every layer uses for messages and timings (header only; below geometry, depends on
+// nothing of qrl).
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+namespace qrl::internal {
+
+using Clock = std::chrono::steady_clock;
+
+// Seconds of the steady clock since `start`.
+inline double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// v with `digits` significant digits, as printf's %.<digits>g (6: plain %g). Messages use it so
+// that a tiny value stays visible, where std::to_string would print -0.000000.
+inline std::string significant(double v, int digits = 6) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+// v with `digits` digits after the point, as printf's %.<digits>f.
+inline std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+// The tail of every options struct's is_valid(why): true when `problem` is empty, else false with
+// *why = problem (when why is given).
+inline bool valid_unless(const std::string& problem, std::string* why) {
+  if (!problem.empty() && why != nullptr) *why = problem;
+  return problem.empty();
+}
+
+}  // namespace qrl::internal
