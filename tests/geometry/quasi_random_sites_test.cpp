@@ -7,19 +7,13 @@
 #include "geometry/displacement.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
+#include "support/lattices.hpp"
 
 namespace {
 
+using qrl::test::lattice;
 using qrl::QrlParameters;
 using qrl::quasi_random_sites;
-
-QrlParameters lattice(int cells, double kdev, double d = 1.0) {
-  QrlParameters p;
-  p.cells = cells;
-  p.kdev = kdev;
-  p.d = d;
-  return p;
-}
 
 Eigen::Vector3d minimum_image(Eigen::Vector3d r, const Eigen::Vector3d& box) {
   for (int c = 0; c < 3; ++c) r[c] -= box[c] * std::nearbyint(r[c] / box[c]);
@@ -41,7 +35,7 @@ std::vector<Eigen::Vector3d> displacements(const QrlParameters& p, int realizati
 TEST(QuasiRandomSites, DisplacementsSatisfyTheThreeConditions) {
   for (double kdev : {0.1, 0.67, 0.95}) {
     const double d = 2.0;
-    const QrlParameters p = lattice(10, kdev, d);
+    const QrlParameters p = lattice(10, kdev, 0.0, 1.7, d);
     const double a = d / std::sqrt(2.0);
     const double tol = 1e-13 * d;
     for (const Eigen::Vector3d& u : displacements(p, 3)) {
@@ -86,7 +80,7 @@ TEST(QuasiRandomSites, KeepTheMinimumDistance) {
 }
 
 TEST(QuasiRandomSites, KdevZeroIsThePerfectLatticeExactly) {
-  const QrlParameters p = lattice(4, 0.0, 1.5);
+  const QrlParameters p = lattice(4, 0.0, 0.0, 1.7, 1.5);
   const auto fcc = qrl::internal::fcc_sites(4, 1.5);
   QrlParameters other_seed = p;
   other_seed.seed = 777;

@@ -14,9 +14,11 @@
 
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
+#include "support/lattices.hpp"
 
 namespace {
 
+using qrl::test::lattice;
 using qrl::Network;
 using qrl::SpringRules;
 
@@ -31,14 +33,6 @@ SpringRules rules(double cutoff, double angle_min = 0.0, double c_phi0 = 0.0, do
   r.c_L = c_L;
   r.d = d;
   return r;
-}
-
-qrl::QrlParameters lattice(int cells, double kdev, double d = 1.0) {
-  qrl::QrlParameters p;
-  p.cells = cells;
-  p.kdev = kdev;
-  p.d = d;
-  return p;
 }
 
 using Triple = std::array<int, 3>;
@@ -178,7 +172,7 @@ std::vector<Eigen::Vector3d> uniform_points(const Eigen::Vector3d& box, int n, u
 TEST(ConnectSprings, PerfectFccHas21BondsPerParticle) {
   for (int cells : {3, 4, 6}) {
     const double d = 1.3, c_L = 2.5;
-    const auto p = lattice(cells, 0.0, d);
+    const auto p = lattice(cells, 0.0, 0.0, 1.7, d);
     const auto sites = qrl::quasi_random_sites(p, 0);
     const Network net = qrl::connect_springs(qrl::lattice_box(p), sites, rules(1.9 * d, 0, 0, c_L, d));
     const std::size_t n = sites.size();
@@ -325,7 +319,7 @@ TEST(ConnectSprings, KeepsPositionsAndBox) {
 }
 
 TEST(MakeQuasiRandomNetwork, IsSitesThenSprings) {
-  qrl::QrlParameters p = lattice(4, 0.67, 1.2);
+  qrl::QrlParameters p = lattice(4, 0.67, 0.0, 1.7, 1.2);
   p.c_phi0 = -0.11;
   p.L_min = 1.5;
   p.c_L = 3.0;

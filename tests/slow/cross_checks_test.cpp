@@ -10,27 +10,18 @@
 #include "qrl/cross_checks.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
+#include "support/lattices.hpp"
 
 namespace {
 
-qrl::QrlParameters lattice(double cphi0) {
-  qrl::QrlParameters p;
-  p.cells = 8;
-  p.kdev = 0.67;
-  p.c_phi0 = cphi0;
-  p.L_min = 1.7;
-  return p;
-}
-
+using qrl::test::lattice;
 class LargeLattice : public ::testing::TestWithParam<double> {};
 
 TEST_P(LargeLattice, DynamicMatchesStatic) {
-  const qrl::QrlParameters p = lattice(GetParam());
+  const qrl::QrlParameters p = lattice(8, 0.67, GetParam());
   const qrl::Network net = qrl::make_quasi_random_network(p, 0);
   const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
-  qrl::DynamicOptions o;
-  o.bond_stiffness = p.c_L;
-  o.dmin_over_d = 1 - p.kdev;
+  const qrl::DynamicOptions o = qrl::test::paper_dynamic_options(p);
   const qrl::DynamicResult r = qrl::dynamic_stiffness(net, o);
   const double tol = 3 * o.strain * exact.cwiseAbs().maxCoeff();
   EXPECT_NEAR(r.columns(0, 0), exact(0, 0), tol);
@@ -43,7 +34,7 @@ TEST_P(LargeLattice, DynamicMatchesStatic) {
 }
 
 TEST_P(LargeLattice, NonlinearMatchesStatic) {
-  const qrl::Network net = qrl::make_quasi_random_network(lattice(GetParam()), 0);
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(8, 0.67, GetParam()), 0);
   const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
   const qrl::NonlinearOptions o;
   const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, o);

@@ -10,6 +10,7 @@
 #include "qrl/cross_checks.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
+#include "support/lattices.hpp"
 
 namespace {
 
@@ -29,12 +30,7 @@ class NonlinearLarge : public ::testing::TestWithParam<Case> {};
 
 TEST_P(NonlinearLarge, MatchesStatic) {
   const Case c = GetParam();
-  qrl::QrlParameters p;
-  p.cells = c.cells;
-  p.kdev = 0.67;
-  p.c_phi0 = c.cphi0;
-  p.L_min = 1.7;
-  const qrl::Network net = qrl::make_quasi_random_network(p, 0);
+  const qrl::Network net = qrl::make_quasi_random_network(qrl::test::lattice(c.cells, 0.67, c.cphi0), 0);
   const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
   const qrl::NonlinearOptions o;
   const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, o);

@@ -18,6 +18,7 @@
 #include "qrl/stiffness.hpp"
 #include "network/network_transform.hpp"
 #include "studies/extended_precision.hpp"
+#include "support/compare.hpp"
 
 namespace {
 
@@ -37,9 +38,7 @@ qrl::Network every_tenth(const qrl::Network& net, double R) {
 
 qrl::Network inclusion(const qrl::Network& net, double R) { return qrl::internal::with_stiff_inclusion(net, R, 0.25); }
 
-double relative(const qrl::Matrix6d& a, const qrl::Matrix6d& b) {
-  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
-}
+using qrl::test::relative_difference;
 
 qrl::StaticOptions with_solver(qrl::LinearSolver solver) {
   qrl::StaticOptions o;
@@ -111,7 +110,7 @@ TEST_P(Contrast, AcceptedResultsMeetThePromiseAndTheRestAreRefused) {
       const auto& d = o.result.diagnostics;
       EXPECT_LE(d.solver_error, promise);
       EXPECT_LE(d.error_estimate, promise);
-      EXPECT_LE(relative(o.result.C, reference.C_spring_sum), allowed) << "solver " << d.solver;
+      EXPECT_LE(relative_difference(o.result.C, reference.C_spring_sum), allowed) << "solver " << d.solver;
     } else {
       EXPECT_NE(o.message.find("above the promised"), std::string::npos) << o.message;
     }
@@ -175,7 +174,7 @@ TEST(ErrorEstimate, BoundsTheActualErrorOfCg) {
     qrl::StaticOptions o = with_solver(qrl::LinearSolver::cg);
     o.cg_tolerance = tol;
     const auto r = qrl::static_stiffness(net, o);
-    const double error = relative(r.C, exact);
+    const double error = relative_difference(r.C, exact);
     // CHOLMOD's own error is ~1e-15 here (its estimate says so); it is the floor of `error`.
     EXPECT_LE(error, r.diagnostics.error_estimate + 1e-14);
     EXPECT_LE(r.diagnostics.solver_error, qrl::promised_relative_error(o));
@@ -207,7 +206,7 @@ TEST(Units, PowersOfTwoScaleBitForBitAndFarScalesToRoundOff) {
     const auto r = qrl::static_stiffness(qrl::internal::scaled_network(net, length, stiffness));
     EXPECT_TRUE(r.diagnostics.relaxed);
     // C scales as stiffness/length; the scaled inputs themselves are rounded (≈ 1 ulp each).
-    EXPECT_LT(relative(r.C / (stiffness / length), C), 1e-13);
+    EXPECT_LT(relative_difference(r.C / (stiffness / length), C), 1e-13);
     const qrl::Moduli m = qrl::analyze(r.C);
     EXPECT_TRUE(std::isfinite(m.E) && std::isfinite(m.K_R) && std::isfinite(m.E_H));
   }

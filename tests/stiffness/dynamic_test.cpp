@@ -30,41 +30,19 @@
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
+#include "support/lattices.hpp"
 
 namespace {
 
-qrl::QrlParameters lattice(int cells, double cphi0, double kdev = 0.67) {
-  qrl::QrlParameters p;
-  p.cells = cells;
-  p.kdev = kdev;
-  p.c_phi0 = cphi0;
-  p.L_min = 1.7;
-  return p;
-}
+using qrl::test::lattice;
+using qrl::test::paper_dynamic_options;
+using Case = qrl::test::SizeCase;
 
-// The paper's scales for a generated lattice: c_L and d_min/d = 1 − k_dev.
-qrl::DynamicOptions paper_options(const qrl::QrlParameters& p) {
-  qrl::DynamicOptions o;
-  o.bond_stiffness = p.c_L;
-  o.dmin_over_d = 1 - p.kdev;
-  return o;
-}
-
-struct Case {
-  const char* name;
-  int cells;
-  double cphi0;
-};
-
-// Printed by name in test listings (gtest would print the struct's bytes).
-void PrintTo(const Case& c, std::ostream* os) {
-  *os << c.name << " (N = " << c.cells << ", c_phi0 = " << c.cphi0 << ")";
-}
 
 class DynamicAgainstStatic : public ::testing::TestWithParam<Case> {
  protected:
   void SetUp() override {
-    params_ = lattice(GetParam().cells, GetParam().cphi0);
+    params_ = lattice(GetParam().cells, 0.67, GetParam().cphi0);
     network_ = qrl::make_quasi_random_network(params_, 0);
     if (GetParam().cphi0 != 0) {
       ASSERT_GT(network_.angles().size(), 0u);
@@ -79,7 +57,7 @@ class DynamicAgainstStatic : public ::testing::TestWithParam<Case> {
 };
 
 TEST_P(DynamicAgainstStatic, PaperLoadCasesOneSided) {
-  const qrl::DynamicOptions o = paper_options(params_);
+  const qrl::DynamicOptions o = paper_dynamic_options(params_);
   const qrl::DynamicResult r = qrl::dynamic_stiffness(network_, o);
   ASSERT_EQ(r.measured, (std::vector<int>{0, 5}));
   // Bound 2 above (one-sided nonlinearity); bound 1 (stopping) is negligible beside it.
@@ -104,7 +82,7 @@ TEST_P(DynamicAgainstStatic, PaperLoadCasesOneSided) {
 }
 
 TEST_P(DynamicAgainstStatic, CentralDifferencesAgreeToSecondOrder) {
-  qrl::DynamicOptions o = paper_options(params_);
+  qrl::DynamicOptions o = paper_dynamic_options(params_);
   o.central_differences = true;
   const qrl::DynamicResult r = qrl::dynamic_stiffness(network_, o);
   ASSERT_EQ(r.runs.size(), 4u);
@@ -124,10 +102,10 @@ INSTANTIATE_TEST_SUITE_P(Lattices, DynamicAgainstStatic,
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Dynamic, AllLoadCasesGiveTheFullTensor) {
-  const auto p = lattice(3, 0.5);
+  const auto p = lattice(3, 0.67, 0.5);
   const qrl::Network net = qrl::make_quasi_random_network(p, 0);
   const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
-  qrl::DynamicOptions o = paper_options(p);
+  qrl::DynamicOptions o = paper_dynamic_options(p);
   o.load_cases = qrl::LoadCases::all;
   const qrl::DynamicResult r = qrl::dynamic_stiffness(net, o);
   ASSERT_EQ(r.runs.size(), 6u);
@@ -140,9 +118,9 @@ TEST(Dynamic, AllLoadCasesGiveTheFullTensor) {
 }
 
 TEST(Dynamic, ReferenceStressIsRoundOff) {
-  const auto p = lattice(3, 1.0);
+  const auto p = lattice(3, 0.67, 1.0);
   const qrl::Network net = qrl::make_quasi_random_network(p, 0);
-  qrl::DynamicOptions o = paper_options(p);
+  qrl::DynamicOptions o = paper_dynamic_options(p);
   o.load_cases = qrl::LoadCases::paper;
   const qrl::DynamicResult r = qrl::dynamic_stiffness(net, o);
   // Each rest value is the initial length or angle computed from the same coordinates, so every
@@ -155,7 +133,7 @@ TEST(Dynamic, PerfectLatticeNeedsNoRelaxation) {
   // stress is constant from step 0 and the first full window already meets the criterion.
   const auto p = lattice(3, 0.0, 0.0);
   const qrl::Network net = qrl::make_quasi_random_network(p, 0);
-  const qrl::DynamicOptions o = paper_options(p);
+  const qrl::DynamicOptions o = paper_dynamic_options(p);
   const qrl::DynamicResult r = qrl::dynamic_stiffness(net, o);
   for (const auto& run : r.runs) EXPECT_EQ(run.steps, o.window - 1);
   const double C11 = std::sqrt(2.0) + 2.0 + 2.0 * std::sqrt(6.0);  // conventions §7
@@ -166,9 +144,9 @@ TEST(Dynamic, PerfectLatticeNeedsNoRelaxation) {
 }
 
 TEST(Dynamic, CheckpointsTraceTheRelaxation) {
-  const auto p = lattice(3, 0.0);
+  const auto p = lattice(3, 0.67, 0.0);
   const qrl::Network net = qrl::make_quasi_random_network(p, 0);
-  qrl::DynamicOptions o = paper_options(p);
+  qrl::DynamicOptions o = paper_dynamic_options(p);
   o.record_history = true;
   o.checkpoint_interval = 50;
   std::vector<qrl::DynamicCheckpoint> seen;
@@ -212,7 +190,7 @@ TEST(Dynamic, CheckpointsTraceTheRelaxation) {
 TEST(Dynamic, NetworkScalesWhenNotGiven) {
   // A network as if read from a file: c_L = median bond stiffness, d_min/d = c_L/k_max, so
   // dt = 0.02π·√(m/k_max) and β = √(c_L·m).
-  const auto p = lattice(3, 0.0);
+  const auto p = lattice(3, 0.67, 0.0);
   const qrl::Network net = qrl::make_quasi_random_network(p, 0);
   std::vector<double> k;
   for (const auto& b : net.bonds()) k.push_back(b.stiffness);
@@ -229,17 +207,17 @@ TEST(Dynamic, NetworkScalesWhenNotGiven) {
 }
 
 TEST(Dynamic, StepLimitIsAFailureNotAResult) {
-  const auto p = lattice(3, 0.0);
+  const auto p = lattice(3, 0.67, 0.0);
   const qrl::Network net = qrl::make_quasi_random_network(p, 0);
-  qrl::DynamicOptions o = paper_options(p);
+  qrl::DynamicOptions o = paper_dynamic_options(p);
   o.max_steps = 1000;  // needs ~1800 steps at tol 1e-8
   EXPECT_THROW(qrl::dynamic_stiffness(net, o), qrl::SolverFailure);
 }
 
 TEST(Dynamic, TooLargeATimeStepIsReported) {
-  const auto p = lattice(3, 0.0);
+  const auto p = lattice(3, 0.67, 0.0);
   const qrl::Network net = qrl::make_quasi_random_network(p, 0);
-  qrl::DynamicOptions o = paper_options(p);
+  qrl::DynamicOptions o = paper_dynamic_options(p);
   o.time_step = 2.0;  // leapfrog is stable for ω·dt < 2; here ω_max ≈ 6
   try {
     qrl::dynamic_stiffness(net, o);
@@ -250,7 +228,7 @@ TEST(Dynamic, TooLargeATimeStepIsReported) {
 }
 
 TEST(Dynamic, RefusesInvalidOptions) {
-  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.0), 0);
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.67, 0.0), 0);
   const auto refuse = [&net](auto change) {
     qrl::DynamicOptions o;
     change(o);

@@ -23,17 +23,13 @@
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
+#include "support/lattices.hpp"
 
 namespace {
 
-qrl::QrlParameters lattice(int cells, double cphi0) {
-  qrl::QrlParameters p;
-  p.cells = cells;
-  p.kdev = 0.67;
-  p.c_phi0 = cphi0;
-  p.L_min = 1.7;
-  return p;
-}
+using qrl::test::lattice;
+using Case = qrl::test::SizeCase;
+
 
 double largest_relative_force(const qrl::NonlinearResult& r) {
   double f = 0;
@@ -48,22 +44,11 @@ double column_error(const qrl::NonlinearResult& r, const qrl::Matrix6d& exact) {
   return e;
 }
 
-struct Case {
-  const char* name;
-  int cells;
-  double cphi0;
-};
-
-// Printed by name in test listings (gtest would print the struct's bytes).
-void PrintTo(const Case& c, std::ostream* os) {
-  *os << c.name << " (N = " << c.cells << ", c_phi0 = " << c.cphi0 << ")";
-}
-
 class NonlinearAgainstStatic : public ::testing::TestWithParam<Case> {};
 
 TEST_P(NonlinearAgainstStatic, LbfgsCentralDifferences) {
   const Case c = GetParam();
-  const qrl::Network net = qrl::make_quasi_random_network(lattice(c.cells, c.cphi0), 0);
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(c.cells, 0.67, c.cphi0), 0);
   const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
   const double scale = exact.cwiseAbs().maxCoeff();
   qrl::NonlinearOptions o;  // the paper's load cases
@@ -89,7 +74,7 @@ INSTANTIATE_TEST_SUITE_P(Lattices, NonlinearAgainstStatic,
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Nonlinear, LeastSquaresIsSecondOrderInTheStrain) {
-  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 1.0), 0);
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.67, 1.0), 0);
   const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
   const double scale = exact.cwiseAbs().maxCoeff();
   qrl::NonlinearOptions o;
@@ -136,7 +121,7 @@ qrl::Network modified(const qrl::Network& net, int every, double factor, double 
 // within the derived bound 1 + 2 of the header, with 2 as the result's own solver_error; the
 // truncation estimate is of the measured order (truncation dominates here: f ~ 1e-10).
 TEST(Nonlinear, AutomaticMatchesStaticAtN8) {
-  const qrl::Network net = qrl::make_quasi_random_network(lattice(8, 0.0), 0);
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(8, 0.67, 0.0), 0);
   const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
   const double scale = exact.cwiseAbs().maxCoeff();
   const qrl::NonlinearOptions o;
@@ -154,7 +139,7 @@ TEST(Nonlinear, AutomaticMatchesStaticAtN8) {
 // residual force of 2e-8 relative (accepted); the solver error estimate f·max|C_Born|/max|C| is
 // ~1e6·f there, so the result is refused, whichever formulation.
 TEST(Nonlinear, StiffnessContrastIsRefused) {
-  const qrl::Network net = modified(qrl::make_quasi_random_network(lattice(3, 0.0), 0), 10, 1e8);
+  const qrl::Network net = modified(qrl::make_quasi_random_network(lattice(3, 0.67, 0.0), 0), 10, 1e8);
   qrl::NonlinearOptions o;
   EXPECT_THROW(qrl::nonlinear_stiffness(net, o), qrl::SolverFailure);
   o.formulation = qrl::NonlinearFormulation::gradient_lbfgs;
@@ -166,7 +151,7 @@ TEST(Nonlinear, StiffnessContrastIsRefused) {
 // without contrast: the stiff bonds make the response more nonlinear) is covered by the
 // estimate.
 TEST(Nonlinear, ModerateContrastIsWithinItsEstimate) {
-  const qrl::Network net = modified(qrl::make_quasi_random_network(lattice(3, 0.0), 0), 10, 1e4);
+  const qrl::Network net = modified(qrl::make_quasi_random_network(lattice(3, 0.67, 0.0), 0), 10, 1e4);
   const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
   const double scale = exact.cwiseAbs().maxCoeff();
   const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net);
@@ -176,7 +161,7 @@ TEST(Nonlinear, ModerateContrastIsWithinItsEstimate) {
 // Natural units: scaling lengths and stiffnesses by powers of two gives the same C scaled back
 // exactly, and 1e±150 neither overflows nor underflows (squares of lengths would).
 TEST(Nonlinear, WorksInNaturalUnits) {
-  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 1.0), 0);
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.67, 1.0), 0);
   const qrl::NonlinearResult base = qrl::nonlinear_stiffness(net);
   const double L = std::ldexp(1.0, 20), K = std::ldexp(1.0, -30);
   const qrl::NonlinearResult scaled = qrl::nonlinear_stiffness(modified(net, 1, 1.0, L, K));
@@ -194,14 +179,14 @@ TEST(Nonlinear, WorksInNaturalUnits) {
 }
 
 TEST(Nonlinear, LeastSquaresRefusesNegativeStiffness) {
-  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, -0.11), 0);
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.67, -0.11), 0);
   qrl::NonlinearOptions o;
   o.formulation = qrl::NonlinearFormulation::least_squares;
   EXPECT_THROW(qrl::nonlinear_stiffness(net, o), qrl::InvalidInput);
 }
 
 TEST(Nonlinear, UnreachedToleranceIsAFailureNotAResult) {
-  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.0), 0);
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.67, 0.0), 0);
   qrl::NonlinearOptions o;
   o.formulation = qrl::NonlinearFormulation::gradient_lbfgs;
   o.max_iterations = 3;  // LBFGS needs ~100–300 here
@@ -214,7 +199,7 @@ TEST(Nonlinear, UnreachedToleranceIsAFailureNotAResult) {
 }
 
 TEST(Nonlinear, RefusesInvalidOptions) {
-  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.0), 0);
+  const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.67, 0.0), 0);
   const auto refuse = [&net](auto change) {
     qrl::NonlinearOptions o;
     change(o);

@@ -6,21 +6,17 @@
 
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
-#include "stiffness/newton_oracle.hpp"
+#include "support/newton_oracle.hpp"
+#include "support/compare.hpp"
+#include "support/lattices.hpp"
 
 namespace {
 
-qrl::QrlParameters small(double kdev, double cphi0 = 0.0, double lmin = 1.7, int cells = 3) {
-  qrl::QrlParameters p;
-  p.cells = cells;
-  p.kdev = kdev;
-  p.c_phi0 = cphi0;
-  p.L_min = lmin;
-  return p;
-}
+using qrl::test::relative_difference;
 
-double relative_error(const qrl::Matrix6d& a, const qrl::Matrix6d& b) {
-  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+// N = 3: small enough for the dense Newton oracle.
+qrl::QrlParameters small(double kdev, double cphi0 = 0.0, double lmin = 1.7) {
+  return qrl::test::lattice(3, kdev, cphi0, lmin);
 }
 
 qrl::StaticOptions with_solver(qrl::LinearSolver s) {
@@ -41,7 +37,7 @@ TEST(StaticStiffness, PerfectFccEqualsClosedForm) {
   }
   // The Born sum over ~2300 bonds accumulates rounding of order 1e-16·sqrt(M) relative; 1e-12
   // leaves four orders of margin, while any missing bond would change C by ~1e-3.
-  EXPECT_LT(relative_error(r.C, expected), 1e-12);
+  EXPECT_LT(relative_difference(r.C, expected), 1e-12);
   EXPECT_FALSE(r.diagnostics.relaxed);  // every site is an inversion centre: Ξ = 0, no solve
   EXPECT_EQ(r.diagnostics.solver, "none");
   EXPECT_EQ(r.diagnostics.hessian_nonzeros, 0);  // H was not even assembled
@@ -72,14 +68,14 @@ TEST_P(AgainstFiniteStrain, CholmodAndCgMatchNewtonRelaxation) {
   // ~h²·|∂³W| ≈ 1e-10 relative and rounding ~1e-16/h ≈ 1e-11: 1e-6 is the bound with
   // four orders of margin.
   const qrl::Matrix6d fd = qrl::testing::finite_strain_stiffness(net, 1e-5);
-  EXPECT_LT(relative_error(chol.C, fd), 1e-6) << "cholmod\n" << chol.C << "\nfinite strain\n" << fd;
+  EXPECT_LT(relative_difference(chol.C, fd), 1e-6) << "cholmod\n" << chol.C << "\nfinite strain\n" << fd;
   if (c.cphi0 >= 0) {
     qrl::StaticOptions cg = with_solver(qrl::LinearSolver::cg);
     cg.cg_tolerance = 1e-12;
     const qrl::StiffnessResult it = qrl::static_stiffness(net, cg);
     // The error of C is quadratic in the CG residual (variational form), ~1e-24·κ: the two
     // solvers agree to round-off of the Born sum, 1e-12 relative.
-    EXPECT_LT(relative_error(it.C, chol.C), 1e-12);
+    EXPECT_LT(relative_difference(it.C, chol.C), 1e-12);
     EXPECT_GT(it.diagnostics.iterations, 0);
   }
   // C symmetric: computed from symmetric operations, asymmetry is round-off of O(1) entries.
@@ -109,7 +105,7 @@ TEST(StaticStiffness, RotationPermutesComponents) {
   for (int I = 0; I < 6; ++I)
     for (int J = 0; J < 6; ++J) expected(map[I], map[J]) = sign[I] * sign[J] * C(I, J);
   // Same springs, same arithmetic up to reordering of sums: round-off only.
-  EXPECT_LT(relative_error(R, expected), 1e-11);
+  EXPECT_LT(relative_difference(R, expected), 1e-11);
 }
 
 TEST(StaticStiffness, LinearInStiffnessAndScaleFreeInLength) {
@@ -118,13 +114,13 @@ TEST(StaticStiffness, LinearInStiffnessAndScaleFreeInLength) {
   qrl::QrlParameters stiff = p;
   stiff.c_L = 7.5;
   const qrl::Matrix6d Cs = qrl::static_stiffness(qrl::make_quasi_random_network(stiff, 0)).C;
-  EXPECT_LT(relative_error(Cs / 7.5, C), 1e-12);  // exact scaling up to round-off
+  EXPECT_LT(relative_difference(Cs / 7.5, C), 1e-12);  // exact scaling up to round-off
   qrl::QrlParameters big = p;
   big.d = 1e3;
   const qrl::Matrix6d Cb = qrl::static_stiffness(qrl::make_quasi_random_network(big, 0)).C;
   // C has units c_L/d: C·d is unchanged. Positions scale exactly by powers of ten only up to
   // rounding, so agreement is to the relative round-off of the geometry, ~1e-13.
-  EXPECT_LT(relative_error(Cb * 1e3, C), 1e-11);
+  EXPECT_LT(relative_difference(Cb * 1e3, C), 1e-11);
 }
 
 TEST(StaticStiffness, CubicComponentsMatchFullTensor) {

@@ -11,20 +11,16 @@
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
+#include "support/lattices.hpp"
 
 namespace {
 
+using qrl::test::lattice;
 // Threads of this process now (OpenMP's pool threads stay once started).
 long thread_count() {
   long n = 0;
   for ([[maybe_unused]] const auto& task : std::filesystem::directory_iterator("/proc/self/task")) ++n;
   return n;
-}
-
-qrl::QrlParameters lattice(int cells) {
-  qrl::QrlParameters p;
-  p.cells = cells;
-  return p;
 }
 
 TEST(SolverThreads, CholmodOnOneThreadStartsNoThreads) {
