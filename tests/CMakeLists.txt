@@ -41,4 +41,9 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME check_network_selftest
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_network.py --self-test)
   set_tests_properties(check_network_selftest PROPERTIES LABELS fast)
+  # The layers: no include upward, and docs/layers.gp (the README's picture) drawn from this tree.
+  add_test(NAME layers_check
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/layers.py --check
+                   --compare ${PROJECT_SOURCE_DIR}/docs/layers.gp)
+  set_tests_properties(layers_check PROPERTIES LABELS fast)
 endif()

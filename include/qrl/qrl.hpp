@@ -1,9 +1,10 @@
 #pragma once
 // The whole public API of qrl in one include. Each header also stands alone. "conventions §n" in
 // the headers is a section of docs/conventions.md (units, geometry, springs, C, file formats).
-//   lattice        quasi-random lattice parameters and the generator
+//   lattice        quasi-random lattice parameters and the generator (lattice_parameters: the
+//                  parameters and sites alone)
 //   network        a periodic spring network as plain data; network_io: the qrl-network v1 format
-//   stiffness      the static stiffness C with its error estimate
+//   stiffness      the static stiffness C with its error estimate (ordering: CHOLMOD's ordering)
 //   cross_checks   the dynamic and nonlinear (Ceres) routes to C
 //   elasticity     moduli of a 6×6 C (Voigt, Reuss, Hill, cubic constants, anisotropy)
 //   export         the network as a LAMMPS data file, extended XYZ, legacy VTK

@@ -11,6 +11,7 @@
 
 #include "qrl/elasticity.hpp"
 #include "qrl/network.hpp"
+#include "qrl/ordering.hpp"
 
 namespace qrl {
 
@@ -35,9 +36,6 @@ enum class CgPreconditioner {
   block_jacobi,  // the 3×3 particle blocks alone
   jacobi,        // the diagonal alone (for comparison)
 };
-
-// CHOLMOD's fill-reducing ordering.
-enum class Ordering { metis, amd };
 
 // Names as the command line and the JSON spell them: "all", "cubic"; "auto", "cholmod", "cg";
 // "two-level", "block-jacobi", "jacobi"; "metis", "amd". from_string returns false (and leaves

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "qrl/error.hpp"
-#include "qrl/lattice.hpp"
+#include "qrl/lattice_parameters.hpp"
 
 namespace qrl {
 

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "qrl/error.hpp"
-#include "qrl/lattice.hpp"
+#include "qrl/lattice_parameters.hpp"
 
 namespace {
 
@@ -58,16 +58,6 @@ bool has_angle_springs(const QrlParameters& p) { return p.c_phi0 != 0.0 && p.L_m
 
 Eigen::Vector3d lattice_box(const QrlParameters& p) {
   return Eigen::Vector3d::Constant(p.cells * std::sqrt(2.0) * p.d);
-}
-
-SpringRules spring_rules(const QrlParameters& p) {
-  SpringRules rules;
-  rules.cutoff = p.a_cut * p.d;
-  rules.c_L = p.c_L;
-  rules.d = p.d;
-  rules.c_phi0 = has_angle_springs(p) ? p.c_phi0 * p.c_L * p.d * p.d : 0.0;
-  rules.angle_min = p.L_min * p.d;
-  return rules;
 }
 
 }  // namespace qrl

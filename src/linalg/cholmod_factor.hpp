@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "qrl/stiffness.hpp"
+#include "qrl/ordering.hpp"
 
 namespace qrl::internal {
 

@@ -304,6 +304,16 @@ Network connect_springs(const Eigen::Vector3d& box, const std::vector<Eigen::Vec
   return network;
 }
 
+SpringRules spring_rules(const QrlParameters& p) {
+  SpringRules rules;
+  rules.cutoff = p.a_cut * p.d;
+  rules.c_L = p.c_L;
+  rules.d = p.d;
+  rules.c_phi0 = has_angle_springs(p) ? p.c_phi0 * p.c_L * p.d * p.d : 0.0;
+  rules.angle_min = p.L_min * p.d;
+  return rules;
+}
+
 Network make_quasi_random_network(const QrlParameters& parameters, int realization) {
   validate(parameters);
   return connect_springs(lattice_box(parameters), quasi_random_sites(parameters, realization),

@@ -1,0 +1,36 @@
+#pragma once
+// The parameters of a quasi-random lattice and its sites (Tsaplin & Kuzkin 2018; conventions §2):
+// FCC sites randomly displaced towards their octahedral holes. The geometry layer's part of
+// qrl/lattice.hpp, which adds the springs that join the sites into a network.
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace qrl {
+
+// The parameters of the model, in the units of conventions §1. Defaults are the paper's.
+struct QrlParameters {
+  int cells = 20;          // N: FCC cubic cells per box side (box side N·√2·d); box ≥ 2·a_cut
+  double kdev = 0.67;      // displacement amplitude k_dev = 1 − d_min/d, 0 ≤ k_dev < 1
+  double d = 1.0;          // nearest-neighbour distance of the perfect FCC, > 0 (length unit)
+  double a_cut = 1.9;      // bond cutoff, in units of d, > 0 (pairs strictly closer are bonded)
+  double c_L = 1.0;        // bond stiffness scale, > 0; bond stiffness c_ij = c_L·d/d_ij
+  double c_phi0 = 0.0;     // angular stiffness in units of c_L·d², any finite real; 0 = no angles
+  double L_min = 1.7;      // angle-shell lower bound in units of d, 0 ≤ L_min ≤ a_cut
+  std::uint64_t seed = 1;  // realization r draws from a stream derived from (seed, r)
+};
+
+// Throws qrl::InvalidInput naming the first parameter outside its allowed range.
+void validate(const QrlParameters& parameters);
+
+// True when the parameters ask for angle springs (c_phi0 ≠ 0 and L_min < a_cut).
+bool has_angle_springs(const QrlParameters& parameters);
+
+// Box side lengths (cubic) of the lattice.
+Eigen::Vector3d lattice_box(const QrlParameters& parameters);
+
+// The displaced FCC sites of one realization, wrapped into the box [0, L)³. Deterministic in
+// (seed, realization) on every compiler and thread count.
+std::vector<Eigen::Vector3d> quasi_random_sites(const QrlParameters& parameters, int realization);
+
+}  // namespace qrl
