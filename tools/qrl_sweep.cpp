@@ -8,88 +8,25 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "app/atomic_file.hpp"
 #include "app/blas_startup.hpp"
-#include "app/child_process.hpp"
 #include "app/cli_numbers.hpp"
-#include "app/gnuplot.hpp"
 #include "app/option_groups.hpp"
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
 #include "app/sweep_plot.hpp"
+#include "app/sweep_report.hpp"
 #include "app/tool_main.hpp"
+#include "io/sweep_csv.hpp"
 #include "qrl/error.hpp"
 #include "qrl/sweep.hpp"
-#include "studies/sweep_table.hpp"  // also shortest_text
+#include "studies/sweep_table.hpp"  // shortest_text
 
 namespace {
-
-std::vector<std::string> split(const std::string& text, char by) {
-  std::vector<std::string> parts;
-  std::string part;
-  std::istringstream in(text);
-  while (std::getline(in, part, by)) parts.push_back(part);
-  if (!text.empty() && text.back() == by) parts.emplace_back();
-  return parts;
-}
-
-void print_summary(std::ostream& out, const qrl::SweepResult& r) {
-  const char* name = qrl::sweep_parameter_name(r.parameter);
-  out << fmt::format("{:>10} {:>9} {:>22} {:>22} {:>12} {:>9} {:>9}  {}\n", name, "status",
-                     "eta (mean +- sem)", "nu (mean +- sem)", "E", "bonds/p", "angles/p",
-                     "solver, stability");
-  for (const auto& p : r.points) {
-    if (p.status == qrl::PointStatus::stable)
-      out << fmt::format("{:>10} {:>9} {:>12.6f} +- {:<7.5f} {:>12.6f} +- {:<7.5f} {:>12.6g} {:>9.3f} {:>9.3f}  {}, {}\n",
-                         qrl::internal::shortest_text(p.value), "stable", p.eta.mean, p.eta.sem,
-                         p.nu.mean, p.nu.sem, p.E.mean, p.bonds_per_particle.mean,
-                         p.angles_per_particle.mean, p.solver, p.stability);
-    else
-      out << fmt::format("{:>10} {:>9} {:>22} {:>22} {:>12} {:>9.3f} {:>9.3f}  {}\n",
-                         qrl::internal::shortest_text(p.value), qrl::point_status_name(p.status),
-                         "", "", "", p.bonds_per_particle.mean, p.angles_per_particle.mean,
-                         p.message);
-  }
-}
-
-void print_crossings(std::ostream& out, const qrl::SweepResult& r, const std::string& quantity,
-                     double level) {
-  const char* name = qrl::sweep_parameter_name(r.parameter);
-  const auto crossings = qrl::internal::find_crossings(r, quantity, level);
-  if (crossings.empty()) {
-    double lo = 0, hi = 0;
-    bool any = false;
-    for (const auto& p : r.points) {
-      if (p.status != qrl::PointStatus::stable) continue;
-      const double v = qrl::sweep_quantity(p, quantity).mean;
-      lo = any ? std::min(lo, v) : v;
-      hi = any ? std::max(hi, v) : v;
-      any = true;
-    }
-    out << fmt::format("{} = {} is not crossed by the mean over the stable points (range {:.6g} .. {:.6g})\n",
-                       quantity, level, lo, hi);
-    return;
-  }
-  for (const auto& c : crossings) {
-    out << fmt::format("{} = {} at {} = {:.5f} +- {:.5f} (linear interpolation between {} and {}: "
-                       "{} = {:.6f} and {:.6f}; the two points' standard errors propagated as "
-                       "independent)\n",
-                       quantity, level, name, c.x, c.sigma, qrl::internal::shortest_text(c.x1),
-                       qrl::internal::shortest_text(c.x2), quantity, c.y1, c.y2);
-    if (c.realizations_crossing > 0)
-      out << fmt::format("  per realization: {} of {} curves cross; their crossings {:.5f} +- {:.5f} "
-                         "(mean +- standard error; std {:.5f})\n",
-                         c.realizations_crossing, r.realizations, c.per_realization_mean,
-                         c.per_realization_sem, c.per_realization_std);
-  }
-}
 
 int run(int argc, char** argv) {
   qrl::QrlParameters lattice;
@@ -190,7 +127,7 @@ int run(int argc, char** argv) {
                               ": the swept values come from --range and --values");
     std::vector<double> from_range, extra;
     if (!range.empty()) {
-      const auto parts = split(range, ':');
+      const auto parts = qrl::internal::split_list(range, ':');
       const std::string allowed = "START:STOP:STEP, three finite numbers";
       if (parts.size() != 3)
         throw qrl::InvalidInput("--range = '" + range + "' is not START:STOP:STEP: allowed is " + allowed);
@@ -199,7 +136,7 @@ int run(int argc, char** argv) {
                                     qrl::internal::parse_real("--range", parts[2], allowed));
     }
     if (!values_text.empty())
-      for (const auto& t : split(values_text, ','))
+      for (const auto& t : qrl::internal::split_list(values_text, ','))
         extra.push_back(qrl::internal::parse_real("--values", t, "comma-separated finite numbers"));
     const auto values = qrl::merge_sweep_values(from_range, extra);
     if (values.empty()) throw qrl::InvalidInput("no values to sweep: give --range and/or --values");
@@ -211,9 +148,7 @@ int run(int argc, char** argv) {
         swept_angles || (which != qrl::SweepParameter::cphi0 && lattice.c_phi0 != 0));
 
     solver.components = components == "cubic" ? qrl::Components::cubic : qrl::Components::all;
-    solver.solver = solver_name == "cholmod" ? qrl::LinearSolver::cholmod
-                    : solver_name == "cg"    ? qrl::LinearSolver::cg
-                                             : qrl::LinearSolver::automatic;
+    qrl::from_string(solver_name, &solver.solver);  // auto, cholmod or cg (checked by CLI11)
     qrl::SweepOptions options;
     options.parameter = which;
     options.values = values;
@@ -251,10 +186,10 @@ int run(int argc, char** argv) {
 
   const bool csv_on_stdout = replot.empty() && csv_file.empty();
   std::ostream& report = csv_on_stdout ? std::cerr : std::cout;
-  if (!csv_on_stdout) print_summary(report, result);
+  if (!csv_on_stdout) qrl::internal::print_sweep_summary(report, result);
   if (plot_y.empty())
     plot_y = (result.parameter == qrl::SweepParameter::kdev || result.parameter == qrl::SweepParameter::acut) ? "eta" : "nu";
-  for (double level : crossings) print_crossings(report, result, plot_y, level);
+  for (double level : crossings) qrl::internal::print_sweep_crossings(report, result, plot_y, level);
   // Without a stable point there is no sweep to report (only the CSV saying why, written above):
   // exit 3, or 4 when every point's solver failed; a plot of spring counts is still made.
   const qrl::SweepPoint* first_stable = nullptr;
@@ -271,7 +206,7 @@ int run(int argc, char** argv) {
     for (const auto* r : {&plot_xrange, &plot_yrange}) {
       const std::string flag = r == &plot_xrange ? "--plot-xrange" : "--plot-yrange";
       if (r->empty()) continue;
-      const auto parts = split(*r, ':');
+      const auto parts = qrl::internal::split_list(*r, ':');
       if (parts.size() != 2)
         throw qrl::InvalidInput(flag + " = '" + *r + "' is not LO:HI: allowed is two finite numbers");
       const double lo = qrl::internal::parse_real(flag, parts[0], "LO:HI, two finite numbers");

@@ -114,6 +114,15 @@ void NumberOptions::add_uint64(CLI::App& app, const std::string& flag, std::uint
   };
 }
 
+std::vector<std::string> split_list(const std::string& text, char separator) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream in(text);
+  while (std::getline(in, part, separator)) parts.push_back(part);
+  if (!text.empty() && text.back() == separator) parts.emplace_back();
+  return parts;
+}
+
 void NumberOptions::convert() const {
   for (const auto& e : entries_)
     if (e->option->count() > 0) e->apply(*e);

@@ -52,4 +52,9 @@ void settle_default_lmin(QrlParameters& lattice, bool lmin_given, double smalles
 double parse_real(const std::string& flag, const std::string& text, const std::string& allowed);
 long long parse_integer(const std::string& flag, const std::string& text, const std::string& allowed);
 
+// The parts of an option's list text between the separators, empty ones kept (a trailing
+// separator gives a last empty part, "" gives none), so that each part is parsed and refused on
+// its own: "5,,10" -> "5", "", "10".
+std::vector<std::string> split_list(const std::string& text, char separator);
+
 }  // namespace qrl::internal

@@ -5,12 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <istream>
 #include <limits>
-#include <map>
-#include <ostream>
-#include <set>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -265,78 +262,6 @@ namespace qrl::internal {
 
 namespace {
 
-std::string csv_quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return out + "\"";
-}
-
-std::string number(double v) {
-  if (!std::isfinite(v)) return "nan";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
-const char* components_name(Components c) { return c == Components::cubic ? "cubic" : "all"; }
-
-const char* solver_name(LinearSolver s) {
-  switch (s) {
-    case LinearSolver::automatic: return "auto";
-    case LinearSolver::cholmod: return "cholmod";
-    case LinearSolver::cg: return "cg";
-  }
-  return "?";
-}
-
-const std::vector<std::string> kStatNames = {"C11", "C12", "C44", "eta", "nu", "E", "A_U"};
-
-// Splits a CSV line (fields may be quoted; "" inside quotes is a quote).
-std::vector<std::string> split_csv(const std::string& line, int line_number) {
-  std::vector<std::string> fields;
-  std::string field;
-  bool quoted = false, was_quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"') {
-        if (i + 1 < line.size() && line[i + 1] == '"') {
-          field += '"';
-          ++i;
-        } else {
-          quoted = false;
-        }
-      } else {
-        field += c;
-      }
-    } else if (c == '"' && field.empty() && !was_quoted) {
-      quoted = was_quoted = true;
-    } else if (c == ',') {
-      fields.push_back(field);
-      field.clear();
-      was_quoted = false;
-    } else {
-      field += c;
-    }
-  }
-  if (quoted) throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": unterminated quote");
-  fields.push_back(field);
-  return fields;
-}
-
-double read_number(const std::string& text, const std::string& column, int line_number) {
-  if (text == "nan" || text.empty()) return std::numeric_limits<double>::quiet_NaN();
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size())
-    throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": column " + column +
-                       " = '" + text + "' is not a number");
-  return v;
-}
-
 // The crossing of y(x) with level between consecutive points i, i+1 (linear), if there is one.
 bool crossing_between(double x1, double y1, double x2, double y2, double level, double& x, double& t) {
   if (!std::isfinite(y1) || !std::isfinite(y2)) return false;
@@ -352,143 +277,13 @@ bool crossing_between(double x1, double y1, double x2, double y2, double level, 
 
 std::string shortest_text(double v) {
   if (!std::isfinite(v)) return "nan";
-  for (int precision = 1; precision <= 17; ++precision) {
-    char buf[64];
+  char buf[64];
+  for (int precision = 1; precision < 17; ++precision) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
     if (std::strtod(buf, nullptr) == v) return buf;
   }
-  return number(v);
-}
-
-const std::vector<std::string> kSweepCsvColumns = {
-    "parameter", "value", "cells", "kdev", "acut", "cL", "d", "cphi0", "lmin", "seed",
-    "realizations", "components", "solver_option", "status", "solver", "stability",
-    "C11_mean", "C11_sem", "C12_mean", "C12_sem", "C44_mean", "C44_sem", "eta_mean", "eta_sem",
-    "nu_mean", "nu_sem", "E_mean", "E_sem", "A_U_mean", "A_U_sem", "bonds_per_particle",
-    "angles_per_particle", "counted_realizations", "wall_s", "message"};
-
-void write_sweep_csv(std::ostream& out, const SweepResult& result) {
-  for (size_t c = 0; c < kSweepCsvColumns.size(); ++c) out << (c ? "," : "") << kSweepCsvColumns[c];
-  out << "\n";
-  for (const auto& p : result.points) {
-    const auto& l = p.lattice;
-    out << sweep_parameter_name(result.parameter) << "," << shortest_text(p.value) << ","
-        << l.cells << "," << shortest_text(l.kdev) << "," << shortest_text(l.a_cut) << ","
-        << shortest_text(l.c_L) << "," << shortest_text(l.d) << "," << shortest_text(l.c_phi0)
-        << "," << shortest_text(l.L_min) << "," << l.seed << "," << result.realizations << ","
-        << components_name(result.components) << "," << solver_name(result.solver) << ","
-        << point_status_name(p.status) << "," << p.solver << "," << p.stability;
-    const bool stable = p.status == PointStatus::stable;
-    for (const auto& name : kStatNames) {
-      const Statistic& s = sweep_quantity(p, name);
-      if (stable)
-        out << "," << number(s.mean) << "," << number(s.sem);
-      else
-        out << ",,";
-    }
-    out << "," << number(p.bonds_per_particle.mean) << "," << number(p.angles_per_particle.mean)
-        << "," << p.counted_realizations << "," << number(p.wall_seconds) << ","
-        << csv_quote(p.message) << "\n";
-  }
-}
-
-void write_sweep_realizations_csv(std::ostream& out, const SweepResult& result) {
-  out << "parameter,value,realization,particles,bonds,angles,C11,C12,C44,eta,nu,E,A_U,solver,"
-         "stability\n";
-  for (const auto& p : result.points)
-    for (const auto& r : p.realizations) {
-      const auto& m = r.moduli;
-      out << sweep_parameter_name(result.parameter) << "," << shortest_text(p.value) << ","
-          << r.index << "," << r.particles << "," << r.bonds << "," << r.angles << ","
-          << number(m.C11) << "," << number(m.C12) << "," << number(m.C44) << ","
-          << number(m.eta) << "," << number(m.nu) << "," << number(m.E) << "," << number(m.A_U)
-          << "," << r.stiffness.diagnostics.solver << "," << r.stiffness.diagnostics.stability
-          << "\n";
-    }
-}
-
-SweepResult read_sweep_csv(std::istream& in) {
-  SweepResult result;
-  std::string line;
-  int line_number = 0;
-  std::map<std::string, size_t> column;
-  bool first_row = true;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const auto fields = split_csv(line, line_number);
-    if (column.empty()) {
-      for (size_t c = 0; c < fields.size(); ++c) column[fields[c]] = c;
-      for (const auto& name : kSweepCsvColumns)
-        if (!column.count(name))
-          throw InvalidInput("sweep CSV line " + std::to_string(line_number) +
-                             ": the header lacks the column '" + name + "'");
-      continue;
-    }
-    if (fields.size() != column.size())
-      throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": " +
-                         std::to_string(fields.size()) + " fields, expected " +
-                         std::to_string(column.size()));
-    auto text = [&](const std::string& name) -> const std::string& { return fields[column.at(name)]; };
-    auto num = [&](const std::string& name) { return read_number(text(name), name, line_number); };
-    SweepPoint p;
-    const SweepParameter which = parse_sweep_parameter(text("parameter"));
-    p.value = num("value");
-    p.lattice.cells = static_cast<int>(num("cells"));
-    p.lattice.kdev = num("kdev");
-    p.lattice.a_cut = num("acut");
-    p.lattice.c_L = num("cL");
-    p.lattice.d = num("d");
-    p.lattice.c_phi0 = num("cphi0");
-    p.lattice.L_min = num("lmin");
-    p.lattice.seed = std::strtoull(text("seed").c_str(), nullptr, 10);
-    const std::string status = text("status");
-    if (status == "stable")
-      p.status = PointStatus::stable;
-    else if (status == "unstable")
-      p.status = PointStatus::unstable;
-    else if (status == "failed")
-      p.status = PointStatus::failed;
-    else
-      throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": status '" + status +
-                         "' is not stable, unstable or failed");
-    p.solver = text("solver");
-    p.stability = text("stability");
-    p.message = text("message");
-    auto stat = [&](Statistic& s, const std::string& name) {
-      s.mean = num(name + "_mean");
-      s.sem = num(name + "_sem");
-    };
-    stat(p.C11, "C11");
-    stat(p.C12, "C12");
-    stat(p.C44, "C44");
-    stat(p.eta, "eta");
-    stat(p.nu, "nu");
-    stat(p.E, "E");
-    stat(p.A_U, "A_U");
-    p.bonds_per_particle.mean = num("bonds_per_particle");
-    p.angles_per_particle.mean = num("angles_per_particle");
-    p.counted_realizations = static_cast<int>(num("counted_realizations"));
-    p.wall_seconds = num("wall_s");
-    if (first_row) {
-      result.parameter = which;
-      result.base = p.lattice;
-      result.realizations = static_cast<int>(num("realizations"));
-      result.components = text("components") == "cubic" ? Components::cubic : Components::all;
-      const std::string s = text("solver_option");
-      result.solver = s == "cg" ? LinearSolver::cg : s == "cholmod" ? LinearSolver::cholmod
-                                                                    : LinearSolver::automatic;
-      first_row = false;
-    } else if (which != result.parameter) {
-      throw InvalidInput("sweep CSV line " + std::to_string(line_number) +
-                         ": a different swept parameter than the first row's");
-    }
-    result.wall_seconds += p.wall_seconds;
-    result.points.push_back(std::move(p));
-  }
-  if (column.empty()) throw InvalidInput("sweep CSV: the file is empty (no header line)");
-  return result;
+  std::snprintf(buf, sizeof buf, "%.17g", v);  // 17 significant digits read back as any double
+  return buf;
 }
 
 std::vector<Crossing> find_crossings(const SweepResult& result, const std::string& quantity,

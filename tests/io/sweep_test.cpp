@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "io/sweep_csv.hpp"
 #include "qrl/error.hpp"
 #include "studies/sweep_table.hpp"
 
