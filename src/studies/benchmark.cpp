@@ -2,8 +2,7 @@
 
 #include <Eigen/IterativeLinearSolvers>
 
-#include <chrono>
-
+#include "common/text.hpp"
 #include "mechanics/linear_response.hpp"
 #include "mechanics/spring_system.hpp"
 #include "qrl/cross_checks.hpp"
@@ -11,12 +10,6 @@
 namespace qrl::internal {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 bool starts_with(const std::string& text, const char* prefix) { return text.rfind(prefix, 0) == 0; }
 

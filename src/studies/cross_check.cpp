@@ -3,22 +3,16 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
-#include <chrono>
 #include <climits>
 #include <limits>
 
+#include "common/text.hpp"
 #include "qrl/elasticity.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // C as reported: all six load cases give the full (symmetrized) C; the paper's two give only the
 // measured columns, as measured (the rest NaN), and C11, C12, C44 by the paper's definition.

@@ -1,7 +1,6 @@
 #include "qrl/sweep.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/text.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "studies/sweep_table.hpp"
@@ -17,11 +17,8 @@ namespace qrl {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+using internal::Clock;
+using internal::seconds_since;
 
 void set_parameter(QrlParameters& p, SweepParameter which, double v) {
   switch (which) {
