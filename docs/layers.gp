@@ -42,27 +42,30 @@ set label "uses: common, elasticity, network, mechanics, linalg" at 180,679 left
 set object 7 rect from 170,724 to 810,816 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "studies   src/studies/" at 180,740 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "realizations in parallel, sweeps, calibration and the tools' studies" at 180,757 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "calibration, ensemble, extended_precision, sweep, sweep_table" at 180,769 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "public: qrl/calibration.hpp, qrl/ensemble.hpp, qrl/sweep.hpp" at 180,781 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "uses: common, elasticity, geometry, network, linalg, stiffness" at 180,793 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "benchmark, calibration, convergence_study, cross_check, crossings, ensemble, extended_precision," at 180,769 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "sweep" at 180,781 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "public: qrl/calibration.hpp, qrl/ensemble.hpp, qrl/sweep.hpp" at 180,793 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "uses: common, elasticity, geometry, network, mechanics, linalg, stiffness" at 180,805 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 8 rect from 170,838 to 810,930 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "io   src/io/" at 180,854 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "the network file of a run, exporters (LAMMPS, XYZ, VTK), study tables" at 180,871 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "export_common, export_lammps, export_vtk, export_xyz, network_file" at 180,883 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "public: qrl/export.hpp, qrl/qrl.hpp" at 180,895 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "uses: common, network, mechanics" at 180,907 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "dynamic_history_csv, export_common, export_lammps, export_vtk, export_xyz, network_file," at 180,883 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "sweep_csv" at 180,895 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "public: qrl/export.hpp, qrl/qrl.hpp" at 180,907 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "uses: common, elasticity, geometry, network, mechanics, linalg, stiffness, studies" at 180,919 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 9 rect from 170,952 to 810,1044 fc rgb "#f2f2f2" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 dashtype 2 back
 set label "app   src/app/" at 180,968 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "tools only, not installed: options, main(), output files, tables, JSON, plots" at 180,985 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "atomic_file, blas_startup, child_process, cli_numbers, gnuplot, json_report, option_groups," at 180,997 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "output_paths, resources, stiffness_options, sweep_plot, table, tool_main" at 180,1009 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "uses: common, elasticity, geometry, network, linalg, stiffness, studies" at 180,1021 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "atomic_file, bench_run, bench_table, blas_startup, child_process, cli_numbers, convergence_plot," at 180,997 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "convergence_table, gnuplot, json_report, option_groups, output_paths, resources," at 180,1009 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "stiffness_options, sweep_plot, sweep_report, table, tool_main" at 180,1021 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "uses: common, elasticity, geometry, network, linalg, stiffness, studies" at 180,1033 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 10 rect from 170,1066 to 810,1158 fc rgb "#f2f2f2" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "tools" at 180,1082 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "shells: parse, call the library, write" at 180,1099 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
 set label "qrl_bench, qrl_bench_lattice, qrl_calibrate, qrl_convergence, qrl_extreme, qrl_stiffness," at 180,1111 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "qrl_sweep" at 180,1123 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "uses: common, elasticity, geometry, network, mechanics, linalg, stiffness, studies, io, app" at 180,1135 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "uses: common, elasticity, geometry, network, linalg, stiffness, studies, io, app" at 180,1135 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 11 rect from 840,382 to 1070,474 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "elasticity   src/elasticity/" at 850,398 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "moduli of a C: cubic constants, η," at 850,415 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
@@ -79,6 +82,6 @@ set arrow from 490.0,702 to 490.0,724 head size 7,25 filled lc rgb "#2b5d8a" lw 
 set arrow from 490.0,816 to 490.0,838 head size 7,25 filled lc rgb "#2b5d8a" lw 1.5
 set arrow from 490.0,930 to 490.0,952 head size 7,25 filled lc rgb "#2b5d8a" lw 1.5
 set arrow from 490.0,1044 to 490.0,1066 head size 7,25 filled lc rgb "#2b5d8a" lw 1.5
-set label "used by: app, stiffness, studies," at 840,490 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "tools" at 840,502 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "used by: app, io, stiffness," at 840,490 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "studies, tools" at 840,502 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 plot NaN notitle

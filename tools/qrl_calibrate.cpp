@@ -21,7 +21,7 @@
 #include "app/tool_main.hpp"
 #include "qrl/calibration.hpp"
 #include "qrl/error.hpp"
-#include "studies/sweep_table.hpp"
+#include "common/text.hpp"
 
 namespace {
 

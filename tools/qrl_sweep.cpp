@@ -24,7 +24,7 @@
 #include "io/sweep_csv.hpp"
 #include "qrl/error.hpp"
 #include "qrl/sweep.hpp"
-#include "studies/sweep_table.hpp"  // shortest_text
+#include "common/text.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 
 #include "app/gnuplot.hpp"
 #include "qrl/error.hpp"
-#include "studies/sweep_table.hpp"
+#include "common/text.hpp"
 
 namespace qrl::internal {
 

@@ -5,7 +5,8 @@
 #include <algorithm>
 #include <ostream>
 
-#include "studies/sweep_table.hpp"
+#include "common/text.hpp"
+#include "studies/crossings.hpp"
 
 namespace qrl::internal {
 

@@ -2,7 +2,9 @@
 // Small helpers every layer uses for messages and timings (header only; below geometry, depends on
 // nothing of qrl).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <string>
 
@@ -28,6 +30,19 @@ inline std::string significant(double v, int digits = 6) {
 inline std::string fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+// The shortest decimal text that reads back as v ("nan" for a value that is not finite): how
+// values the user chose (sweep points, calibration targets) are echoed.
+inline std::string shortest_text(double v) {
+  if (!std::isfinite(v)) return "nan";
+  char buf[64];
+  for (int precision = 1; precision < 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%.17g", v);  // 17 significant digits read back as any double
   return buf;
 }
 

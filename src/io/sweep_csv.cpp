@@ -12,7 +12,7 @@
 
 #include "qrl/error.hpp"
 #include "qrl/stiffness.hpp"
-#include "studies/sweep_table.hpp"
+#include "common/text.hpp"
 
 namespace qrl::internal {
 

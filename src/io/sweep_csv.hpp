@@ -1,6 +1,6 @@
 #pragma once
 // A sweep as CSV tables, and the summary table read back (qrl-sweep --replot). Table I/O of the
-// io layer, over the studies' SweepResult; numbers as studies/sweep_table.hpp's shortest_text
+// io layer, over the studies' SweepResult; numbers as common/text.hpp's shortest_text
 // (values, parameters) or %.10g (moduli; "nan" for a non-finite one).
 #include <iosfwd>
 #include <string>

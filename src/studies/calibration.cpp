@@ -11,7 +11,7 @@
 #include "qrl/ensemble.hpp"
 #include "common/text.hpp"
 #include "qrl/error.hpp"
-#include "studies/sweep_table.hpp"
+
 
 namespace qrl {
 

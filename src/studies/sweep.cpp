@@ -11,7 +11,7 @@
 #include "common/text.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
-#include "studies/sweep_table.hpp"
+#include "studies/crossings.hpp"
 
 namespace qrl {
 
@@ -271,17 +271,6 @@ bool crossing_between(double x1, double y1, double x2, double y2, double level, 
 }
 
 }  // namespace
-
-std::string shortest_text(double v) {
-  if (!std::isfinite(v)) return "nan";
-  char buf[64];
-  for (int precision = 1; precision < 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) return buf;
-  }
-  std::snprintf(buf, sizeof buf, "%.17g", v);  // 17 significant digits read back as any double
-  return buf;
-}
 
 std::vector<Crossing> find_crossings(const SweepResult& result, const std::string& quantity,
                                      double level) {

@@ -9,7 +9,7 @@
 
 #include "io/sweep_csv.hpp"
 #include "qrl/error.hpp"
-#include "studies/sweep_table.hpp"
+#include "studies/crossings.hpp"
 
 namespace {
 

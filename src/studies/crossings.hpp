@@ -1,6 +1,6 @@
 #pragma once
-// Where a swept quantity crosses a level, and the number format of the sweep's texts. (The sweep
-// CSV tables are the io layer's: io/sweep_csv.hpp.)
+// Where a swept quantity crosses a level. (The sweep CSV tables are the io layer's:
+// io/sweep_csv.hpp.)
 #include <string>
 #include <vector>
 
@@ -24,8 +24,5 @@ struct Crossing {
 };
 std::vector<Crossing> find_crossings(const SweepResult& result, const std::string& quantity,
                                      double level);
-
-// The shortest decimal text that reads back as v.
-std::string shortest_text(double v);
 
 }  // namespace qrl::internal
