@@ -34,9 +34,7 @@ int run(int argc, char** argv) {
   if (const auto stop = qrl::internal::parse_command_line(cli.app, argc, argv, "qrl-stiffness",
                                                           qrl::internal::kSeeHelpRanges))
     return *stop;
-  cli.check_files();
-
-  cli.numbers.convert();  // throws qrl::InvalidInput naming the option and its range
+  cli.check_options();  // throws qrl::InvalidInput naming the option and what is allowed
   if (cli.threads > 0) qrl::limit_solver_threads(cli.threads);
   qrl::from_string(cli.components, &cli.solver.components);  // names checked by CLI11
   qrl::from_string(cli.solver_name, &cli.solver.solver);
@@ -45,13 +43,6 @@ int run(int argc, char** argv) {
   };
   qrl::internal::CrossCheck check;  // --method dynamic|nonlinear (studies/cross_check.hpp)
   check.method = cli.method;
-  for (const char* flag : {"--strain", "--tol", "--max-steps", "--load-cases", "--history"})
-    if (cli.method == "static" && cli.app.count(flag) > 0)
-      throw qrl::InvalidInput(std::string(flag) + " applies to --method dynamic or nonlinear only");
-  if (cli.method == "nonlinear" && cli.app.count("--history") > 0)
-    throw qrl::InvalidInput("--history applies to --method dynamic only");
-  if (cli.method != "static" && cli.app.count("--components") > 0)
-    throw qrl::InvalidInput("--components applies to --method static only; use --load-cases");
   const auto cases = cli.load_cases == "all" ? qrl::LoadCases::all : qrl::LoadCases::paper;
   check.dynamic.strain = check.nonlinear.strain = cli.strain;
   check.dynamic.load_cases = check.nonlinear.load_cases = cases;
@@ -69,11 +60,6 @@ int run(int argc, char** argv) {
   qrl::Network first;
   nlohmann::json parameters;
   if (!cli.network_file.empty()) {
-    const auto given = cli.numbers.given_generator_options();
-    if (!given.empty())
-      throw qrl::InvalidInput("--network conflicts with " + given +
-                              ": a network read from a file is one realization, its springs are "
-                              "those in the file");
     progress("reading " + cli.network_file);
     first = qrl::internal::read_network_to_solve(cli.network_file);
     qrl::internal::require_memory(qrl::internal::network_memory_case(first, cli.method, cli.solver, cli.threads),
@@ -84,8 +70,6 @@ int run(int argc, char** argv) {
                                     : qrl::internal::cross_check_network(first, check);
     parameters = {{"network", cli.network_file}};
   } else {
-    qrl::internal::settle_default_lmin(cli.lattice, cli.app.count("--lmin") > 0, cli.lattice.a_cut, cli.lattice.c_phi0 != 0);
-    qrl::validate(cli.lattice);
     qrl::internal::require_memory(
         qrl::internal::lattice_memory_case(cli.lattice, cli.method, cli.solver, cli.realizations, cli.threads),
         "N = " + std::to_string(cli.lattice.cells));

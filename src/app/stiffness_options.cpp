@@ -5,6 +5,8 @@
 
 #include "app/option_groups.hpp"
 #include "app/output_paths.hpp"
+#include "app/resources.hpp"
+#include "qrl/error.hpp"
 
 namespace qrl::internal {
 
@@ -70,10 +72,36 @@ StiffnessCommandLine::StiffnessCommandLine() {
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
 }
 
+void StiffnessCommandLine::check_options() {
+  check_files();
+  numbers.convert();
+  check_combinations();
+}
+
 void StiffnessCommandLine::check_files() const {
   check_file_options(app, {"--network"},
                      {"--json", "--write-network", "--write-lammps", "--write-xyz", "--write-vtk",
                       "--history"});
+}
+
+void StiffnessCommandLine::check_combinations() {
+  for (const char* flag : {"--strain", "--tol", "--max-steps", "--load-cases", "--history"})
+    if (method == "static" && app.count(flag) > 0)
+      throw InvalidInput(std::string(flag) + " applies to --method dynamic or nonlinear only");
+  if (method == "nonlinear" && app.count("--history") > 0)
+    throw InvalidInput("--history applies to --method dynamic only");
+  if (method != "static" && app.count("--components") > 0)
+    throw InvalidInput("--components applies to --method static only; use --load-cases");
+  if (!network_file.empty()) {
+    const std::string given = numbers.given_generator_options();
+    if (!given.empty())
+      throw InvalidInput("--network conflicts with " + given +
+                         ": a network read from a file is one realization, its springs are "
+                         "those in the file");
+  } else {
+    settle_default_lmin(lattice, app.count("--lmin") > 0, lattice.a_cut, lattice.c_phi0 != 0);
+    validate(lattice);
+  }
 }
 
 }  // namespace qrl::internal

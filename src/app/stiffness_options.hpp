@@ -32,8 +32,15 @@ struct StiffnessCommandLine {
   StiffnessCommandLine(const StiffnessCommandLine&) = delete;
   StiffnessCommandLine& operator=(const StiffnessCommandLine&) = delete;
 
-  // The file options' checks (check_file_options), right after parsing.
-  void check_files() const;
+  // Every check after parsing, in this order, each throwing qrl::InvalidInput with its message: the
+  // file options (check_file_options), the numbers (NumberOptions::convert: the option, its value
+  // and what is allowed), the options of one method only, and then either the generator options
+  // against --network or, for a generated lattice, the default L_min settled and the lattice
+  // validated. The tool runs it, and the fuzz target its three steps: one set of checks for both.
+  void check_options();
+  void check_files() const;          // step 1
+  // step 2: numbers.convert()
+  void check_combinations();         // step 3
 };
 
 }  // namespace qrl::internal

@@ -10,10 +10,9 @@
 // A broken rule throws qrl_fuzz::Violation.
 //
 // The option table is the tool's own (qrl::internal::StiffnessCommandLine, app/stiffness_options),
-// so that the parsing layer runs in-process, thousands of times a second; the checks after parsing
-// are a copy of those in tools/qrl_stiffness.cpp's run(), in its order: a cross-option check added
-// to the tool should be added here too. tests/cli/cli_refusal_test.cpp checks the real binary at
-// every boundary.
+// so that the parsing layer runs in-process, thousands of times a second, and so are the checks
+// after parsing (StiffnessCommandLine::check_options, which the tool runs too).
+// tests/cli/cli_refusal_test.cpp checks the real binary at every boundary.
 #include <CLI/CLI.hpp>
 #include <climits>
 #include <cmath>
@@ -60,7 +59,8 @@ inline CliOutcome check_cli_arguments(const std::vector<std::string>& args) {
     return CliOutcome::parse_error;
   }
 
-  // The checks after parsing, in the tool's order (the file options' only look at the file system).
+  // The checks after parsing: the tool's check_options(), step by step, so that a number's refusal
+  // can be told from the others (the file options' only look at the file system).
   try {
     cli.check_files();
     try {
@@ -72,21 +72,7 @@ inline CliOutcome check_cli_arguments(const std::vector<std::string>& args) {
               "a number refusal that does not name the option, the value and what is allowed: " + m);
       throw;
     }
-    for (const char* flag : {"--strain", "--tol", "--max-steps", "--load-cases", "--history"})
-      if (method == "static" && app.count(flag) > 0)
-        throw qrl::InvalidInput(std::string(flag) + " applies to --method dynamic or nonlinear only");
-    if (method == "nonlinear" && app.count("--history") > 0)
-      throw qrl::InvalidInput("--history applies to --method dynamic only");
-    if (method != "static" && app.count("--components") > 0)
-      throw qrl::InvalidInput("--components applies to --method static only; use --load-cases");
-    if (!network_file.empty()) {
-      const auto given = numbers.given_generator_options();
-      if (!given.empty()) throw qrl::InvalidInput("--network conflicts with " + given);
-    } else {
-      qrl::internal::settle_default_lmin(lattice, app.count("--lmin") > 0, lattice.a_cut,
-                                         lattice.c_phi0 != 0);
-      qrl::validate(lattice);
-    }
+    cli.check_combinations();
   } catch (const qrl::InvalidInput& e) {
     require(std::string(e.what()).size() > 0, "an empty refusal");
     return CliOutcome::invalid_input;
