@@ -20,6 +20,7 @@
 #include "app/cli_numbers.hpp"
 #include "app/convergence_plot.hpp"
 #include "app/convergence_table.hpp"
+#include "app/option_groups.hpp"
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
 #include "app/tool_main.hpp"
@@ -72,11 +73,9 @@ int run(int argc, char** argv) {
                "nonlinear routes to C11, C12, C44 of one lattice (realization 0), as CSV and a "
                "log-log PNG"};
   app.set_help_flag("-h,--help", "Print this help and exit");
-  numbers.add_int(app, "--cells", p.cells, "FCC cells per box side N", qrl::internal::kCellsAllowed, 1, qrl::internal::kMaxCells, true);
-  numbers.add_real(app, "--kdev", p.kdev, "displacement amplitude k_dev", "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
-  numbers.add_real(app, "--acut", p.a_cut, "bond cutoff, units of d", "acut > 0", [](double v) { return v > 0; }, true);
-  numbers.add_real(app, "--cphi0", p.c_phi0, "angular stiffness, units of cL*d^2 (0: none)", "any finite real", [](double) { return true; }, true);
-  numbers.add_real(app, "--lmin", p.L_min, "angle-shell lower bound, units of d", "0 <= lmin <= acut", [](double v) { return v >= 0; }, true);
+  qrl::internal::add_lattice_size_options(app, numbers, p);
+  qrl::internal::add_cphi0_option(app, numbers, p);
+  qrl::internal::add_lmin_option(app, numbers, p);
   numbers.add_uint64(app, "--seed", p.seed, "random seed (realization 0 is used)", true);
   app.add_option("--reference", reference,
                  "cholmod: CHOLMOD is the reference; cg: CG at --reference-cg-tol (when CHOLMOD is "

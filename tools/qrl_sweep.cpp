@@ -51,11 +51,8 @@ int run(int argc, char** argv) {
   app.add_option("--values", values_text,
                  "comma-separated values, merged with --range (e.g. finer points near a crossing)");
   qrl::internal::add_lattice_size_options(app, numbers, lattice);
-  numbers.add_real(app, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", "cL > 0", [](double v) { return v > 0; }, true);
-  numbers.add_real(app, "--d", lattice.d, "nearest-neighbour distance d (length unit)", "d > 0", [](double v) { return v > 0; }, true);
-  numbers.add_real(app, "--cphi0", lattice.c_phi0,
-                   "angular stiffness c_phi0, in units of cL*d^2 (0: no angle springs)",
-                   "any finite real", [](double) { return true; }, true);
+  qrl::internal::add_lattice_scale_options(app, numbers, lattice);
+  qrl::internal::add_cphi0_option(app, numbers, lattice);
   qrl::internal::add_lmin_option(app, numbers, lattice);
   numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r), at every value", true);
   numbers.add_int(app, "--realizations", realizations, "realizations at each value", "integer >= 1",

@@ -2,6 +2,8 @@
 
 #include "app/resources.hpp"
 
+#include <cmath>
+
 namespace qrl::internal {
 
 void add_lattice_size_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
@@ -10,6 +12,19 @@ void add_lattice_size_options(CLI::App& app, NumberOptions& numbers, QrlParamete
   numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
                    "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
   numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
+}
+
+void add_lattice_scale_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
+  numbers.add_real(app, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)",
+                   "1e-50 <= cL <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
+  numbers.add_real(app, "--d", lattice.d, "nearest-neighbour distance d (length unit)",
+                   "1e-50 <= d <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
+}
+
+void add_cphi0_option(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
+  numbers.add_real(app, "--cphi0", lattice.c_phi0,
+                   "angular stiffness c_phi0, in units of cL*d^2 (0: no angle springs)",
+                   "-1e8 <= cphi0 <= 1e8", [](double v) { return std::abs(v) <= 1e8; }, true);
 }
 
 void add_lmin_option(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {

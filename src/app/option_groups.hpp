@@ -13,6 +13,11 @@ namespace qrl::internal {
 
 // --cells, --kdev, --acut of a generated lattice (generator options: refused with --network).
 void add_lattice_size_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice);
+// --cL and --d, the stiffness and length scales of a generated lattice (generator options), in the
+// range the generator allows (its cell lists square lengths).
+void add_lattice_scale_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice);
+// --cphi0, the angular stiffness of a generated lattice (a generator option).
+void add_cphi0_option(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice);
 // --lmin, the lower bound of the angle-spring triangles (a generator option).
 void add_lmin_option(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice);
 // --threads: threads in all (0: all cores).

@@ -13,12 +13,9 @@ namespace qrl::internal {
 StiffnessCommandLine::StiffnessCommandLine() {
   app.set_help_flag("-h,--help", "Print this help and exit");
   add_lattice_size_options(app, numbers, lattice);
-  numbers.add_real(app, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", "1e-50 <= cL <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
-  numbers.add_real(app, "--d", lattice.d, "nearest-neighbour distance d (length unit)", "1e-50 <= d <= 1e50", [](double v) { return v >= 1e-50 && v <= 1e50; }, true);
+  add_lattice_scale_options(app, numbers, lattice);
   numbers.add_real(app, "--mass", mass, "particle mass m (dynamic method)", "mass > 0", [](double v) { return v > 0; }, false);
-  numbers.add_real(app, "--cphi0", lattice.c_phi0,
-                   "angular stiffness c_phi0, in units of cL*d^2 (0: no angle springs)",
-                   "-1e8 <= cphi0 <= 1e8", [](double v) { return std::abs(v) <= 1e8; }, true);
+  add_cphi0_option(app, numbers, lattice);
   add_lmin_option(app, numbers, lattice);
   numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r)", true);
   numbers.add_int(app, "--realizations", realizations, "number of realizations", "integer >= 1",
