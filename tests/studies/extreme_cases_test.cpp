@@ -1,6 +1,8 @@
 // Stiff and extreme cases of the static stiffness (issue 4 §5): each is either solved accurately,
 // shown against an independent check, or refused with a clear message. The same cases, at N = 4
-// and with more diagnostics, make the report docs/extreme_cases.md (tools/qrl_extreme.cpp).
+// and with more diagnostics, make the report docs/extreme_cases.md (the study
+// src/studies/extreme_cases.hpp, run by tools/qrl_extreme.cpp); its lattice, comparison and
+// stability bisection are used here too.
 //
 // Independent check. extended_precision_stiffness (src/studies/extended_precision.hpp) assembles
 // H, Ξ and B in long double straight from the network and solves with a dense long-double
@@ -22,8 +24,6 @@
 // as O(1e-3) or more.
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
-#include <algorithm>
 #include <cmath>
 #include <ostream>
 #include <string>
@@ -33,20 +33,18 @@
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
 #include "studies/extended_precision.hpp"
+#include "studies/extreme_cases.hpp"
 
 namespace {
 
-qrl::QrlParameters lattice(int cells, double kdev, double cphi0 = 0.0, double lmin = 1.7) {
-  qrl::QrlParameters p;
-  p.cells = cells;
-  p.kdev = kdev;
-  p.c_phi0 = cphi0;
-  p.L_min = cphi0 == 0.0 ? p.a_cut : lmin;
-  return p;
-}
+using qrl::internal::cubic_part;
+using qrl::internal::min_eigenvalue;
+using qrl::internal::relative_difference;
 
-double relative(const qrl::Matrix6d& a, const qrl::Matrix6d& b) {
-  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+// The study's case lattice (a_cut = 1.9 d), realization 0 of seed 1. Without angle springs
+// (c_phi0 = 0) L_min plays no part.
+qrl::QrlParameters lattice(int cells, double kdev, double cphi0 = 0.0, double lmin = 1.7) {
+  return qrl::internal::extreme_lattice(cells, 1, kdev, cphi0, lmin);
 }
 
 qrl::StaticOptions cholmod() {
@@ -62,16 +60,6 @@ qrl::StaticOptions cg(double tolerance) {
   return o;
 }
 
-double min_eigenvalue(const qrl::Matrix6d& C) {
-  return Eigen::SelfAdjointEigenSolver<qrl::Matrix6d>(C).eigenvalues()(0);
-}
-
-// The cubic tensor as the paper's load cases measure it (C11 = C_11, C12 = mean(C_21, C_31),
-// C44 = C_66).
-qrl::Matrix6d cubic_part(const qrl::Matrix6d& full) {
-  return qrl::cubic_tensor(full(0, 0), 0.5 * (full(1, 0) + full(2, 0)), full(5, 5));
-}
-
 // ---------------------------------------------------------------------------------------------
 // k_dev from the perfect lattice to almost touching sites (d_min = 0.01 d).
 
@@ -84,29 +72,26 @@ TEST_P(KdevExtremes, AccurateAgainstLongDoubleAndCg) {
   const auto ld = qrl::internal::extended_precision_stiffness(net);
   ASSERT_TRUE(ld.positive_definite);
   // κ(H) ≤ 1e3 here: see the header (bound 2e-12, measured ≤ 5e-15).
-  EXPECT_LT(relative(r.C, ld.C), 1e-12);
+  const double kappa = qrl::internal::hessian_condition(net);
+  EXPECT_GT(kappa, 1.0);
+  EXPECT_LT(kappa, 1e3);
+  EXPECT_LT(relative_difference(r.C, ld.C), 1e-12);
   EXPECT_GT(r.diagnostics.min_eigenvalue_C, 0);
   if (r.diagnostics.relaxed) {
     // Backward-stable solve: ‖HU − Ξ‖/‖Ξ‖ ~ κ·ε_mach at worst, ~1e-15 measured.
     EXPECT_LT(r.diagnostics.residual, 1e-13);
     EXPECT_GT(r.diagnostics.rcond, 1e-3);
     // CG's error in C is quadratic in its residual (1e-24·κ): round-off of both solves only.
-    EXPECT_LT(relative(qrl::static_stiffness(net, cg(1e-12)).C, r.C), 1e-12);
+    EXPECT_LT(relative_difference(qrl::static_stiffness(net, cg(1e-12)).C, r.C), 1e-12);
   }
   if (kdev < 1e-6) {
     // conventions §7: the perfect FCC has C = C_Born in closed form. At k_dev = 1e-9 the Born term
     // moves linearly with the site displacements (≤ 0.71·k_dev·d), the relaxation term only
     // quadratically (1e-18): a few × k_dev.
-    const double C11 = std::sqrt(2.0) + 2.0 + 2.0 * std::sqrt(6.0);
-    const double C12 = std::sqrt(2.0) / 2.0 + std::sqrt(6.0);
-    qrl::Matrix6d exact = qrl::Matrix6d::Zero();
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) exact(i, j) = i == j ? C11 : C12;
-      exact(i + 3, i + 3) = C12;
-    }
-    EXPECT_LT(relative(r.C, exact), kdev == 0 ? 1e-13 : 10 * kdev);
+    const qrl::Matrix6d exact = qrl::internal::perfect_fcc_stiffness();
+    EXPECT_LT(relative_difference(r.C, exact), kdev == 0 ? 1e-13 : 10 * kdev);
     EXPECT_FALSE(r.diagnostics.relaxed);  // Ξ is round-off (k_dev 0) or O(k_dev): C = Born
-    EXPECT_LT(relative(ld.born, exact), kdev == 0 ? 1e-15 : 10 * kdev);
+    EXPECT_LT(relative_difference(ld.born, exact), kdev == 0 ? 1e-15 : 10 * kdev);
   }
 }
 
@@ -139,7 +124,7 @@ TEST_P(StiffAngles, AccurateAgainstLongDoubleAndCg) {
   const qrl::StiffnessResult r = qrl::static_stiffness(net, cholmod());
   const auto ld = qrl::internal::extended_precision_stiffness(net);
   ASSERT_TRUE(ld.positive_definite);
-  EXPECT_LT(relative(r.C, ld.C), c.ld_tolerance);
+  EXPECT_LT(relative_difference(r.C, ld.C), c.ld_tolerance);
   EXPECT_LT(r.diagnostics.residual, 1e-13);
   EXPECT_GT(r.diagnostics.min_eigenvalue_C, 0);
   // rcond follows κ: (min/max diagonal of L)² ≤ 1/κ-ish, ~6e-7 at c_phi0 = 1e6.
@@ -147,7 +132,7 @@ TEST_P(StiffAngles, AccurateAgainstLongDoubleAndCg) {
   // CG converges (more iterations as √κ grows) to the same C: quadratic error in the residual
   // plus round-off, the same bound as LD.
   qrl::StaticOptions o = cg(1e-12);
-  EXPECT_LT(relative(qrl::static_stiffness(net, o).C, r.C), c.ld_tolerance);
+  EXPECT_LT(relative_difference(qrl::static_stiffness(net, o).C, r.C), c.ld_tolerance);
   // Strong angle springs drive ν towards −1 (they resist shape change, not dilation).
   const qrl::Moduli m = qrl::analyze(r.C);
   if (c.cphi0 >= 1e3) {
@@ -176,11 +161,11 @@ TEST(StiffAngles, NonlinearTruncationIsQuadraticInStrain) {
     o.formulation = qrl::NonlinearFormulation::least_squares;
     C[k] = qrl::nonlinear_stiffness(net, o).C;
   }
-  const double e1 = relative(C[0], exact), e2 = relative(C[1], exact);
+  const double e1 = relative_difference(C[0], exact), e2 = relative_difference(C[1], exact);
   EXPECT_GT(e1, 1e-6);  // far above 5·ε² = 5e-8, the bound of nonlinear_test.cpp
   EXPECT_NEAR(e1 / e2, 4.0, 0.5);  // quadratic in ε
   // Remainder O(ε⁴) ≈ e1²·O(10) plus the least-squares tolerance (~1e-10 relative force, ×B/C).
-  EXPECT_LT(relative((4 * C[1] - C[0]) / 3, exact), 1e-2 * e1);
+  EXPECT_LT(relative_difference((4 * C[1] - C[0]) / 3, exact), 1e-2 * e1);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -232,7 +217,7 @@ TEST_P(NegativeAngles, AccurateUpToTheThresholdAndRefusedBeyond) {
   const qrl::StiffnessResult r = qrl::static_stiffness(stable, cholmod());
   const auto ld = qrl::internal::extended_precision_stiffness(stable);
   ASSERT_TRUE(ld.positive_definite);
-  EXPECT_LT(relative(r.C, ld.C), 1e-11);
+  EXPECT_LT(relative_difference(r.C, ld.C), 1e-11);
   EXPECT_GT(min_eigenvalue(ld.C), 0);
   EXPECT_LT(r.diagnostics.residual, 1e-13);
   EXPECT_EQ(r.diagnostics.stability, "cholesky");  // automatic picks CHOLMOD to prove it
@@ -253,6 +238,38 @@ TEST_P(NegativeAngles, AccurateUpToTheThresholdAndRefusedBeyond) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ShellBounds, NegativeAngles, ::testing::Values(1.7, 1.0),
+                         [](const auto& info) {
+                           return std::string(info.index == 0 ? "lmin_1_7" : "lmin_1_0");
+                         });
+
+// The study's two thresholds (40 halvings each) at N = 3: c_C* ≥ c_H*, both negative, CHOLMOD's
+// verdict on H flipping across c_H*, and the long-double computation confirming both.
+class StabilityThresholds : public ::testing::TestWithParam<double> {};
+
+TEST_P(StabilityThresholds, StiffnessLosesDefinitenessBeforeTheHessian) {
+  const double lmin = GetParam();
+  qrl::internal::ExtremeStudyOptions options;
+  options.cells = 3;
+  const qrl::internal::StabilityThreshold t = qrl::internal::stability_threshold(options, 3, lmin);
+  ASSERT_FALSE(std::isnan(t.hessian)) << t.note;
+  ASSERT_FALSE(std::isnan(t.stiffness)) << t.note;
+  EXPECT_LT(t.hessian, 0.0);
+  EXPECT_GE(t.stiffness, t.hessian);
+  EXPECT_LT(t.stiffness, 0.0);
+  EXPECT_EQ(t.ld, "H: yes, C: yes");
+  EXPECT_TRUE(t.note.empty()) << t.note;
+  auto at = [&](double cphi0) { return qrl::make_quasi_random_network(lattice(3, 0.67, cphi0, lmin), 0); };
+  EXPECT_TRUE(qrl::internal::hessian_positive_definite(at(0.999 * t.hessian)));
+  EXPECT_FALSE(qrl::internal::hessian_positive_definite(at(1.001 * t.hessian)));
+  EXPECT_EQ(verdict(at(0.999 * t.stiffness)), Verdict::accepted);
+  EXPECT_EQ(verdict(at(1.001 * t.stiffness)), Verdict::c_indefinite);
+  // κ(H) is finite on the stable side and undefined (NaN) once H is indefinite.
+  EXPECT_GT(qrl::internal::hessian_condition(at(0.999 * t.hessian)), 1.0);
+  EXPECT_TRUE(std::isnan(qrl::internal::hessian_condition(at(2.0 * t.hessian))));
+  EXPECT_FALSE(std::isnan(t.nu_near));
+}
+
+INSTANTIATE_TEST_SUITE_P(ShellBounds, StabilityThresholds, ::testing::Values(1.7, 1.0),
                          [](const auto& info) {
                            return std::string(info.index == 0 ? "lmin_1_7" : "lmin_1_0");
                          });
@@ -318,11 +335,11 @@ TEST_P(ScaledUnits, ResultsScaleExactly) {
   // relative round-off of the geometry times the relaxation's sensitivity, ≪ 1e-12.
   const qrl::StiffnessResult r0 = qrl::static_stiffness(net0);
   const qrl::StiffnessResult r = qrl::static_stiffness(net);
-  EXPECT_LT(relative(r.C / unit, r0.C), 1e-12);
+  EXPECT_LT(relative_difference(r.C / unit, r0.C), 1e-12);
   EXPECT_LT(r.diagnostics.residual, 1e-13);
   // The same through CG: its absolute floor and stopping test are relative to the network's own
   // scale.
-  EXPECT_LT(relative(qrl::static_stiffness(net, cg(1e-10)).C / unit, r0.C), 1e-12);
+  EXPECT_LT(relative_difference(qrl::static_stiffness(net, cg(1e-10)).C / unit, r0.C), 1e-12);
   if (u.m != 1.0 || u.cL != 1.0) {
     qrl::DynamicOptions o;
     o.bond_stiffness = base.c_L;
@@ -332,7 +349,7 @@ TEST_P(ScaledUnits, ResultsScaleExactly) {
     o.mass = u.m;
     const qrl::DynamicResult d = qrl::dynamic_stiffness(net, o);
     // One rounding of dt, β and m per step: the trajectories agree to ~1e-13 and stop together.
-    EXPECT_LT(relative(d.C / unit, d0.C), 1e-9);
+    EXPECT_LT(relative_difference(d.C / unit, d0.C), 1e-9);
     EXPECT_EQ(d.total_steps, d0.total_steps);
   }
 }
