@@ -43,7 +43,7 @@ set object 7 rect from 170,724 to 810,816 fc rgb "#e8f0fa" fs solid 1.0 border l
 set label "studies   src/studies/" at 180,740 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "realizations in parallel, sweeps, calibration and the tools' studies" at 180,757 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
 set label "benchmark, calibration, convergence_study, cross_check, crossings, ensemble, extended_precision," at 180,769 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "sweep" at 180,781 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "extreme_cases, sweep" at 180,781 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "public: qrl/calibration.hpp, qrl/ensemble.hpp, qrl/sweep.hpp" at 180,793 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "uses: common, elasticity, geometry, network, mechanics, linalg, stiffness" at 180,805 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 8 rect from 170,838 to 810,930 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
@@ -57,7 +57,7 @@ set object 9 rect from 170,952 to 810,1044 fc rgb "#f2f2f2" fs solid 1.0 border 
 set label "app   src/app/" at 180,968 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "tools only, not installed: options, main(), output files, tables, JSON, plots" at 180,985 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
 set label "atomic_file, bench_run, bench_table, blas_startup, child_process, cli_numbers, convergence_plot," at 180,997 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "convergence_table, gnuplot, json_report, option_groups, output_paths, resources," at 180,1009 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "convergence_table, extreme_report, gnuplot, json_report, option_groups, output_paths, resources," at 180,1009 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "stiffness_options, sweep_plot, sweep_report, table, tool_main" at 180,1021 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "uses: common, elasticity, geometry, network, linalg, stiffness, studies" at 180,1033 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 10 rect from 170,1066 to 810,1158 fc rgb "#f2f2f2" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back

@@ -36,6 +36,10 @@ struct Moduli {
 // Throws qrl::UnstableLattice if C is not positive definite (the Reuss averages need C⁻¹).
 Moduli analyze(const Matrix6d& C);
 
+// max|a − b| / max|b|: how far a stiffness a is from the reference b, relative to b's largest
+// entry (the measure of qrl's accuracy promises, StiffnessDiagnostics::error_estimate).
+double relative_difference(const Matrix6d& a, const Matrix6d& b);
+
 // The 6×6 stiffness of a cubic material with constants C11, C12, C44 (the one place qrl builds it).
 Matrix6d cubic_tensor(double C11, double C12, double C44);
 

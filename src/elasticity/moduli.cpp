@@ -113,6 +113,10 @@ Moduli analyze_near_one(const Matrix6d& C) {
 
 }  // namespace
 
+double relative_difference(const Matrix6d& a, const Matrix6d& b) {
+  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+}
+
 Matrix6d cubic_tensor(double C11, double C12, double C44) {
   Matrix6d C = Matrix6d::Zero();
   for (int i = 0; i < 3; ++i) {

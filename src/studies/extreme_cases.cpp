@@ -551,10 +551,6 @@ QrlParameters extreme_lattice(int cells, std::uint64_t seed, double kdev, double
   return p;
 }
 
-double relative_difference(const Matrix6d& a, const Matrix6d& b) {
-  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
-}
-
 Matrix6d cubic_part(const Matrix6d& full) {
   return cubic_tensor(full(0, 0), 0.5 * (full(1, 0) + full(2, 0)), full(5, 5));
 }

@@ -110,9 +110,6 @@ ExtremeStudy run_extreme_cases(const ExtremeStudyOptions& options);
 QrlParameters extreme_lattice(int cells, std::uint64_t seed, double kdev = 0.67, double cphi0 = 0.0,
                               double lmin = 1.7);
 
-// max|a − b| / max|b|: the agreement of a with the reference b.
-double relative_difference(const Matrix6d& a, const Matrix6d& b);
-
 // The cubic tensor of C (C11 = C_11, C12 = mean(C_21, C_31), C44 = C_66) as the paper's load
 // cases measure it: for comparing with the nonlinear and dynamic paths at LoadCases::paper.
 Matrix6d cubic_part(const Matrix6d& full);

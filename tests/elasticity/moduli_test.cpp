@@ -115,4 +115,15 @@ TEST(Statistics, MeanStdAndStandardError) {
   EXPECT_EQ(one.std, 0.0);
 }
 
+// The accuracy measure: the largest entry of the difference over the largest of the reference
+// (exact here: powers of two).
+TEST(Moduli, RelativeDifferenceIsTheLargestEntryOverTheReferencesLargest) {
+  const qrl::Matrix6d reference = qrl::cubic_tensor(8.0, 2.0, 4.0);
+  qrl::Matrix6d a = reference;
+  a(5, 5) += 0.5;
+  a(0, 1) -= 0.25;
+  EXPECT_EQ(qrl::relative_difference(a, reference), 0.5 / 8.0);
+  EXPECT_EQ(qrl::relative_difference(reference, reference), 0.0);
+}
+
 }  // namespace

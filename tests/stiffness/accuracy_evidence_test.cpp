@@ -13,12 +13,12 @@
 #include <ostream>
 #include <string>
 
+#include "qrl/elasticity.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
 #include "network/network_transform.hpp"
 #include "studies/extended_precision.hpp"
-#include "support/compare.hpp"
 
 namespace {
 
@@ -38,7 +38,7 @@ qrl::Network every_tenth(const qrl::Network& net, double R) {
 
 qrl::Network inclusion(const qrl::Network& net, double R) { return qrl::internal::with_stiff_inclusion(net, R, 0.25); }
 
-using qrl::test::relative_difference;
+using qrl::relative_difference;
 
 qrl::StaticOptions with_solver(qrl::LinearSolver solver) {
   qrl::StaticOptions o;

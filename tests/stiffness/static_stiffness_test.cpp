@@ -4,15 +4,15 @@
 
 #include <cmath>
 
+#include "qrl/elasticity.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "support/newton_oracle.hpp"
-#include "support/compare.hpp"
 #include "support/lattices.hpp"
 
 namespace {
 
-using qrl::test::relative_difference;
+using qrl::relative_difference;
 
 // N = 3: small enough for the dense Newton oracle.
 qrl::QrlParameters small(double kdev, double cphi0 = 0.0, double lmin = 1.7) {

@@ -39,7 +39,7 @@ namespace {
 
 using qrl::internal::cubic_part;
 using qrl::internal::min_eigenvalue;
-using qrl::internal::relative_difference;
+using qrl::relative_difference;
 
 // The study's case lattice (a_cut = 1.9 d), realization 0 of seed 1. Without angle springs
 // (c_phi0 = 0) L_min plays no part.
