@@ -130,10 +130,17 @@ internal::MultiVector pseudo_random_column(Eigen::Index rows) {
   return v;
 }
 
-}  // namespace
+// ---- The method's steps, in the order static_stiffness takes them ----
 
-StiffnessResult static_stiffness(const Network& network, const StaticOptions& options) {
-  const auto start = Clock::now();
+// The spring system the method works on, and the units it is expressed in.
+struct NaturalSystem {
+  SpringSystem system;
+  internal::UnitScale unit;
+};
+
+// Validates the network and the options, and refuses a lattice the method does not hold for:
+// stressed, under-coordinated or disconnected.
+NaturalSystem prepare(const Network& network, const StaticOptions& options) {
   validate(network);
   if (network.particle_count() < 2)
     throw InvalidInput("the network has " + std::to_string(network.particle_count()) +
@@ -147,241 +154,342 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   internal::require_stress_free(system);
   internal::require_coordination(network);
   internal::require_connected(network);
+  return {std::move(system), unit};
+}
 
-  StiffnessResult result;
-  StiffnessDiagnostics& diag = result.diagnostics;
-  StiffnessTimings& time = result.timings;
-  const double volume = system.box.prod();
-  const double promise = promised_relative_error(options);
+// The linear response at the reference on the strains solved for.
+struct LinearResponse {
+  internal::StrainResponse strain;  // Ξ and B
+  StrainDirections S;               // the strains solved for, as columns
+  Eigen::MatrixXd xi;               // Ξ·S with particle 0 fixed: the relaxation's right-hand sides
+  double scale = 0;                 // √tr H·√tr B, the size the non-affine forces are measured against
+  bool negative = false;            // some springs have negative stiffness
+  bool needs_relaxation = false;
+};
 
-  auto t = Clock::now();
-  const internal::StrainResponse strain = internal::assemble_strain_response(system);
+// B and Ξ (one pass over the springs), the strains S, Ξ·S and whether C needs relaxation at all.
+LinearResponse linear_response(const SpringSystem& system, Components components, StiffnessDiagnostics& diag,
+                               StiffnessTimings& time) {
+  LinearResponse response;
+  const auto t = Clock::now();
+  response.strain = internal::assemble_strain_response(system);
   time.born = seconds_since(t);
 
   // The strains solved for (columns of S). Cubic: ε_11, ε_22 + ε_33 and ε_12, so that C11 = C_11,
   // C12 = (C_21 + C_31)/2 and C44 = C_66 all come from products of two solved strains
   // (variational, error quadratic in the solver's), three right-hand sides instead of six.
-  const StrainDirections S = strain_directions(options.components);
-  const Eigen::Index m = S.cols();
-  Eigen::MatrixXd xi = (strain.xi * S).bottomRows(strain.xi.rows() - 3);  // particle 0 fixed
-  diag.xi_norm = xi.norm();
+  response.S = strain_directions(components);
+  const internal::StrainResponse& strain = response.strain;
+  response.xi = (strain.xi * response.S).bottomRows(strain.xi.rows() - 3);  // particle 0 fixed
+  diag.xi_norm = response.xi.norm();
 
-  const double scale = std::sqrt(internal::hessian_trace(system)) * std::sqrt(std::max(strain.born.trace(), 0.0));
-  const bool negative = internal::has_negative_stiffness(system);
-  const bool needs_relaxation = scale > 0 && diag.xi_norm > kNoRelaxation * scale;
+  response.scale =
+      std::sqrt(internal::hessian_trace(system)) * std::sqrt(std::max(strain.born.trace(), 0.0));
+  response.negative = internal::has_negative_stiffness(system);
+  response.needs_relaxation = response.scale > 0 && diag.xi_norm > kNoRelaxation * response.scale;
+  return response;
+}
+
+// The solve's state, carried from step to step; without relaxation only `relaxed` is set.
+struct Relaxation {
+  Relaxation(Eigen::Index m, double promise)
+      : solver_error(Eigen::VectorXd::Zero(m)), promise(promise), promise_met(promise) {}
+
   internal::RelaxedStiffness relaxed;
-  Eigen::VectorXd solver_error = Eigen::VectorXd::Zero(m);  // estimated ‖e_c‖²_H per column
-  double promise_met = promise;  // the promise, raised to what double precision allows
-  if (!needs_relaxation) {
-    diag.relaxed = false;
-    diag.solver = "none";
-    diag.stability = "construction";
-    relaxed.solved = S.transpose() * strain.born * S;
-    relaxed.mixed = strain.born * S;
-    relaxed.rounding = 4.0 * std::numeric_limits<double>::epsilon() * relaxed.solved.diagonal().cwiseAbs();
-    if (negative) {
-      // Nothing to solve, but with negative stiffnesses only a factorisation shows that the
-      // lattice is stable at all.
-      t = Clock::now();
-      const Eigen::SparseMatrix<double> H = internal::assemble_hessian_blocks(system, 0).upper();
-      time.assemble = seconds_since(t);
-      const internal::CholmodFactor factor(H, options.ordering);
-      time.analyse = factor.statistics().analyse_seconds;
-      time.factorize = factor.statistics().factorize_seconds;
-      diag.rcond = factor.statistics().rcond;
-      diag.stability = "cholesky";
-    }
-  } else {
-    t = Clock::now();
-    // Particle 0 fixed: removes the three translations.
-    const internal::BlockSparse3 blocks = internal::assemble_hessian_blocks(system, 0);
-    time.assemble = seconds_since(t);
-    diag.hessian_nonzeros = 9 * blocks.blocks();
-    const long unknowns = static_cast<long>(blocks.rows());
+  Eigen::VectorXd solver_error;  // estimated ‖e_c‖²_H per column
+  double promise;
+  double promise_met;            // the promise, raised to what double precision allows
+  internal::MultiVector U, HU;   // the relaxed displacements and H·U
+  std::string shortfall;         // why CG's answer was not good enough, when `auto` falls back
 
-    LinearSolver solver = options.solver;
-    if (solver == LinearSolver::automatic) {
-      const bool small = unknowns < options.cg_min_unknowns;
-      const bool prove = negative && unknowns <= options.cholmod_max_unknowns_negative;
-      solver = (small || prove) ? LinearSolver::cholmod : LinearSolver::cg;
-    }
-    const Eigen::Matrix<double, 6, Eigen::Dynamic> born_columns = strain.born * S;
-    const Eigen::VectorXd born_diagonal = (S.transpose() * born_columns).diagonal();
-
-    auto relative_solver_error = [&](const internal::RelaxedStiffness& r) {
-      const double c_scale = r.solved.diagonal().cwiseAbs().maxCoeff();
-      return c_scale > 0 ? solver_error.maxCoeff() / c_scale : std::numeric_limits<double>::infinity();
-    };
-    // The promise, or ten times the round-off of C itself where a tolerance asks for more than
-    // double precision can give.
-    auto achievable = [&](const internal::RelaxedStiffness& r) {
-      const double c_scale = r.solved.diagonal().cwiseAbs().maxCoeff();
-      return std::max(promise, c_scale > 0 ? 10.0 * r.rounding.maxCoeff() / c_scale : 0.0);
-    };
-    internal::MultiVector U, HU;
-    std::string cg_shortfall;  // why CG's answer was not good enough, when `auto` falls back
-    if (solver == LinearSolver::cg) {
-      diag.solver = "cg";
-      diag.stability = negative ? "cg-curvature" : "construction";
-      internal::BlockCgOptions cg;
-      cg.tolerance = options.cg_tolerance;
-      cg.absolute_floor = std::numeric_limits<double>::epsilon() * scale;
-      cg.max_iterations = options.cg_max_iterations;
-      // A quarter of the promise for CG's own estimate: the final check below also takes the
-      // residual bound, which can be the larger of the two.
-      cg.energy_tolerance = 0.25 * promise;
-      cg.energy_offset.assign(born_diagonal.data(), born_diagonal.data() + m);
-      t = Clock::now();
-      const std::unique_ptr<internal::Preconditioner> M = make_preconditioner(network, system, blocks, options);
-      time.analyse = seconds_since(t);
-      t = Clock::now();
-      const internal::MultiVector rhs = xi;
-      // The first round solves one more right-hand side, a pseudo-random one, for the smallest
-      // eigenvalue of M⁻¹H in the residual bound below: the strain columns' own Krylov spaces can
-      // miss an isolated small eigenvalue entirely (a stiff inclusion's rigid rotation under
-      // contrast: measured at R = 1e8, their Ritz values and energy tail both said 1e-10 where
-      // the error was 9e-8). A random start has a component along every eigenvector, so its
-      // column cannot converge before Lanczos has found such an eigenvalue; sharing the products
-      // with H makes it cheap (measured N = 20: +0.1 s of 1.1 s).
-      internal::MultiVector rhs_with_probe(rhs.rows(), m + 1);
-      rhs_with_probe << rhs, pseudo_random_column(rhs.rows()) * rhs.norm() / std::sqrt(double(m));
-      double lambda_min = std::numeric_limits<double>::infinity();
-      // CG, then the estimates of the error of its answer; while they exceed the promise and CG
-      // has not stagnated, CG goes on from its answer with tolerances ten times tighter.
-      constexpr int kRounds = 3;
-      for (int round = 0; round < kRounds; ++round) {
-        internal::BlockCgReport report;
-        if (round == 0) {
-          cg.lanczos_column = static_cast<int>(m);
-          cg.required_columns = static_cast<int>(m);
-          const internal::MultiVector both = internal::block_cg(blocks, *M, rhs_with_probe, cg, &report);
-          U = both.leftCols(m);
-          lambda_min = report.ritz_min;
-          cg.lanczos_column = 0;
-          cg.required_columns = -1;
-        } else {
-          U = internal::block_cg(blocks, *M, rhs, cg, &report, &U);
-        }
-        blocks.multiply(U, HU);
-        for (Eigen::Index c = 0; c < m; ++c) diag.iterations += report.iterations[size_t(c)];  // not the probe's
-        diag.rcond = report.ritz_max > 0 ? report.ritz_min / report.ritz_max
-                                         : std::numeric_limits<double>::quiet_NaN();
-        // ‖e‖²_H = rᵀH⁻¹r ≤ rᵀM⁻¹r / λ_min(M⁻¹H) for the true residual r = Ξ − HU; λ_min is taken
-        // as Lanczos's smallest Ritz value (an upper estimate of it, close once CG has run a few
-        // dozen steps). Taken with CG's own tail estimate, which sees only the recurrence.
-        const internal::MultiVector residual = rhs - HU;
-        internal::MultiVector z;
-        M->apply(residual, z);
-        for (Eigen::Index c = 0; c < m; ++c) {
-          const double rz = residual.col(c).dot(z.col(c));
-          const double smallest = std::min(report.ritz_min, lambda_min);
-          const double bound = smallest > 0 ? rz / smallest
-                                                   : std::numeric_limits<double>::infinity();
-          double tail = size_t(c) < report.error_energy.size() ? report.error_energy[size_t(c)]
-                                                              : std::numeric_limits<double>::infinity();
-          // Stagnated: the recurrence's terms are round-off and no longer extrapolate; the true
-          // residual's bound then carries the estimate alone.
-          if (report.stagnated && !std::isfinite(tail)) tail = 0.0;
-          solver_error(c) = std::max(bound, tail);
-        }
-        if (!report.converged) {
-          cg_shortfall = "conjugate gradients did not reach the tolerance " + general(cg.tolerance) +
-                         " and the promised accuracy of C in " + std::to_string(diag.iterations) +
-                         " iterations (summed over " + std::to_string(m) + " strains)";
-          break;
-        }
-        relaxed = internal::relaxed_stiffness(system, S, U, 0);
-        const double estimate = relative_solver_error(relaxed);
-        if (estimate <= achievable(relaxed)) break;
-        if (report.stagnated) {
-          cg_shortfall = "conjugate gradients stagnated at an estimated relative error of C of " +
-                         general(estimate) + ", above the promised " + general(achievable(relaxed)) +
-                         " (after " + std::to_string(diag.iterations) + " iterations summed over " +
-                         std::to_string(m) + " strains)";
-          break;
-        }
-        cg.tolerance *= 0.1;
-        cg.energy_tolerance *= 0.1;
-        if (round + 1 == kRounds)
-          cg_shortfall = "the estimated relative error of C from conjugate gradients, " + general(estimate) +
-                         ", is above the promised " + general(achievable(relaxed));
-      }
-      time.solve = seconds_since(t);
-    }
-    if (solver == LinearSolver::cg) {
-      if (!cg_shortfall.empty()) {
-        const bool fallback = options.solver == LinearSolver::automatic &&
-                              unknowns <= options.cholmod_fallback_max_unknowns;
-        if (!fallback)
-          throw SolverFailure(cg_shortfall + (options.solver == LinearSolver::automatic
-                                                  ? "; the lattice is too large (" + std::to_string(unknowns) +
-                                                        " unknowns) for the CHOLMOD fallback (at most " +
-                                                        std::to_string(options.cholmod_fallback_max_unknowns) + ")"
-                                                  : std::string("; try --solver cholmod")) +
-                              " (strong stiffness contrast or a nearly floppy lattice slows CG)");
-        diag.fallback = cg_shortfall;
-        solver = LinearSolver::cholmod;
-      }
-    }
-    if (solver == LinearSolver::cholmod) {
-      diag.solver = "cholmod";
-      diag.stability = "cholesky";
-      t = Clock::now();
-      const Eigen::SparseMatrix<double> H = blocks.upper();
-      time.assemble += seconds_since(t);
-      internal::CholmodFactor factor(H, options.ordering);
-      const auto& s = factor.statistics();
-      time.analyse += s.analyse_seconds;
-      time.factorize = s.factorize_seconds;
-      diag.rcond = s.rcond;
-      diag.factor_nonzeros = static_cast<long>(s.factor_nonzeros);
-      diag.factor_flops = s.flops;
-      t = Clock::now();
-      Eigen::MatrixXd X = factor.solve(xi);
-      // Iterative refinement: the correction D = H⁻¹r solves for the error itself, so rᵀD =
-      // ‖e‖²_H is the error of U before the correction (an upper estimate after it). Up to four
-      // steps, until that is far below the promise (one suffices unless H is very ill-conditioned).
-      const double c_scale = (born_diagonal - (xi.transpose() * X).diagonal()).cwiseAbs().maxCoeff();
-      for (int step = 0; step < 4; ++step) {
-        const Eigen::MatrixXd r = xi - H.selfadjointView<Eigen::Upper>() * X;
-        const Eigen::MatrixXd D = factor.solve(r);
-        for (Eigen::Index c = 0; c < m; ++c) solver_error(c) = std::abs(r.col(c).dot(D.col(c)));
-        X += D;
-        if (solver_error.maxCoeff() <= 1e-3 * promise * c_scale) break;
-      }
-      U = X;
-      blocks.multiply(U, HU);
-      time.solve = seconds_since(t);
-      relaxed = internal::relaxed_stiffness(system, S, U, 0);
-      const double estimate = relative_solver_error(relaxed);
-      if (!(estimate <= achievable(relaxed)))
-        throw SolverFailure("the estimated relative error of C after CHOLMOD and iterative refinement, " +
-                            general(estimate) + ", is above the promised " + general(achievable(relaxed)) +
-                            ": H is too ill-conditioned for double precision (rcond " + general(s.rcond) + ")");
-    }
-    diag.residual = (HU - xi).norm() / diag.xi_norm;
-    promise_met = achievable(relaxed);
+  double relative_error() const {
+    const double c_scale = relaxed.solved.diagonal().cwiseAbs().maxCoeff();
+    return c_scale > 0 ? solver_error.maxCoeff() / c_scale : std::numeric_limits<double>::infinity();
   }
+  // The promise, or ten times the round-off of C itself where a tolerance asks for more than
+  // double precision can give.
+  double achievable() const {
+    const double c_scale = relaxed.solved.diagonal().cwiseAbs().maxCoeff();
+    return std::max(promise, c_scale > 0 ? 10.0 * relaxed.rounding.maxCoeff() / c_scale : 0.0);
+  }
+};
 
+// No relaxation needed: C is the Born term.
+internal::RelaxedStiffness born_term(const SpringSystem& system, const LinearResponse& response,
+                                     Ordering ordering, StiffnessDiagnostics& diag, StiffnessTimings& time) {
+  const StrainDirections& S = response.S;
+  diag.relaxed = false;
+  diag.solver = "none";
+  diag.stability = "construction";
+  internal::RelaxedStiffness relaxed;
+  relaxed.solved = S.transpose() * response.strain.born * S;
+  relaxed.mixed = response.strain.born * S;
+  relaxed.rounding = 4.0 * std::numeric_limits<double>::epsilon() * relaxed.solved.diagonal().cwiseAbs();
+  if (response.negative) {
+    // Nothing to solve, but with negative stiffnesses only a factorisation shows that the
+    // lattice is stable at all.
+    const auto t = Clock::now();
+    const Eigen::SparseMatrix<double> H = internal::assemble_hessian_blocks(system, 0).upper();
+    time.assemble = seconds_since(t);
+    const internal::CholmodFactor factor(H, ordering);
+    time.analyse = factor.statistics().analyse_seconds;
+    time.factorize = factor.statistics().factorize_seconds;
+    diag.rcond = factor.statistics().rcond;
+    diag.stability = "cholesky";
+  }
+  return relaxed;
+}
+
+// The relaxation's linear system H U = Ξ·S (particle 0 fixed) and what its solvers read.
+struct Problem {
+  const Network& network;
+  const StaticOptions& options;
+  const SpringSystem& system;
+  const LinearResponse& response;
+  const internal::BlockSparse3& blocks;  // H
+  long unknowns;
+  Eigen::VectorXd born_diagonal;  // sᵀBs for each strain s solved for
+};
+
+// sᵀBs for each strain s solved for: C's scale before relaxation.
+Eigen::VectorXd born_on_strains(const LinearResponse& response) {
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> born_columns = response.strain.born * response.S;
+  return (response.S.transpose() * born_columns).diagonal();
+}
+
+// `auto`: CHOLMOD for small lattices and to prove a lattice with negative stiffnesses stable
+// while that is affordable, CG otherwise.
+LinearSolver choose_solver(const StaticOptions& options, long unknowns, bool negative) {
+  if (options.solver != LinearSolver::automatic) return options.solver;
+  const bool small = unknowns < options.cg_min_unknowns;
+  const bool prove = negative && unknowns <= options.cholmod_max_unknowns_negative;
+  return (small || prove) ? LinearSolver::cholmod : LinearSolver::cg;
+}
+
+// CG's options from the user's; with sᵀBs as the offset its energy estimate measures the error of V·C.
+internal::BlockCgOptions cg_options(const Problem& p, double promise) {
+  internal::BlockCgOptions cg;
+  cg.tolerance = p.options.cg_tolerance;
+  cg.absolute_floor = std::numeric_limits<double>::epsilon() * p.response.scale;
+  cg.max_iterations = p.options.cg_max_iterations;
+  // A quarter of the promise for CG's own estimate: the check after each round also takes the
+  // residual bound, which can be the larger of the two.
+  cg.energy_tolerance = 0.25 * promise;
+  cg.energy_offset.assign(p.born_diagonal.data(), p.born_diagonal.data() + p.born_diagonal.size());
+  return cg;
+}
+
+// The estimated ‖e_c‖²_H of each strain column of CG's answer, from the true residual rhs − HU.
+void estimate_cg_error(const internal::MultiVector& rhs, const internal::MultiVector& HU,
+                       const internal::Preconditioner& M, const internal::BlockCgReport& report,
+                       double lambda_min, Eigen::VectorXd& solver_error) {
+  // ‖e‖²_H = rᵀH⁻¹r ≤ rᵀM⁻¹r / λ_min(M⁻¹H) for the true residual r = Ξ − HU; λ_min is taken
+  // as Lanczos's smallest Ritz value (an upper estimate of it, close once CG has run a few
+  // dozen steps). Taken with CG's own tail estimate, which sees only the recurrence.
+  const internal::MultiVector residual = rhs - HU;
+  internal::MultiVector z;
+  M.apply(residual, z);
+  for (Eigen::Index c = 0; c < solver_error.size(); ++c) {
+    const double rz = residual.col(c).dot(z.col(c));
+    const double smallest = std::min(report.ritz_min, lambda_min);
+    const double bound = smallest > 0 ? rz / smallest : std::numeric_limits<double>::infinity();
+    double tail = size_t(c) < report.error_energy.size() ? report.error_energy[size_t(c)]
+                                                        : std::numeric_limits<double>::infinity();
+    // Stagnated: the recurrence's terms are round-off and no longer extrapolate; the true
+    // residual's bound then carries the estimate alone.
+    if (report.stagnated && !std::isfinite(tail)) tail = 0.0;
+    solver_error(c) = std::max(bound, tail);
+  }
+}
+
+// The right-hand sides of CG's first round: the strain columns and one more, a pseudo-random one,
+// for the smallest eigenvalue of M⁻¹H in the residual bound: the strain columns' own Krylov spaces can
+// miss an isolated small eigenvalue entirely (a stiff inclusion's rigid rotation under
+// contrast: measured at R = 1e8, their Ritz values and energy tail both said 1e-10 where
+// the error was 9e-8). A random start has a component along every eigenvector, so its
+// column cannot converge before Lanczos has found such an eigenvalue; sharing the products
+// with H makes it cheap (measured N = 20: +0.1 s of 1.1 s).
+internal::MultiVector with_probe(const internal::MultiVector& rhs) {
+  const Eigen::Index m = rhs.cols();
+  internal::MultiVector rhs_with_probe(rhs.rows(), m + 1);
+  rhs_with_probe << rhs, pseudo_random_column(rhs.rows()) * rhs.norm() / std::sqrt(double(m));
+  return rhs_with_probe;
+}
+
+// Preconditioned block CG in up to three rounds; sets s.shortfall where its answer falls short.
+void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings& time, Relaxation& s) {
+  const Eigen::Index m = p.response.S.cols();
+  diag.solver = "cg";
+  diag.stability = p.response.negative ? "cg-curvature" : "construction";
+  internal::BlockCgOptions cg = cg_options(p, s.promise);
+  auto t = Clock::now();
+  const std::unique_ptr<internal::Preconditioner> M =
+      make_preconditioner(p.network, p.system, p.blocks, p.options);
+  time.analyse = seconds_since(t);
   t = Clock::now();
-  // Back to the network's units: C scales as stiffness/length (powers of two: exact).
-  const double to_user = unit.stiffness / unit.length / volume;
-  Matrix6d C = stiffness_from_directions(options.components, relaxed) * to_user;
-  const double c_scale = relaxed.solved.diagonal().cwiseAbs().maxCoeff();
-  diag.solver_error = c_scale > 0 ? solver_error.maxCoeff() / c_scale : 0.0;
+  const internal::MultiVector rhs = p.response.xi;
+  const internal::MultiVector rhs_with_probe = with_probe(rhs);
+  double lambda_min = std::numeric_limits<double>::infinity();
+  // CG, then the estimates of the error of its answer; while they exceed the promise and CG
+  // has not stagnated, CG goes on from its answer with tolerances ten times tighter.
+  constexpr int kRounds = 3;
+  for (int round = 0; round < kRounds; ++round) {
+    internal::BlockCgReport report;
+    if (round == 0) {
+      cg.lanczos_column = static_cast<int>(m);
+      cg.required_columns = static_cast<int>(m);
+      const internal::MultiVector both = internal::block_cg(p.blocks, *M, rhs_with_probe, cg, &report);
+      s.U = both.leftCols(m);
+      lambda_min = report.ritz_min;
+      cg.lanczos_column = 0;
+      cg.required_columns = -1;
+    } else {
+      s.U = internal::block_cg(p.blocks, *M, rhs, cg, &report, &s.U);
+    }
+    p.blocks.multiply(s.U, s.HU);
+    for (Eigen::Index c = 0; c < m; ++c) diag.iterations += report.iterations[size_t(c)];  // not the probe's
+    diag.rcond = report.ritz_max > 0 ? report.ritz_min / report.ritz_max
+                                     : std::numeric_limits<double>::quiet_NaN();
+    estimate_cg_error(rhs, s.HU, *M, report, lambda_min, s.solver_error);
+    if (!report.converged) {
+      s.shortfall = "conjugate gradients did not reach the tolerance " + general(cg.tolerance) +
+                    " and the promised accuracy of C in " + std::to_string(diag.iterations) +
+                    " iterations (summed over " + std::to_string(m) + " strains)";
+      break;
+    }
+    s.relaxed = internal::relaxed_stiffness(p.system, p.response.S, s.U, 0);
+    const double estimate = s.relative_error();
+    if (estimate <= s.achievable()) break;
+    if (report.stagnated) {
+      s.shortfall = "conjugate gradients stagnated at an estimated relative error of C of " +
+                    general(estimate) + ", above the promised " + general(s.achievable()) + " (after " +
+                    std::to_string(diag.iterations) + " iterations summed over " + std::to_string(m) +
+                    " strains)";
+      break;
+    }
+    cg.tolerance *= 0.1;
+    cg.energy_tolerance *= 0.1;
+    if (round + 1 == kRounds)
+      s.shortfall = "the estimated relative error of C from conjugate gradients, " + general(estimate) +
+                    ", is above the promised " + general(s.achievable());
+  }
+  time.solve = seconds_since(t);
+}
+
+// CG fell short: `auto` falls back to CHOLMOD where the lattice is small enough for it; otherwise
+// the shortfall is refused.
+void fall_back_or_refuse(const StaticOptions& options, long unknowns, const std::string& shortfall,
+                         StiffnessDiagnostics& diag) {
+  const bool fallback =
+      options.solver == LinearSolver::automatic && unknowns <= options.cholmod_fallback_max_unknowns;
+  if (!fallback)
+    throw SolverFailure(shortfall + (options.solver == LinearSolver::automatic
+                                         ? "; the lattice is too large (" + std::to_string(unknowns) +
+                                               " unknowns) for the CHOLMOD fallback (at most " +
+                                               std::to_string(options.cholmod_fallback_max_unknowns) + ")"
+                                         : std::string("; try --solver cholmod")) +
+                        " (strong stiffness contrast or a nearly floppy lattice slows CG)");
+  diag.fallback = shortfall;
+}
+
+// H⁻¹·Ξ from the factor, refined; s.solver_error holds the refinement's error estimates.
+Eigen::MatrixXd refined_solve(const internal::CholmodFactor& factor, const Eigen::SparseMatrix<double>& H,
+                              const Problem& p, Relaxation& s) {
+  const Eigen::MatrixXd& xi = p.response.xi;
+  Eigen::MatrixXd X = factor.solve(xi);
+  // Iterative refinement: the correction D = H⁻¹r solves for the error itself, so rᵀD =
+  // ‖e‖²_H is the error of U before the correction (an upper estimate after it). Up to four
+  // steps, until that is far below the promise (one suffices unless H is very ill-conditioned).
+  const double c_scale = (p.born_diagonal - (xi.transpose() * X).diagonal()).cwiseAbs().maxCoeff();
+  for (int step = 0; step < 4; ++step) {
+    const Eigen::MatrixXd r = xi - H.selfadjointView<Eigen::Upper>() * X;
+    const Eigen::MatrixXd D = factor.solve(r);
+    for (Eigen::Index c = 0; c < s.solver_error.size(); ++c)
+      s.solver_error(c) = std::abs(r.col(c).dot(D.col(c)));
+    X += D;
+    if (s.solver_error.maxCoeff() <= 1e-3 * s.promise * c_scale) break;
+  }
+  return X;
+}
+
+// Sparse Cholesky (which also proves H positive definite), iterative refinement and the check of
+// the estimated error against what is achievable.
+void solve_by_cholmod(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings& time, Relaxation& s) {
+  diag.solver = "cholmod";
+  diag.stability = "cholesky";
+  auto t = Clock::now();
+  const Eigen::SparseMatrix<double> H = p.blocks.upper();
+  time.assemble += seconds_since(t);
+  internal::CholmodFactor factor(H, p.options.ordering);
+  const auto& stats = factor.statistics();
+  time.analyse += stats.analyse_seconds;
+  time.factorize = stats.factorize_seconds;
+  diag.rcond = stats.rcond;
+  diag.factor_nonzeros = static_cast<long>(stats.factor_nonzeros);
+  diag.factor_flops = stats.flops;
+  t = Clock::now();
+  s.U = refined_solve(factor, H, p, s);
+  p.blocks.multiply(s.U, s.HU);
+  time.solve = seconds_since(t);
+  s.relaxed = internal::relaxed_stiffness(p.system, p.response.S, s.U, 0);
+  const double estimate = s.relative_error();
+  if (!(estimate <= s.achievable()))
+    throw SolverFailure("the estimated relative error of C after CHOLMOD and iterative refinement, " +
+                        general(estimate) + ", is above the promised " + general(s.achievable()) +
+                        ": H is too ill-conditioned for double precision (rcond " + general(stats.rcond) +
+                        ")");
+}
+
+// The relative error estimate of C (solver, assembly under contrast, round-off); refused where
+// the springs' contrast leaves less than the promise.
+void estimate_error(const SpringSystem& system, const Relaxation& s, double c_scale,
+                    StiffnessDiagnostics& diag) {
+  diag.solver_error = c_scale > 0 ? s.solver_error.maxCoeff() / c_scale : 0.0;
   if (diag.relaxed) {
     // The rounding of H's assembly under contrast, ≈ ε·contrast of the soft springs beside a stiff
     // one; the energy form of C turns it into a relative error ≈ (ε·contrast)² (C is stationary in U).
     const double assembly = 4.0 * std::numeric_limits<double>::epsilon() * internal::stiffness_contrast(system);
     diag.solver_error += assembly * assembly;
-    if (!(diag.solver_error <= promise_met))
+    if (!(diag.solver_error <= s.promise_met))
       throw SolverFailure("the stiffness contrast of the springs (largest/median " +
                           general(internal::stiffness_contrast(system)) + ") limits C in double precision to a relative "
                           "accuracy of about " + general(diag.solver_error) + ", above the promised " +
-                          general(promise_met));
+                          general(s.promise_met));
   }
-  diag.rounding_error = c_scale > 0 ? relaxed.rounding.maxCoeff() / c_scale : 0.0;
+  diag.rounding_error = c_scale > 0 ? s.relaxed.rounding.maxCoeff() / c_scale : 0.0;
   diag.error_estimate = diag.solver_error + diag.rounding_error;
+}
+
+// The symmetrised C (when complete) and the smallest eigenvalue that shows it positive definite:
+// of C itself when complete; else of SᵀCS on the solved strains, which a positive definite C
+// implies (a necessary condition only).
+double symmetrise(const Matrix6d& C, const internal::RelaxedStiffness& relaxed, double to_user,
+                  StiffnessResult& result) {
+  StiffnessDiagnostics& diag = result.diagnostics;
+  if (result.complete) {
+    diag.asymmetry = (C - C.transpose()).cwiseAbs().maxCoeff();
+    result.C = 0.5 * (C + C.transpose());
+    return diag.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<Matrix6d>(result.C).eigenvalues()(0);
+  }
+  diag.asymmetry = (relaxed.solved - relaxed.solved.transpose()).cwiseAbs().maxCoeff() * to_user;
+  result.C = C;
+  diag.min_eigenvalue_C = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::MatrixXd solved = 0.5 * (relaxed.solved + relaxed.solved.transpose()) * to_user;
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(solved).eigenvalues()(0);
+}
+
+// C in the network's units with its diagnostics: the error estimate, the refusals of what double
+// precision cannot give, the paper's constants and positive definiteness.
+void stiffness_with_diagnostics(const SpringSystem& system, const internal::UnitScale& unit,
+                                Components components, const Relaxation& s, StiffnessResult& result) {
+  StiffnessDiagnostics& diag = result.diagnostics;
+  const auto t = Clock::now();
+  // Back to the network's units: C scales as stiffness/length (powers of two: exact).
+  const double volume = system.box.prod();
+  const double to_user = unit.stiffness / unit.length / volume;
+  const internal::RelaxedStiffness& relaxed = s.relaxed;
+  const Matrix6d C = stiffness_from_directions(components, relaxed) * to_user;
+  estimate_error(system, s, relaxed.solved.diagonal().cwiseAbs().maxCoeff(), diag);
   diag.xi_norm *= unit.stiffness * unit.length;
   if (!(relaxed.solved * to_user).allFinite())
     throw InvalidInput("the stiffness C overflows double precision in the network's units (stiffness "
@@ -390,28 +498,54 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   if (!(diag.rounding_error <= kMaxRounding))
     throw SolverFailure("round-off limits C to a relative accuracy of " + general(diag.rounding_error) +
                         " (above " + general(kMaxRounding) + "): the springs' contributions cancel");
-  result.complete = options.components == Components::all;
-  const PaperConstants paper = paper_from_directions(options.components, relaxed);
+  result.complete = components == Components::all;
+  const PaperConstants paper = paper_from_directions(components, relaxed);
   result.paper = {paper.C11 * to_user, paper.C12 * to_user, paper.C44 * to_user};
-  // Positive definiteness: of C itself when complete; else of SᵀCS on the solved strains, which a
-  // positive definite C implies (a necessary condition only).
-  double min_eigenvalue = 0;
-  if (result.complete) {
-    diag.asymmetry = (C - C.transpose()).cwiseAbs().maxCoeff();
-    result.C = 0.5 * (C + C.transpose());
-    min_eigenvalue = diag.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<Matrix6d>(result.C).eigenvalues()(0);
-  } else {
-    diag.asymmetry = (relaxed.solved - relaxed.solved.transpose()).cwiseAbs().maxCoeff() * to_user;
-    result.C = C;
-    diag.min_eigenvalue_C = std::numeric_limits<double>::quiet_NaN();
-    const Eigen::MatrixXd solved = 0.5 * (relaxed.solved + relaxed.solved.transpose()) * to_user;
-    min_eigenvalue = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(solved).eigenvalues()(0);
-  }
-  time.born += seconds_since(t);
+  const double min_eigenvalue = symmetrise(C, relaxed, to_user, result);
+  result.timings.born += seconds_since(t);
   if (!(min_eigenvalue > 0))
     throw UnstableLattice(std::string("the stiffness C is not positive definite (smallest eigenvalue ") +
                           (result.complete ? "" : "on the solved strains e11, e22+e33, e12 ") +
                           general(min_eigenvalue) + "): the lattice is mechanically unstable");
+}
+
+}  // namespace
+
+// The method: the linear response (H, Ξ, B) at the stress-free reference, the relaxation solve
+// H U = Ξ·S (none where Ξ vanishes), then C = (B − ΞᵀH⁻¹Ξ)/V with its diagnostics.
+StiffnessResult static_stiffness(const Network& network, const StaticOptions& options) {
+  const auto start = Clock::now();
+  const NaturalSystem natural = prepare(network, options);
+  const SpringSystem& system = natural.system;
+
+  StiffnessResult result;
+  StiffnessDiagnostics& diag = result.diagnostics;
+  StiffnessTimings& time = result.timings;
+  const LinearResponse response = linear_response(system, options.components, diag, time);
+  Relaxation relaxation(response.S.cols(), promised_relative_error(options));
+  if (!response.needs_relaxation) {
+    relaxation.relaxed = born_term(system, response, options.ordering, diag, time);
+  } else {
+    const auto t = Clock::now();
+    // Particle 0 fixed: removes the three translations.
+    const internal::BlockSparse3 blocks = internal::assemble_hessian_blocks(system, 0);
+    time.assemble = seconds_since(t);
+    diag.hessian_nonzeros = 9 * blocks.blocks();
+    const long unknowns = static_cast<long>(blocks.rows());
+    LinearSolver solver = choose_solver(options, unknowns, response.negative);
+    const Problem problem{network, options, system, response, blocks, unknowns, born_on_strains(response)};
+    if (solver == LinearSolver::cg) {
+      solve_by_cg(problem, diag, time, relaxation);
+      if (!relaxation.shortfall.empty()) {
+        fall_back_or_refuse(options, unknowns, relaxation.shortfall, diag);
+        solver = LinearSolver::cholmod;
+      }
+    }
+    if (solver == LinearSolver::cholmod) solve_by_cholmod(problem, diag, time, relaxation);
+    diag.residual = (relaxation.HU - response.xi).norm() / diag.xi_norm;
+    relaxation.promise_met = relaxation.achievable();
+  }
+  stiffness_with_diagnostics(system, natural.unit, options.components, relaxation, result);
   time.total = seconds_since(start);
   return result;
 }
