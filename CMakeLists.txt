@@ -18,6 +18,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(QRL_BUILD_TESTS "Build the GoogleTest suite" ON)
+# The Python module `qrl` (python/): built when pybind11 and the Python headers are found, else
+# skipped with a message. Also skipped in the sanitizer and fuzz builds: a module instrumented with
+# -fsanitize cannot be loaded by an uninstrumented python3 unless the runtime is preloaded.
+option(QRL_BUILD_PYTHON "Build the Python module qrl (python/, needs pybind11)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
@@ -115,6 +119,13 @@ if(QRL_BUILD_TESTS)
 endif()
 if(QRL_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+if(QRL_BUILD_PYTHON)
+  if(QRL_SANITIZE OR QRL_FUZZ)
+    message(STATUS "qrl Python module: skipped in the sanitizer / fuzz build (QRL_SANITIZE, QRL_FUZZ)")
+  else()
+    add_subdirectory(python)
+  endif()
 endif()
 
 # Installation and the exported CMake / pkg-config package.

@@ -12,7 +12,16 @@ if [ -z "${QRL_SKIP_APT:-}" ]; then
   # and Debian's default libblas is the slow reference implementation.
   $SUDO apt-get install -y -qq --no-install-recommends \
     build-essential cmake libeigen3-dev libsuitesparse-dev libceres-dev libfmt-dev libgtest-dev \
-    libcli11-dev nlohmann-json3-dev libopenblas-dev gnuplot-nox >/dev/null
+    libcli11-dev nlohmann-json3-dev libopenblas-dev gnuplot-nox \
+    pybind11-dev python3-dev python3-numpy python3-pytest >/dev/null
 fi
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+# The Python module (python/) is built for Debian's interpreter, the one that sees python3-numpy
+# and python3-pytest (a pyenv or virtualenv python3 first on PATH would not); QRL_PYTHON overrides.
+python_args=()
+if [ -n "${QRL_PYTHON:-}" ]; then
+  python_args=(-DPython3_EXECUTABLE="$QRL_PYTHON")
+elif [ -x /usr/bin/python3 ]; then
+  python_args=(-DPython3_EXECUTABLE=/usr/bin/python3)
+fi
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${python_args[@]}" >/dev/null
 cmake --build build -j"$(nproc)"

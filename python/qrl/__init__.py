@@ -1,0 +1,45 @@
+"""qrl: effective elastic stiffness of quasi-random lattices and periodic spring networks.
+
+The compiled bindings live in qrl._qrl (python/qrl_module.cpp); this package re-exports them.
+Units are those of conventions.md: lengths in d, stiffnesses in c_L, C and moduli in c_L/d for a
+generated lattice; the caller's units for a network built from arrays.
+
+    import qrl
+    net = qrl.quasi_random_network(cells=5, seed=1)
+    result = qrl.static_stiffness(net)          # result.C: 6x6 numpy, Voigt 11 22 33 23 13 12
+    moduli = qrl.analyze(result.C)
+"""
+from ._qrl import (  # noqa: F401
+    __version__,
+    Error,
+    InvalidInput,
+    UnstableLattice,
+    SolverFailure,
+    Network,
+    StiffnessResult,
+    StiffnessDiagnostics,
+    StiffnessTimings,
+    PaperConstants,
+    Moduli,
+    quasi_random_network,
+    read_network,
+    write_network,
+    write_lammps_data,
+    write_vtk,
+    write_extended_xyz,
+    static_stiffness,
+    analyze,
+)
+
+# Named qrl.X rather than qrl._qrl.X in tracebacks and reprs: the extension is an implementation detail.
+for _name in ("Error", "InvalidInput", "UnstableLattice", "SolverFailure", "Network", "StiffnessResult",
+              "StiffnessDiagnostics", "StiffnessTimings", "PaperConstants", "Moduli"):
+    globals()[_name].__module__ = __name__
+del _name
+
+__all__ = [
+    "Error", "InvalidInput", "UnstableLattice", "SolverFailure", "Network", "StiffnessResult",
+    "StiffnessDiagnostics", "StiffnessTimings", "PaperConstants", "Moduli", "quasi_random_network",
+    "read_network", "write_network", "write_lammps_data", "write_vtk", "write_extended_xyz",
+    "static_stiffness", "analyze",
+]
