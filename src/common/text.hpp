@@ -2,7 +2,9 @@
 // Small helpers every layer uses for messages and timings (header only; below geometry, depends on
 // nothing of qrl).
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -24,6 +26,22 @@ inline std::string significant(double v, int digits = 6) {
   s.precision(digits);
   s << v;
   return s.str();
+}
+
+// printf into a std::string, whole whatever its length (the library has no fmt): for texts whose
+// formats are fixed, as the studies' case names and rows.
+[[gnu::format(printf, 1, 2)]] inline std::string printf_text(const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  va_list again;
+  va_copy(again, args);
+  const int size = std::vsnprintf(nullptr, 0, format, args);
+  va_end(args);
+  std::string out(static_cast<std::size_t>(std::max(size, 0)) + 1, '\0');
+  std::vsnprintf(out.data(), out.size(), format, again);
+  va_end(again);
+  out.resize(static_cast<std::size_t>(std::max(size, 0)));
+  return out;
 }
 
 // v with `digits` digits after the point, as printf's %.<digits>f.

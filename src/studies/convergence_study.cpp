@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 
 #include "common/text.hpp"
@@ -24,23 +23,8 @@ double cpu_seconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// printf into a std::string (the library has no fmt); the rows' texts are read back by
-// qrl-convergence --from-csv and compared across runs, so their formats are fixed here.
-std::string text(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string text(const char* format, ...) {
-  va_list args;
-  va_start(args, format);
-  va_list again;
-  va_copy(again, args);
-  const int size = std::vsnprintf(nullptr, 0, format, args);
-  va_end(args);
-  std::string out(static_cast<size_t>(std::max(size, 0)) + 1, '\0');
-  std::vsnprintf(out.data(), out.size(), format, again);
-  va_end(again);
-  out.resize(static_cast<size_t>(std::max(size, 0)));
-  return out;
-}
-
+// The rows' texts are read back by qrl-convergence --from-csv and compared across runs, so their
+// formats are fixed here (printf_text, common/text.hpp).
 // The wall and CPU time of one call, from construction to stop(), written into its row.
 class Timer {
  public:
@@ -54,7 +38,7 @@ class Timer {
   double cpu_start_ = cpu_seconds();
 };
 
-std::string tolerance_setting(double tolerance) { return text("tol=%.0e", tolerance); }
+std::string tolerance_setting(double tolerance) { return printf_text("tol=%.0e", tolerance); }
 
 // The index of the latest checkpoint of run r at or before step s.
 size_t at_step(const DynamicRunHistory& r, long s) {
@@ -73,7 +57,7 @@ class Study {
     result_.particles = net.particle_count();
     result_.bonds = static_cast<long>(net.bonds().size());
     result_.angles = static_cast<long>(net.angles().size());
-    say(text("N = %d: %ld particles, %ld bonds, %ld angle springs (generated in %.2f s)",
+    say(printf_text("N = %d: %ld particles, %ld bonds, %ld angle springs (generated in %.2f s)",
              o_.lattice.cells, result_.particles, result_.bonds, result_.angles,
              seconds_since(t)));
     probe_preconditioners();
@@ -159,14 +143,14 @@ class Study {
       timer.stop(row);
       row.C = {r.paper.C11, r.paper.C12, r.paper.C44};
       const auto& d = r.diagnostics;
-      row.detail = text("residual %.2e; ", d.residual) +
-                   (d.solver == "cg" ? text("%d iterations", d.iterations)
-                                     : text("rcond %.2e, factor nnz %ld", d.rcond, d.factor_nonzeros));
+      row.detail = printf_text("residual %.2e; ", d.residual) +
+                   (d.solver == "cg" ? printf_text("%d iterations", d.iterations)
+                                     : printf_text("rcond %.2e, factor nnz %ld", d.rcond, d.factor_nonzeros));
     } catch (const SolverFailure& e) {
       timer.stop(row);
       row.detail = std::string("failed: ") + e.what();
     }
-    say(text("%s %s: %.3f s (cpu %.3f s), %s", method.c_str(), setting.c_str(), row.wall, row.cpu,
+    say(printf_text("%s %s: %.3f s (cpu %.3f s), %s", method.c_str(), setting.c_str(), row.wall, row.cpu,
              row.detail.c_str()));
     return row;
   }
@@ -196,7 +180,7 @@ class Study {
     DynamicCall call;
     try {
       const DynamicResult r = dynamic_stiffness(net, o);
-      say(text("dynamic eps %g%s: %ld steps in %.2f s (dt %.5g, friction %.5g)", eps,
+      say(printf_text("dynamic eps %g%s: %ld steps in %.2f s (dt %.5g, friction %.5g)", eps,
                central ? " central" : " one-sided", r.total_steps, r.wall_seconds, r.time_step,
                r.friction));
     } catch (const SolverFailure& e) {
@@ -227,7 +211,7 @@ class Study {
     for (const auto& s : dynamic_series(r1, r6)) {
       ConvergenceRow row;
       row.method = method;
-      row.setting = text("steps=%ld", s.step);
+      row.setting = printf_text("steps=%ld", s.step);
       row.wall = s.wall;
       row.cpu = s.cpu;
       row.C = s.C;
@@ -242,17 +226,17 @@ class Study {
 
   void dynamic_routes(const Network& net) {
     const double strain = o_.strain, tol = o_.dynamic_tolerance;
-    say(text("dynamic relaxation, central differences at eps = +-%g", strain));
+    say(printf_text("dynamic relaxation, central differences at eps = +-%g", strain));
     const DynamicCall central = dynamic_call(net, strain, true);
     // Runs in call order: e1+, e1-, e6+, e6-.
-    add_dynamic(text("dynamic-central-eps%g", strain), central, {0, 1}, {2, 3},
-                text("central differences, eps = +-%g, tolerance %g", strain, tol));
-    add_dynamic(text("dynamic-onesided-eps%g", strain), central, {0}, {2},
-                text("one-sided (the +eps runs of the central call), eps = %g", strain));
+    add_dynamic(printf_text("dynamic-central-eps%g", strain), central, {0, 1}, {2, 3},
+                printf_text("central differences, eps = +-%g, tolerance %g", strain, tol));
+    add_dynamic(printf_text("dynamic-onesided-eps%g", strain), central, {0}, {2},
+                printf_text("one-sided (the +eps runs of the central call), eps = %g", strain));
     for (double eps : o_.small_strains) {
-      say(text("dynamic relaxation, one-sided at eps = %g", eps));
-      add_dynamic(text("dynamic-onesided-eps%g", eps), dynamic_call(net, eps, false), {0}, {1},
-                  text("one-sided, eps = %g, tolerance %g", eps, tol));
+      say(printf_text("dynamic relaxation, one-sided at eps = %g", eps));
+      add_dynamic(printf_text("dynamic-onesided-eps%g", eps), dynamic_call(net, eps, false), {0}, {1},
+                  printf_text("one-sided, eps = %g, tolerance %g", eps, tol));
     }
   }
 
@@ -262,7 +246,7 @@ class Study {
     ConvergenceRow row;
     row.method = "nonlinear";
     NonlinearOptions o;
-    row.setting = text("defaults (automatic formulation; eps %g; gradient tol %g)", o.strain,
+    row.setting = printf_text("defaults (automatic formulation; eps %g; gradient tol %g)", o.strain,
                        o.gradient_tolerance);
     const Timer timer;
     try {
@@ -276,13 +260,13 @@ class Study {
         iterations += s.iterations;
         force = std::max(force, s.relative_force);
       }
-      row.detail = text("%s: %d iterations, largest relative residual force %.2e, own error estimate %.2e",
+      row.detail = printf_text("%s: %d iterations, largest relative residual force %.2e, own error estimate %.2e",
                         r.formulation.c_str(), iterations, force, r.error_estimate);
     } catch (const Error& e) {
       timer.stop(row);
       row.detail = std::string("failed: ") + e.what();
     }
-    say(text("nonlinear: %.2f s, %s", row.wall, row.detail.c_str()));
+    say(printf_text("nonlinear: %.2f s, %s", row.wall, row.detail.c_str()));
     result_.rows.push_back(row);
   }
 

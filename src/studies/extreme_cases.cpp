@@ -4,9 +4,9 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 
+#include "common/text.hpp"
 #include "linalg/cholmod_factor.hpp"
 #include "mechanics/linear_response.hpp"
 #include "mechanics/spring_system.hpp"
@@ -23,17 +23,8 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-// printf-style text for the case names and notes (the library has no fmt; these are the
-// conversions the report has always used: %g, %.7g, %.2f, %e).
-[[gnu::format(printf, 1, 2)]] std::string text(const char* format, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  return buf;
-}
-
+// The case names and notes keep the conversions the report has always used: %g, %.7g, %.2f, %e
+// (printf_text, common/text.hpp).
 void report(const ExtremeStudyOptions& options, const std::string& line) {
   if (options.progress) options.progress(line);
 }
@@ -210,7 +201,7 @@ ExtremeOutcome refusal_case(const ExtremeStudyOptions& ctx, const std::string& g
 void kdev_cases(const ExtremeStudyOptions& ctx, std::vector<ExtremeOutcome>& out) {
   for (double kdev : {0.0, 1e-9, 0.5, 0.9, 0.97, 0.99}) {
     const Network net = make_quasi_random_network(extreme_lattice(ctx.cells, ctx.seed, kdev), 0);
-    ExtremeOutcome o = accurate_case(ctx, "k_dev", text("k_dev = %g", kdev), net);
+    ExtremeOutcome o = accurate_case(ctx, "k_dev", printf_text("k_dev = %g", kdev), net);
     if (o.outcome != "refused" && kdev < 1e-6) {
       // The perfect FCC; at k_dev = 1e-9 the Born term moves by O(k_dev). k_dev = 0: Born sum
       // round-off (~1e-16·√bonds); k_dev = 1e-9: C moves linearly with the site displacements
@@ -231,7 +222,7 @@ void stiff_angle_cases(const ExtremeStudyOptions& ctx, std::vector<ExtremeOutcom
     const Network net =
         make_quasi_random_network(extreme_lattice(ctx.cells, ctx.seed, 0.67, cphi0, 1.7), 0);
     ExtremeOutcome o =
-        accurate_case(ctx, "c_phi0", text("c_phi0 = %g c_L d^2, L_min 1.7 d", cphi0), net);
+        accurate_case(ctx, "c_phi0", printf_text("c_phi0 = %g c_L d^2, L_min 1.7 d", cphi0), net);
     if (o.outcome != "refused") {
       // The dynamic path with the paper's scales: dt from the bonds only (0.02π·√(d_min/d)·
       // √(m/c_L)), whatever the angle springs' stiffness. One-sided ε = 1e-4: bound 3·ε
@@ -290,7 +281,7 @@ StabilityThreshold stability_threshold(const ExtremeStudyOptions& ctx, int cells
         return solve(net_at(x), o).ok;
       },
       t.note);
-  report(ctx, text("thresholds N = %d, L_min = %g: c_H* = %.8g, c_C* = %.8g", cells, lmin,
+  report(ctx, printf_text("thresholds N = %d, L_min = %g: c_H* = %.8g, c_C* = %.8g", cells, lmin,
                    t.hessian, t.stiffness));
   const Solved near = solve(net_at(0.99 * t.stiffness));
   if (near.ok) t.nu_near = analyze(near.result.C).nu;
@@ -326,18 +317,18 @@ void negative_angle_cases(const ExtremeStudyOptions& ctx, const std::vector<int>
     };
     const std::string group = "c_phi0 < 0";
     out.push_back(
-        accurate_case(ctx, group, text("c_phi0 = -0.11, L_min %g d", lmin), net_at(-0.11)));
+        accurate_case(ctx, group, printf_text("c_phi0 = -0.11, L_min %g d", lmin), net_at(-0.11)));
     if (here == nullptr || std::isnan(here->stiffness) || std::isnan(here->hessian)) continue;
     for (double f : {0.9, 0.999, 0.999999})
       out.push_back(accurate_case(
-          ctx, group, text("%.7g·c_C* = %.7g, L_min %g d", f, f * here->stiffness, lmin),
+          ctx, group, printf_text("%.7g·c_C* = %.7g, L_min %g d", f, f * here->stiffness, lmin),
           net_at(f * here->stiffness)));
     out.push_back(refusal_case(
-        ctx, group, text("1.000001·c_C* = %.7g, L_min %g d", 1.000001 * here->stiffness, lmin),
+        ctx, group, printf_text("1.000001·c_C* = %.7g, L_min %g d", 1.000001 * here->stiffness, lmin),
         net_at(1.000001 * here->stiffness)));
     for (double f : {1.000001, 2.0})
       out.push_back(refusal_case(ctx, group,
-                                 text("%.7g·c_H* = %.7g, L_min %g d", f, f * here->hessian, lmin),
+                                 printf_text("%.7g·c_H* = %.7g, L_min %g d", f, f * here->hessian, lmin),
                                  net_at(f * here->hessian)));
   }
 }
@@ -362,7 +353,7 @@ void cutoff_cases(const ExtremeStudyOptions& ctx, std::vector<ExtremeOutcome>& o
     }
     const long under = std::count_if(count.begin(), count.end(), [](int c) { return c < 3; });
     const std::string name =
-        text("a_cut = %g d (%s; mean %.2f bonds per particle, %ld of %d with < 3)", k.acut, k.why,
+        printf_text("a_cut = %g d (%s; mean %.2f bonds per particle, %ld of %d with < 3)", k.acut, k.why,
              2.0 * static_cast<double>(net.bonds().size()) / net.particle_count(), under,
              net.particle_count()) +
         (net.angles().empty() ? "" : ", " + std::to_string(net.angles().size()) + " angle springs");
@@ -455,7 +446,7 @@ void contrast_cases(const ExtremeStudyOptions& ctx, std::vector<ExtremeOutcome>&
       const Network net = inclusion ? with_stiff_inclusion(base, R, 0.25)
                                     : with_every_nth_bond_stiffened(base, R, 10);
       const std::string name =
-          text("%s × %g", inclusion ? "inclusion (r = L/4)" : "every 10th bond", R);
+          printf_text("%s × %g", inclusion ? "inclusion (r = L/4)" : "every 10th bond", R);
       report(ctx, "contrast: " + name);
       ExtremeOutcome o;
       o.group = "contrast";
@@ -589,7 +580,7 @@ bool hessian_positive_definite(const Network& network) {
 
 std::string scientific_text(double v, int digits) {
   if (std::isnan(v)) return "–";
-  return text("%.*e", digits, v);
+  return printf_text("%.*e", digits, v);
 }
 
 }  // namespace qrl::internal
