@@ -21,7 +21,8 @@ endif()
 message(STATUS "qrl Python module: on, for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
 
 set(QRL_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/qrl)
-pybind11_add_module(qrl_python MODULE qrl_module.cpp)
+pybind11_add_module(qrl_python MODULE qrl_module.cpp arrays.cpp network_bindings.cpp
+                    stiffness_bindings.cpp cross_check_bindings.cpp study_bindings.cpp)
 set_target_properties(qrl_python PROPERTIES
   OUTPUT_NAME _qrl
   LIBRARY_OUTPUT_DIRECTORY ${QRL_PYTHON_PACKAGE_DIR})
@@ -60,11 +61,14 @@ if(QRL_BUILD_TESTS)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy, pytest"
                   RESULT_VARIABLE qrl_python_test_deps OUTPUT_QUIET ERROR_QUIET)
   if(qrl_python_test_deps EQUAL 0)
-    add_test(NAME python_basic
-             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                     ${PROJECT_SOURCE_DIR}/tests/python/test_basic.py)
-    set_tests_properties(python_basic PROPERTIES LABELS fast
-      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;QRL_BINARY_DIR=${PROJECT_BINARY_DIR}")
+    # One ctest per file (python_basic, python_studies, ...), so that ctest -j runs them side by side.
+    foreach(part basic studies ase threads)
+      add_test(NAME python_${part}
+               COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                       ${PROJECT_SOURCE_DIR}/tests/python/test_${part}.py)
+      set_tests_properties(python_${part} PROPERTIES LABELS fast
+        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;QRL_BINARY_DIR=${PROJECT_BINARY_DIR}")
+    endforeach()
   else()
     message(STATUS "qrl Python module: tests/python not registered (${Python3_EXECUTABLE} lacks numpy or pytest)")
   endif()

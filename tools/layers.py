@@ -11,7 +11,8 @@ The order (one direction of flow, conventions of the README's "How it works"):
 with elasticity (moduli of a C; depends on common only) beside the chain: any layer above common
 may use it. src/<layer>/ includes "<other layer>/..." only from layers below it; the library layers
 never include app/ or the command-line and JSON libraries (CLI11, nlohmann), which only the
-application layer (not installed) and the tools use. Public headers (include/qrl/) are the API
+application layer (not installed) and the tools use. The Python bindings (python/) use the public
+headers only, as any program linking the installed library would. Public headers (include/qrl/) are the API
 that every layer above the one implementing them may include; the picture lists them under it.
 """
 import argparse
@@ -119,6 +120,25 @@ def check(found):
                 if target is not None and LEVEL[target] > LEVEL[own] and name != "qrl.hpp":
                     problems.append(f"include/qrl/{name}:{number}: includes {m.group(1)}: "
                                     f"{own} is below {target}")
+    return problems
+
+
+def check_bindings():
+    """python/ (the module qrl._qrl) is a user of the installed library: it includes the public
+    headers (qrl/...), pybind11 and its own files, never a layer's internals or the app layer."""
+    problems = []
+    base = os.path.join(ROOT, "python")
+    if not os.path.isdir(base):
+        return problems
+    for name in sorted(os.listdir(base)):
+        if not name.endswith((".hpp", ".cpp")):
+            continue
+        with open(os.path.join(base, name), encoding="utf-8") as text:
+            for number, line in enumerate(text, 1):
+                m = INCLUDE.match(line)
+                if m and (m.group(1).split("/")[0] in LEVEL or m.group(1).startswith(LIBRARY_FORBIDDEN)):
+                    problems.append(f"python/{name}:{number}: includes {m.group(1)}: the bindings "
+                                    "use the public API (qrl/...) only")
     return problems
 
 
@@ -279,7 +299,7 @@ def main():
     found = sources()
     status = 0
     if args.check:
-        problems = check(found)
+        problems = check(found) + check_bindings()
         for p in problems:
             print(p, file=sys.stderr)
         if problems:

@@ -13,7 +13,7 @@ if [ -z "${QRL_SKIP_APT:-}" ]; then
   $SUDO apt-get install -y -qq --no-install-recommends \
     build-essential cmake libeigen3-dev libsuitesparse-dev libceres-dev libfmt-dev libgtest-dev \
     libcli11-dev nlohmann-json3-dev libopenblas-dev gnuplot-nox \
-    pybind11-dev python3-dev python3-numpy python3-pytest >/dev/null
+    pybind11-dev python3-dev python3-numpy python3-pytest python3-ase python3-matplotlib >/dev/null
 fi
 # The Python module (python/) is built for Debian's interpreter, the one that sees python3-numpy
 # and python3-pytest (a pyenv or virtualenv python3 first on PATH would not); QRL_PYTHON overrides.

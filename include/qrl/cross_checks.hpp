@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "qrl/elasticity.hpp"
+#include "qrl/error.hpp"
 #include "qrl/network.hpp"
 
 namespace qrl {
@@ -80,6 +81,8 @@ struct DynamicOptions {
   std::function<void(const DynamicCheckpoint&)> checkpoint;
   // One-line progress messages (about every 10000 steps and at the end of each run); may be empty.
   std::function<void(const std::string&)> progress;
+  // Polled at every step (qrl/error.hpp); empty: never interrupted.
+  InterruptCheck interrupt;
 
   // Checked by dynamic_stiffness before any work (as StaticOptions::is_valid): false, with what
   // is out of range and the allowed range in *why (when given).
@@ -159,6 +162,8 @@ struct NonlinearOptions {
   int max_iterations = 200000;
   int lbfgs_rank = 20;
   std::function<void(const std::string&)> progress;  // may be empty
+  // Polled at every minimiser iteration (qrl/error.hpp); empty: never interrupted.
+  InterruptCheck interrupt;
 
   // Checked by nonlinear_stiffness before any work (as StaticOptions::is_valid): false, with what
   // is out of range and the allowed range in *why (when given).

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "qrl/elasticity.hpp"
+#include "qrl/error.hpp"
 #include "qrl/network.hpp"
 #include "qrl/ordering.hpp"
 
@@ -74,6 +75,8 @@ struct StaticOptions {
   // contrast) up to this many unknowns (N = 20: 95 997 unknowns, ~6 GB and ~70 s for the factor).
   long cholmod_fallback_max_unknowns = 100000;
   Ordering ordering = Ordering::metis;
+  // Polled before each step and at every CG iteration (qrl/error.hpp); empty: never interrupted.
+  InterruptCheck interrupt;
 
   // Checked by static_stiffness before any work (as Ceres's Options::IsValid): false, with the
   // option, its value and the allowed range in *why (when given), for a tolerance outside (0, 1)

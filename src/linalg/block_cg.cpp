@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "common/interrupt.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -89,6 +90,7 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
   };
 
   for (int it = 0; it < options.max_iterations; ++it) {
+    throw_if_interrupted(options.interrupt, "conjugate gradients");
     if (std::none_of(active.begin(), active.begin() + required, [](char a) { return a != 0; })) break;
     H.multiply(P, Q);
     const Eigen::VectorXd pq = column_dots(P, Q);

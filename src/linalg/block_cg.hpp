@@ -7,6 +7,8 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "qrl/error.hpp"
+
 #include "mechanics/block_sparse.hpp"
 #include "linalg/preconditioner.hpp"
 
@@ -33,6 +35,8 @@ struct BlockCgOptions {
   // A column whose energy estimate has not fallen by half in this many iterations has stagnated at
   // the attainable accuracy: CG stops there and reports it (BlockCgReport::stagnated).
   int stagnation_window = 200;
+  // Polled at every iteration: true stops CG with qrl::Interrupted (qrl/error.hpp).
+  InterruptCheck interrupt;
 };
 
 struct BlockCgReport {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "mechanics/energy.hpp"
+#include "common/interrupt.hpp"
 #include "common/text.hpp"
 #include "qrl/error.hpp"
 #include "stiffness/finite_strain.hpp"
@@ -138,6 +139,7 @@ DynamicRun relax_at_strain(const SpringSystem& system, int J, double strain,
   run.voigt = J;
   run.strain = strain;
   for (long step = 0;; ++step) {
+    internal::throw_if_interrupted(o.interrupt, "dynamic relaxation");
     const EnergyTerms terms = evaluate_energy(system, B, x, &g);
     const Vector6d sigma = stress_to_voigt(terms.virial) / volume;
     const Vector6d response = sigma - sigma0;

@@ -19,6 +19,7 @@
 #include "mechanics/energy.hpp"
 #include "mechanics/linear_response.hpp"
 #include "mechanics/spring_terms.hpp"
+#include "common/interrupt.hpp"
 #include "common/text.hpp"
 #include "qrl/error.hpp"
 
@@ -258,8 +259,15 @@ class StopRule final : public ceres::IterationCallback {
   int period = 100;
   double target_error = 0;
   bool target_reached = false;
+  // The caller's check (NonlinearOptions::interrupt): Ceres aborts, the caller throws.
+  InterruptCheck interrupt;
+  bool interrupted = false;
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (interrupt && interrupt()) {
+      interrupted = true;
+      return ceres::SOLVER_ABORT;
+    }
     const double force = summary.gradient_max_norm / force_unit_;
     history_.push_back(force);
     ++iterations_;
@@ -314,6 +322,7 @@ Minimum minimise_lbfgs(const SpringSystem& system, const Eigen::Matrix3d& F,
   o.parameter_tolerance = 1e-300;
   o.logging_type = ceres::SILENT;
   StopRule rule(scale, 0);
+  rule.interrupt = options.interrupt;
   rule.target_error = 0.1 * options.error_tolerance;
   o.update_state_every_iteration = true;  // u is current when the rule looks at it
   o.callbacks.push_back(&rule);
@@ -328,6 +337,7 @@ Minimum minimise_lbfgs(const SpringSystem& system, const Eigen::Matrix3d& F,
     ceres::GradientProblemSolver::Summary summary;
     const Eigen::VectorXd start = u;
     ceres::Solve(o, problem, u.data(), &summary);
+    if (rule.interrupted) throw Interrupted("nonlinear minimisation (LBFGS): interrupted");
     m.iterations += iterations_of(summary.iterations);
     x.tail(n) = affine.tail(n) + u;
     evaluate_energy(system, B, x, &g);
@@ -405,9 +415,11 @@ Minimum minimise_least_squares(const SpringSystem& system, const Eigen::Matrix3d
   o.num_threads = 1;
   o.logging_type = ceres::SILENT;
   StopRule rule(1.0, kStagnationWindow);
+  rule.interrupt = options.interrupt;
   o.callbacks.push_back(&rule);
   ceres::Solver::Summary summary;
   ceres::Solve(o, &problem, &summary);
+  if (rule.interrupted) throw Interrupted("nonlinear minimisation (least squares): interrupted");
   Minimum m;
   m.x = affine + u;
   m.iterations = iterations_of(summary.iterations);

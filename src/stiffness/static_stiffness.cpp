@@ -18,6 +18,7 @@
 #include "mechanics/spring_system.hpp"
 #include "mechanics/spring_terms.hpp"
 #include "network/connectivity.hpp"
+#include "common/interrupt.hpp"
 #include "common/text.hpp"
 #include "qrl/error.hpp"
 #include "qrl/stiffness.hpp"
@@ -272,6 +273,7 @@ internal::BlockCgOptions cg_options(const Problem& p, double promise) {
   cg.tolerance = p.options.cg_tolerance;
   cg.absolute_floor = std::numeric_limits<double>::epsilon() * p.response.scale;
   cg.max_iterations = p.options.cg_max_iterations;
+  cg.interrupt = p.options.interrupt;
   // A quarter of the promise for CG's own estimate: the check after each round also takes the
   // residual bound, which can be the larger of the two.
   cg.energy_tolerance = 0.25 * promise;
@@ -515,13 +517,16 @@ void stiffness_with_diagnostics(const SpringSystem& system, const internal::Unit
 // H U = Ξ·S (none where Ξ vanishes), then C = (B − ΞᵀH⁻¹Ξ)/V with its diagnostics.
 StiffnessResult static_stiffness(const Network& network, const StaticOptions& options) {
   const auto start = Clock::now();
+  const auto interrupted = [&options] { internal::throw_if_interrupted(options.interrupt, "static stiffness"); };
   const NaturalSystem natural = prepare(network, options);
+  interrupted();
   const SpringSystem& system = natural.system;
 
   StiffnessResult result;
   StiffnessDiagnostics& diag = result.diagnostics;
   StiffnessTimings& time = result.timings;
   const LinearResponse response = linear_response(system, options.components, diag, time);
+  interrupted();
   Relaxation relaxation(response.S.cols(), promised_relative_error(options));
   if (!response.needs_relaxation) {
     relaxation.relaxed = born_term(system, response, options.ordering, diag, time);
@@ -530,6 +535,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
     // Particle 0 fixed: removes the three translations.
     const internal::BlockSparse3 blocks = internal::assemble_hessian_blocks(system, 0);
     time.assemble = seconds_since(t);
+    interrupted();
     diag.hessian_nonzeros = 9 * blocks.blocks();
     const long unknowns = static_cast<long>(blocks.rows());
     LinearSolver solver = choose_solver(options, unknowns, response.negative);
@@ -541,7 +547,10 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
         solver = LinearSolver::cholmod;
       }
     }
-    if (solver == LinearSolver::cholmod) solve_by_cholmod(problem, diag, time, relaxation);
+    if (solver == LinearSolver::cholmod) {
+      interrupted();
+      solve_by_cholmod(problem, diag, time, relaxation);
+    }
     diag.residual = (relaxation.HU - response.xi).norm() / diag.xi_norm;
     relaxation.promise_met = relaxation.achievable();
   }

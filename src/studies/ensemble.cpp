@@ -41,6 +41,8 @@ RealizationResult solve_one(const Network& network, const StaticOptions& options
     throw UnstableLattice(where + e.what());
   } catch (const SolverFailure& e) {
     throw SolverFailure(where + e.what());
+  } catch (const Interrupted& e) {
+    throw Interrupted(where + e.what());
   }
 }
 

@@ -4,7 +4,6 @@ Run by ctest (python_basic) with PYTHONPATH=<build>/python and QRL_BINARY_DIR=<b
     PYTHONPATH=build/python QRL_BINARY_DIR=build /usr/bin/python3 -m pytest tests/python
 """
 import json
-import os
 import subprocess
 
 import numpy as np
@@ -12,18 +11,12 @@ import pytest
 
 import qrl
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-BINARY_DIR = os.environ.get("QRL_BINARY_DIR", os.path.join(REPO, "build"))
-TOOL = os.path.join(BINARY_DIR, "qrl-stiffness")
+from conftest import relative_difference, tool_path
 
 # A small lattice with angle springs (108 particles): small enough for milliseconds, with every
 # spring kind present. 321 unknowns: `auto` picks CHOLMOD, so the tool and the module take the
 # same path.
 LATTICE = dict(cells=3, seed=7, cphi0=0.1, kdev=0.67)
-
-
-def relative_difference(a, b):
-    return np.max(np.abs(a - b)) / np.max(np.abs(b))
 
 
 @pytest.fixture(scope="module")
@@ -32,10 +25,8 @@ def network():
 
 
 def run_tool(tmp_path, *extra):
-    if not os.access(TOOL, os.X_OK):
-        pytest.skip(f"{TOOL} not built")
     out = tmp_path / "out.json"
-    args = [TOOL, "--cells", str(LATTICE["cells"]), "--seed", str(LATTICE["seed"]),
+    args = [tool_path("qrl-stiffness"), "--cells", str(LATTICE["cells"]), "--seed", str(LATTICE["seed"]),
             "--cphi0", repr(LATTICE["cphi0"]), "--kdev", repr(LATTICE["kdev"]),
             "--realizations", "1", "--json", str(out), "--quiet", *extra]
     subprocess.run(args, check=True, stdout=subprocess.DEVNULL)

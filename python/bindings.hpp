@@ -1,0 +1,44 @@
+#pragma once
+// The parts of qrl._qrl, one file each (qrl_module.cpp calls them in this order), and the
+// keyword arguments several of them share.
+#include <pybind11/pybind11.h>
+
+#include <cstdint>
+#include <string>
+
+#include "qrl/lattice_parameters.hpp"
+#include "qrl/stiffness.hpp"
+
+namespace qrl::python {
+
+namespace py = pybind11;
+
+void bind_network(py::module_& m);       // network_bindings.cpp: Network, generator, files, exporters
+void bind_stiffness(py::module_& m);     // stiffness_bindings.cpp: static_stiffness, analyze
+void bind_cross_checks(py::module_& m);  // cross_check_bindings.cpp: dynamic, nonlinear
+void bind_studies(py::module_& m);       // study_bindings.cpp: ensemble, sweep, calibrate
+
+// A seed 0 .. 2^64-1 (InvalidInput otherwise, not a TypeError).
+std::uint64_t seed_from(const py::int_& seed);
+// The lattice keywords of quasi_random_network (as qrl-stiffness's options), validated.
+QrlParameters lattice_from(int cells, double kdev, const py::int_& seed, double acut, double cphi0,
+                           double lmin, double cL, double d);
+// The solver keywords of static_stiffness, validated (StaticOptions::is_valid).
+StaticOptions static_options_from(const std::string& solver, double cg_tol,
+                                  const std::string& components, const std::string& cg_preconditioner,
+                                  const std::string& ordering, int cg_max_iterations);
+
+// The keyword lists, with the defaults of the C++ options, for the docstrings too.
+#define QRL_PY_LATTICE_ARGS                                                                     \
+  py::arg("cells") = 20, py::arg("kdev") = 0.67, py::arg("seed") = 1, py::arg("acut") = 1.9,    \
+  py::arg("cphi0") = 0.0, py::arg("lmin") = 1.7, py::arg("cL") = 1.0, py::arg("d") = 1.0
+#define QRL_PY_SOLVER_ARGS                                                                      \
+  py::arg("solver") = "auto", py::arg("cg_tol") = 1e-6, py::arg("components") = "all",          \
+  py::arg("cg_preconditioner") = "two-level", py::arg("ordering") = "metis",                    \
+  py::arg("cg_max_iterations") = 20000
+
+// The docstring lines of those keywords.
+extern const char* const kLatticeArgsDoc;
+extern const char* const kSolverArgsDoc;
+
+}  // namespace qrl::python
