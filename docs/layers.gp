@@ -36,35 +36,35 @@ set label "uses: common, mechanics" at 180,565 left font "DejaVu Sans,9" tc rgb 
 set object 6 rect from 170,610 to 810,702 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "stiffness   src/stiffness/" at 180,626 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "static C with its error estimate; dynamic, nonlinear and finite-strain checks" at 180,643 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "dynamic_relaxation, finite_strain, nonlinear_stiffness, static_stiffness" at 180,655 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "public: qrl/cross_checks.hpp, qrl/stiffness.hpp" at 180,667 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "dynamic_relaxation, finite_strain, fracture, nonlinear_stiffness, static_stiffness" at 180,655 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "public: qrl/cross_checks.hpp, qrl/fracture.hpp, qrl/stiffness.hpp" at 180,667 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "uses: common, elasticity, network, mechanics, linalg" at 180,679 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 7 rect from 170,724 to 810,816 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "studies   src/studies/" at 180,740 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "realizations in parallel, sweeps, calibration and the tools' studies" at 180,757 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
 set label "benchmark, calibration, convergence_study, cross_check, crossings, ensemble, extended_precision," at 180,769 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "extreme_cases, sweep" at 180,781 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "extreme_cases, strength_study, sweep" at 180,781 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "public: qrl/calibration.hpp, qrl/ensemble.hpp, qrl/sweep.hpp" at 180,793 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "uses: common, elasticity, geometry, network, mechanics, linalg, stiffness" at 180,805 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 8 rect from 170,838 to 810,930 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "io   src/io/" at 180,854 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "the network file of a run, exporters (LAMMPS, XYZ, VTK), study tables" at 180,871 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "dynamic_history_csv, export_common, export_lammps, export_vtk, export_xyz, network_file," at 180,883 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "sweep_csv" at 180,895 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "dynamic_history_csv, export_common, export_lammps, export_vtk, export_xyz, fracture_output," at 180,883 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "network_file, sweep_csv" at 180,895 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "public: qrl/export.hpp, qrl/qrl.hpp" at 180,907 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "uses: common, elasticity, geometry, network, mechanics, linalg, stiffness, studies" at 180,919 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 9 rect from 170,952 to 810,1044 fc rgb "#f2f2f2" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 dashtype 2 back
 set label "app   src/app/" at 180,968 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "tools only, not installed: options, main(), output files, tables, JSON, plots" at 180,985 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
 set label "atomic_file, bench_run, bench_table, blas_startup, child_process, cli_numbers, convergence_plot," at 180,997 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "convergence_table, extreme_report, gnuplot, json_report, option_groups, output_paths, resources," at 180,1009 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "stiffness_options, sweep_plot, sweep_report, table, tool_main" at 180,1021 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "uses: common, elasticity, geometry, network, linalg, stiffness, studies" at 180,1033 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "convergence_table, extreme_report, fracture_report, gnuplot, json_report, option_groups," at 180,1009 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "output_paths, resources, stiffness_options, strength_report, sweep_plot, sweep_report, table," at 180,1021 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "tool_main" at 180,1033 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 10 rect from 170,1066 to 810,1158 fc rgb "#f2f2f2" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "tools" at 180,1082 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "shells: parse, call the library, write" at 180,1099 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "qrl_bench, qrl_bench_lattice, qrl_calibrate, qrl_convergence, qrl_extreme, qrl_stiffness," at 180,1111 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "qrl_sweep" at 180,1123 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "qrl_bench, qrl_bench_lattice, qrl_calibrate, qrl_convergence, qrl_extreme, qrl_fracture," at 180,1111 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "qrl_stiffness, qrl_strength, qrl_sweep" at 180,1123 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "uses: common, elasticity, geometry, network, linalg, stiffness, studies, io, app" at 180,1135 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 11 rect from 840,382 to 1070,474 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "elasticity   src/elasticity/" at 850,398 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front

@@ -25,7 +25,7 @@ foreach(src ${test_sources})
     target_link_libraries(${name} PRIVATE qrl_app)
     # (homogenization-example is defined later, by cmake/install.cmake; its test skips without it.)
     add_dependencies(${name} qrl-stiffness qrl-sweep qrl-convergence qrl-calibrate qrl-extreme qrl-bench
-                     qrl-bench-lattice)
+                     qrl-bench-lattice qrl-fracture qrl-strength)
   endif()
   if(stage STREQUAL "slow")
     set(label slow)

@@ -44,7 +44,7 @@ ROLE = {
 PUBLIC = {
     "error": "common", "version": "common", "qrl": "io",
     "lattice_parameters": "geometry", "lattice": "network", "network": "network", "network_io": "network", "ordering": "linalg",
-    "stiffness": "stiffness", "cross_checks": "stiffness",
+    "stiffness": "stiffness", "cross_checks": "stiffness", "fracture": "stiffness",
     "ensemble": "studies", "sweep": "studies", "calibration": "studies",
     "export": "io", "elasticity": "elasticity",
 }

@@ -17,6 +17,7 @@
 #include "qrl/ensemble.hpp"
 #include "qrl/error.hpp"
 #include "qrl/export.hpp"
+#include "qrl/fracture.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/network.hpp"
 #include "qrl/network_io.hpp"

@@ -38,6 +38,7 @@ from ._qrl import (  # noqa: F401
     ensemble,
     sweep,
     calibrate,
+    fracture,
 )
 from ._ase import to_ase, from_ase  # noqa: F401
 
@@ -52,5 +53,5 @@ __all__ = [
     "StiffnessDiagnostics", "StiffnessTimings", "PaperConstants", "Moduli", "quasi_random_network",
     "read_network", "write_network", "write_lammps_data", "write_vtk", "write_extended_xyz",
     "static_stiffness", "analyze", "dynamic_stiffness", "nonlinear_stiffness", "ensemble", "sweep",
-    "calibrate", "to_ase", "from_ase",
+    "calibrate", "fracture", "to_ase", "from_ase",
 ]

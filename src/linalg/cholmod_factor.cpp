@@ -5,6 +5,7 @@
 #include <dlfcn.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <mutex>
@@ -108,6 +109,7 @@ std::mutex analysis_mutex;
 struct CholmodFactor::State {
   cholmod_common common{};
   cholmod_factor* factor = nullptr;
+  std::vector<int> position;  // position[row of A] = its row in the permuted factor (modify)
 };
 
 CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, Ordering ordering)
@@ -180,6 +182,46 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, Ordering 
 CholmodFactor::~CholmodFactor() {
   if (state_->factor) cholmod_free_factor(&state_->factor, &state_->common);
   cholmod_finish(&state_->common);
+}
+
+void CholmodFactor::modify(const std::vector<std::pair<int, double>>& entries, bool update) {
+  cholmod_common& c = state_->common;
+  cholmod_factor* L = state_->factor;
+  const auto n = static_cast<int>(L->n);
+  if (state_->position.empty()) {
+    state_->position.resize(L->n);
+    const int* perm = static_cast<const int*>(L->Perm);
+    for (int k = 0; k < n; ++k) state_->position[static_cast<size_t>(perm[k])] = k;
+  }
+  // cholmod_updown expects c permuted as the factor (P·c), its rows sorted.
+  std::vector<std::pair<int, double>> permuted;
+  permuted.reserve(entries.size());
+  for (const auto& [row, value] : entries) {
+    if (row < 0 || row >= n) throw SolverFailure("internal: rank-one modification outside the matrix");
+    permuted.emplace_back(state_->position[static_cast<size_t>(row)], value);
+  }
+  std::sort(permuted.begin(), permuted.end());
+  std::vector<int> p{0, static_cast<int>(permuted.size())}, i;
+  std::vector<double> x;
+  for (const auto& [row, value] : permuted) i.push_back(row), x.push_back(value);
+  cholmod_sparse column{};
+  column.nrow = L->n;
+  column.ncol = 1;
+  column.nzmax = permuted.size();
+  column.p = p.data();
+  column.i = i.data();
+  column.x = x.data();
+  column.stype = 0;
+  column.itype = CHOLMOD_INT;
+  column.xtype = CHOLMOD_REAL;
+  column.dtype = CHOLMOD_DOUBLE;
+  column.sorted = 1;
+  column.packed = 1;
+  const OpenMpThreadCap cap;
+  const int ok = cholmod_updown(update ? 1 : 0, &column, L, &c);
+  if (c.status == CHOLMOD_NOT_POSDEF)
+    throw UnstableLattice("the Hessian is not positive definite after a rank-one downdate");
+  if (!ok || c.status < CHOLMOD_OK) throw_failure("rank-one modification", c.status, L->n);
 }
 
 Eigen::MatrixXd CholmodFactor::solve(const Eigen::MatrixXd& rhs) const {

@@ -5,6 +5,8 @@
 #include <Eigen/SparseCore>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "qrl/ordering.hpp"
 
@@ -30,6 +32,13 @@ class CholmodFactor {
   CholmodFactor& operator=(const CholmodFactor&) = delete;
 
   Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const;
+
+  // The factor of A + c·cᵀ (update) or A − c·cᵀ (downdate) in place of that of A, by CHOLMOD's
+  // rank-one modification (cholmod_updown): cost proportional to the columns of L that c's
+  // nonzeros reach, not a refactorisation. `entries` are (row, value) of c in A's numbering, rows
+  // distinct. The first call converts a supernodal factor to a simplicial LDLᵀ one (once). Throws
+  // qrl::UnstableLattice when a downdate leaves A not positive definite.
+  void modify(const std::vector<std::pair<int, double>>& entries, bool update);
   const CholmodStatistics& statistics() const { return stats_; }
 
  private:

@@ -130,6 +130,19 @@ BlockSparse3 empty_hessian(const SpringSystem& system, int fixed) {
 
 }  // namespace
 
+std::vector<SpringGradient> spring_gradients(const SpringSystem& system) {
+  std::vector<SpringGradient> out;
+  out.reserve(system.bonds.size() + system.angles.size());
+  for_each_spring_gradient(system, [&out](double k, int count, const int* particle,
+                                          const Eigen::Vector3d* gradient, const Vector6d& strain) {
+    SpringGradient s;
+    s.stiffness = k, s.count = count, s.strain = strain;
+    for (int p = 0; p < count; ++p) s.particle[p] = particle[p], s.gradient[p] = gradient[p];
+    out.push_back(s);
+  });
+  return out;
+}
+
 StrainResponse assemble_strain_response(const SpringSystem& system) {
   StrainResponse response;
   response.xi.setZero(3 * system.particles, 6);

@@ -20,6 +20,21 @@ struct StrainResponse {
   Matrix6d born = Matrix6d::Zero();             // B = ∂²E/∂ε² = V·C_Born
 };
 
+// One spring's first-order terms at the reference: its stiffness k (a bond's energy/length², an
+// angle spring's energy/rad²), the `count` particles it moves (2 for a bond: i, j; 3 for an angle
+// spring: vertex, arm1, arm2), ∂q/∂x_p of each and ∂q/∂ε (Voigt, engineering shear), q its length
+// or angle. It adds k·g⊗g to the Hessian of (u, ε).
+struct SpringGradient {
+  double stiffness = 0;
+  int count = 0;
+  int particle[3] = {0, 0, 0};
+  Eigen::Vector3d gradient[3];
+  Eigen::Matrix<double, 6, 1> strain;
+};
+// Every spring's, bonds first, then angle springs, in the system's order (the same terms as H, Ξ
+// and B are assembled from).
+std::vector<SpringGradient> spring_gradients(const SpringSystem& system);
+
 // Ξ and B (cheap: one pass over the springs, no sparse structure).
 StrainResponse assemble_strain_response(const SpringSystem& system);
 

@@ -144,3 +144,21 @@ def test_dynamic_equals_the_tool_and_agrees_with_static(tmp_path, network, exact
 def test_bad_options_raise_invalid_input(network, call, match):
     with pytest.raises(qrl.InvalidInput, match=match):
         call(network)
+
+
+def test_fracture_equals_the_tool(tmp_path):
+    out = tmp_path / "events.csv"
+    subprocess.run([tool_path("qrl-fracture"), *CLI, "--direction", "1,1,0", "--max-breaks", "50",
+                    "--csv", str(out), "--quiet"], check=True, stdout=subprocess.DEVNULL)
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    net = qrl.quasi_random_network(**LATTICE)
+    r = qrl.fracture(net, direction=[1, 1, 0], max_breaks=50)
+    assert r["stop_reason"] == "max breaks" and len(r["bond"]) == len(rows) == 50
+    assert list(r["bond"]) == [int(row["bond"]) for row in rows]
+    # The CSV has round-trip precision (%.17g): the same numbers.
+    assert np.array_equal(r["stress_m"], [float(row["stress_m"]) for row in rows])
+    assert r["strength"] == max(r["stress_m"])
+    with pytest.raises(qrl.InvalidInput, match="direction"):
+        qrl.fracture(net, direction=[0, 0, 0])
+    with pytest.raises(qrl.InvalidInput, match="load"):
+        qrl.fracture(net, load="shear")

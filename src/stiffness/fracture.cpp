@@ -1,0 +1,488 @@
+// Sequentially linear fracture (qrl/fracture.hpp).
+//
+// The state of a damaged network is its relaxed response to unit strains, U = H⁻¹Ξ (one column
+// per Voigt strain), over the active degrees of freedom (particles not pruned, one particle fixed
+// against the translations). Every spring s then has the relaxed elongation per unit strain
+//   w_s = ∂q/∂ε − Σ_p (∂q/∂x_p)ᵀ·U_p,
+// from which follow, each a sum over the springs in one pass:
+//   V·C = Σ k_s·w_s·w_sᵀ                (the energy form: variational, no cancellation),
+//   F   = Σ k_s·(∂q/∂x)_s·w_sᵀ          (the residual force of U: zero for the exact U, measured
+//                                        against (Σ k_s²·|∂q/∂x|²·|∂q/∂ε|²)^½, Ξ's size),
+// and the strain of bond b under the load factor λ: λ·(w_bᵀê)/r0_b, ê the unit load's strain.
+//
+// Removing spring s (stiffness k, gradients g = ∂q/∂u, h = ∂q/∂ε) changes H, Ξ and B by rank-one
+// terms; with z = H⁻¹g and d = 1 − k·gᵀz (= det H'/det H):
+//   U' = U − (k/d)·z·w_sᵀ,     V·C' = V·C − (k/d)·w_s·w_sᵀ        (Sherman–Morrison),
+// and the factor of H' = H − k·g·gᵀ is CHOLMOD's rank-one downdate of that of H. d → 0 means
+// H' is singular: the removal leaves a mechanism whose null vector is z (H'z = d·g = 0), so the
+// mechanism's particles are the support of z; d < 0 means H' is indefinite (possible only with
+// negative springs).
+#include "qrl/fracture.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/SparseCore>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/interrupt.hpp"
+#include "common/text.hpp"
+#include "linalg/cholmod_factor.hpp"
+#include "mechanics/linear_response.hpp"
+#include "mechanics/spring_system.hpp"
+#include "qrl/error.hpp"
+#include "qrl/stiffness.hpp"
+
+namespace qrl {
+
+namespace {
+
+using internal::Clock;
+using internal::seconds_since;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Response = Eigen::Matrix<double, Eigen::Dynamic, 6>;
+
+// |d| below this: the removal leaves a mechanism. d is a ratio of determinants, 1 for a spring
+// that H does not need and 0 for one it cannot do without; its round-off is ~1e-16·κ(H), far
+// below 1e-8 for the lattices qrl solves (κ ≲ 1e6), and a spring that a mechanism is that close
+// to needing holds nothing worth keeping.
+constexpr double kMechanism = 1e-8;
+// A particle belongs to a mechanism when it moves by more than this fraction of the largest
+// motion of the null vector (round-off elsewhere is ~1e-16 of it).
+constexpr double kSupport = 1e-6;
+// Load factors this close (relative) are a tie, broken by the lowest bond index: symmetric
+// lattices (perfect FCC) have many bonds at the same load, equal only to round-off.
+constexpr double kTie = 1e-9;
+
+const std::pair<FractureLoad, const char*> kLoads[] = {{FractureLoad::stress, "stress"},
+                                                         {FractureLoad::strain, "strain"}};
+const std::pair<FractureRoute, const char*> kRoutes[] = {{FractureRoute::automatic, "auto"},
+                                                           {FractureRoute::update, "update"},
+                                                           {FractureRoute::refactorize, "refactorize"}};
+
+// σ̂ = m⊗m as a Voigt stress, ĝ = m⊗m as a Voigt strain (engineering shear: doubled off-diagonal).
+Vector6 stress_of(const Eigen::Vector3d& m) {
+  Vector6 v;
+  v << m.x() * m.x(), m.y() * m.y(), m.z() * m.z(), m.y() * m.z(), m.x() * m.z(), m.x() * m.y();
+  return v;
+}
+Vector6 strain_of(const Eigen::Vector3d& m) {
+  Vector6 v = stress_of(m);
+  v.tail<3>() *= 2.0;
+  return v;
+}
+
+class Fracture {
+ public:
+  Fracture(const Network& network, const FractureOptions& options)
+      : options_(options), system_(internal::make_spring_system(network)) {
+    internal::require_stress_free(system_);
+    unit_ = internal::natural_units(system_);
+    internal::rescale(system_, unit_);
+    springs_ = internal::spring_gradients(system_);
+    bonds_ = static_cast<long>(system_.bonds.size());
+    alive_.assign(springs_.size(), 1);
+    pruned_.assign(static_cast<size_t>(system_.particles), 0);
+    volume_ = system_.box.prod();
+    // Angle springs by arm bond: removed with it.
+    std::map<std::pair<int, int>, long> bond_of;
+    for (long b = 0; b < bonds_; ++b) {
+      const auto& bond = system_.bonds[static_cast<size_t>(b)];
+      bond_of[{std::min(bond.i, bond.j), std::max(bond.i, bond.j)}] = b;
+    }
+    angles_of_bond_.resize(static_cast<size_t>(bonds_));
+    for (size_t a = 0; a < system_.angles.size(); ++a) {
+      const auto& s = system_.angles[a];
+      for (int arm : {s.arm1, s.arm2}) {
+        const auto it = bond_of.find({std::min(s.vertex, arm), std::max(s.vertex, arm)});
+        if (it != bond_of.end())
+          angles_of_bond_[static_cast<size_t>(it->second)].push_back(static_cast<long>(bonds_ + a));
+      }
+    }
+    spring_count_.assign(static_cast<size_t>(system_.particles), 0);
+    for (const auto& s : springs_)
+      for (int p = 0; p < s.count; ++p) ++spring_count_[static_cast<size_t>(s.particle[p])];
+  }
+
+  FractureResult run();
+
+ private:
+  // Degrees of freedom: 3 per active particle, the fixed one and pruned ones excluded.
+  void number_dofs() {
+    fixed_ = -1;
+    int best = -1;
+    for (int p = 0; p < system_.particles; ++p)
+      if (!pruned_[static_cast<size_t>(p)] && spring_count_[static_cast<size_t>(p)] > best)
+        best = spring_count_[static_cast<size_t>(p)], fixed_ = p;
+    dof_.assign(static_cast<size_t>(system_.particles), -1);
+    int next = 0;
+    for (int p = 0; p < system_.particles; ++p)
+      if (p != fixed_ && !pruned_[static_cast<size_t>(p)]) dof_[static_cast<size_t>(p)] = next, next += 3;
+    dofs_ = next;
+  }
+
+  // H (upper triangle) and Ξ of the intact springs, then U = H⁻¹Ξ with one step of refinement.
+  void factorize() {
+    number_dofs();
+    std::vector<Eigen::Triplet<double>> entries;
+    Response xi = Response::Zero(dofs_, 6);
+    for (size_t s = 0; s < springs_.size(); ++s) {
+      if (!alive_[s]) continue;
+      const auto& sp = springs_[s];
+      for (int a = 0; a < sp.count; ++a) {
+        const int ra = dof_[static_cast<size_t>(sp.particle[a])];
+        if (ra < 0) continue;
+        xi.middleRows<3>(ra) += sp.stiffness * sp.gradient[a] * sp.strain.transpose();
+        for (int b = 0; b < sp.count; ++b) {
+          const int rb = dof_[static_cast<size_t>(sp.particle[b])];
+          if (rb < ra) continue;
+          const Eigen::Matrix3d K = sp.stiffness * sp.gradient[a] * sp.gradient[b].transpose();
+          for (int x = 0; x < 3; ++x)
+            for (int y = 0; y < 3; ++y)
+              if (rb > ra || y >= x) entries.emplace_back(ra + x, rb + y, K(x, y));
+        }
+      }
+    }
+    Eigen::SparseMatrix<double> upper(dofs_, dofs_);
+    upper.setFromTriplets(entries.begin(), entries.end());
+    upper.makeCompressed();
+    factor_ = std::make_unique<internal::CholmodFactor>(upper, Ordering::metis);
+    if (factor_nonzeros_ == 0) factor_nonzeros_ = static_cast<long>(factor_->statistics().factor_nonzeros);
+    ++refactorizations_;
+    // The force scale: ‖Ξ‖ as if no spring's k·g·hᵀ cancelled another's (Ξ itself vanishes for
+    // inversion-symmetric lattices, and nearly so for others).
+    double scale = 0;
+    for (size_t s = 0; s < springs_.size(); ++s) {
+      if (!alive_[s]) continue;
+      const auto& sp = springs_[s];
+      double g2 = 0;
+      for (int p = 0; p < sp.count; ++p) g2 += sp.gradient[p].squaredNorm();
+      scale += sp.stiffness * sp.stiffness * g2 * sp.strain.squaredNorm();
+    }
+    force_scale_ = std::sqrt(scale);
+    U_ = factor_->solve(xi);
+    const Eigen::SparseMatrix<double> H = upper.selfadjointView<Eigen::Upper>();
+    const Response r = xi - H * U_;
+    U_ += factor_->solve(r);
+  }
+
+  // w_s of every intact spring, V·C, and the residual force relative to ‖Ξ‖.
+  void measure() {
+    w_.resize(static_cast<Eigen::Index>(springs_.size()), 6);
+    Matrix6d vc = Matrix6d::Zero();
+    Response force = Response::Zero(dofs_, 6);
+    for (size_t s = 0; s < springs_.size(); ++s) {
+      if (!alive_[s]) continue;
+      const auto& sp = springs_[s];
+      Vector6 w = sp.strain;
+      for (int p = 0; p < sp.count; ++p) {
+        const int r = dof_[static_cast<size_t>(sp.particle[p])];
+        if (r >= 0) w.noalias() -= U_.middleRows<3>(r).transpose() * sp.gradient[p];
+      }
+      w_.row(static_cast<Eigen::Index>(s)) = w.transpose();
+      vc.noalias() += sp.stiffness * w * w.transpose();
+      for (int p = 0; p < sp.count; ++p) {
+        const int r = dof_[static_cast<size_t>(sp.particle[p])];
+        if (r >= 0) force.middleRows<3>(r).noalias() += sp.stiffness * sp.gradient[p] * w.transpose();
+      }
+    }
+    C_ = 0.5 * (vc + vc.transpose()) / volume_;
+    residual_ = force_scale_ > 0 ? force.norm() / force_scale_ : 0.0;
+  }
+
+  double modulus(const Matrix6d& C, Vector6* unit_strain) const {
+    if (options_.load == FractureLoad::strain) {
+      *unit_strain = strain_of(m_);
+      return strain_of(m_).dot(C * strain_of(m_));
+    }
+    const Eigen::LDLT<Matrix6d> ldlt(C);
+    *unit_strain = ldlt.solve(stress_of(m_));
+    const double compliance = stress_of(m_).dot(*unit_strain);
+    return compliance > 0 ? 1.0 / compliance : 0.0;
+  }
+
+  // Dense ∂q/∂u of spring s over the active dofs (zero elsewhere) and its nonzeros.
+  std::vector<std::pair<int, double>> gradient_entries(size_t s) const {
+    std::vector<std::pair<int, double>> out;
+    const auto& sp = springs_[s];
+    for (int p = 0; p < sp.count; ++p) {
+      const int r = dof_[static_cast<size_t>(sp.particle[p])];
+      if (r < 0) continue;
+      for (int x = 0; x < 3; ++x) out.emplace_back(r + x, sp.gradient[p](x));
+    }
+    return out;
+  }
+
+  void kill(size_t s) {
+    if (!alive_[s]) return;
+    alive_[s] = 0;
+    ++removed_in_event_;
+    const auto& sp = springs_[s];
+    for (int p = 0; p < sp.count; ++p) --spring_count_[static_cast<size_t>(sp.particle[p])];
+  }
+
+  // Prunes the particles of the mechanism z with all their springs. z moves the mechanism
+  // relative to the fixed particle; when the fixed particle is in the mechanism itself, z moves
+  // everything else instead, so the mechanism is the smaller of z's support and the rest.
+  void prune_mechanism(const Eigen::VectorXd& z) {
+    double largest = 0;
+    for (int p = 0; p < system_.particles; ++p) {
+      const int r = dof_[static_cast<size_t>(p)];
+      if (r >= 0) largest = std::max(largest, z.segment<3>(r).norm());
+    }
+    std::vector<int> moving, still;
+    for (int p = 0; p < system_.particles; ++p) {
+      if (pruned_[static_cast<size_t>(p)]) continue;
+      const int r = dof_[static_cast<size_t>(p)];
+      (r >= 0 && z.segment<3>(r).norm() > kSupport * largest ? moving : still).push_back(p);
+    }
+    for (const int p : moving.size() <= still.size() ? moving : still) {
+      pruned_[static_cast<size_t>(p)] = 1;
+      ++rattlers_;
+    }
+    for (size_t s = 0; s < springs_.size(); ++s) {
+      if (!alive_[s]) continue;
+      const auto& sp = springs_[s];
+      for (int p = 0; p < sp.count; ++p)
+        if (pruned_[static_cast<size_t>(sp.particle[p])]) {
+          kill(s);
+          break;
+        }
+    }
+    // Particles left without springs carry nothing either.
+    for (int p = 0; p < system_.particles; ++p)
+      if (!pruned_[static_cast<size_t>(p)] && spring_count_[static_cast<size_t>(p)] == 0)
+        pruned_[static_cast<size_t>(p)] = 1, ++rattlers_;
+  }
+
+  // Removes spring s. Returns false when the removal would leave H indefinite.
+  bool remove(size_t s, bool update) {
+    const auto& sp = springs_[s];
+    const auto g = gradient_entries(s);
+    Eigen::VectorXd gd = Eigen::VectorXd::Zero(dofs_);
+    for (const auto& [r, v] : g) gd(r) = v;
+    const Eigen::VectorXd z = factor_->solve(gd);
+    const double d = 1.0 - sp.stiffness * gd.dot(z);
+    if (std::abs(d) <= kMechanism) {
+      kill(s);
+      prune_mechanism(z);
+      factorize();
+      return true;
+    }
+    if (d < 0) return false;
+    kill(s);
+    if (!update) {
+      factorize();
+      return true;
+    }
+    const Vector6 w = w_.row(static_cast<Eigen::Index>(s)).transpose();
+    U_.noalias() -= (sp.stiffness / d) * z * w.transpose();
+    std::vector<std::pair<int, double>> c;
+    const double root = std::sqrt(std::abs(sp.stiffness));
+    for (const auto& [r, v] : g) c.emplace_back(r, root * v);
+    factor_->modify(c, sp.stiffness < 0);  // removing k < 0 raises H: an update
+    return true;
+  }
+
+  FractureOptions options_;
+  internal::SpringSystem system_;
+  internal::UnitScale unit_;
+  std::vector<internal::SpringGradient> springs_;
+  long bonds_ = 0;
+  std::vector<char> alive_, pruned_;
+  std::vector<std::vector<long>> angles_of_bond_;
+  std::vector<int> spring_count_, dof_;
+  int fixed_ = -1, dofs_ = 0;
+  double volume_ = 0, force_scale_ = 0, residual_ = 0;
+  Eigen::Vector3d m_ = Eigen::Vector3d::UnitX();
+  std::unique_ptr<internal::CholmodFactor> factor_;
+  Response U_;
+  Eigen::Matrix<double, Eigen::Dynamic, 6> w_;
+  Matrix6d C_ = Matrix6d::Zero();
+  int rattlers_ = 0;
+  long refactorizations_ = 0, factor_nonzeros_ = 0, removed_in_event_ = 0;
+};
+
+FractureResult Fracture::run() {
+  const auto start = Clock::now();
+  FractureResult result;
+  m_ = options_.direction.normalized();
+  result.direction = m_;
+  result.load = options_.load;
+  const bool update = options_.route != FractureRoute::refactorize;
+  result.route = update ? "update" : "refactorize";
+  const double to_user = unit_.stiffness / unit_.length;  // C and stress: natural → user units
+
+  factorize();
+  measure();
+  if (residual_ > options_.residual_tolerance)
+    throw SolverFailure("fracture: the intact network's relaxed response has a residual force of " +
+                        internal::significant(residual_, 3) + ", above " +
+                        internal::significant(options_.residual_tolerance, 3));
+  Vector6 unit_strain;
+  const double initial = modulus(C_, &unit_strain);
+  if (!(initial > 0))
+    throw UnstableLattice("fracture: the intact network has no stiffness along the load direction");
+  result.initial_C = C_ * to_user;
+  result.initial_modulus = initial * to_user;
+  result.setup_seconds = seconds_since(start);
+  const auto events_start = Clock::now();
+
+  for (long event = 0;; ++event) {
+    internal::throw_if_interrupted(options_.interrupt, "fracture");
+    if (residual_ > options_.residual_tolerance) {  // drift of the updates: start afresh
+      factorize();
+      measure();
+      if (residual_ > options_.residual_tolerance)
+        throw SolverFailure("fracture, event " + std::to_string(event) + ": the relaxed response " +
+                            "has a residual force of " + internal::significant(residual_, 3) +
+                            " even after a new factorisation (limit " +
+                            internal::significant(options_.residual_tolerance, 3) + ")");
+    }
+    result.max_residual = std::max(result.max_residual, residual_);
+    const double now = modulus(C_, &unit_strain);
+    if (now < options_.stop_fraction * initial) {
+      result.stop_reason = "modulus";
+      break;
+    }
+    if (event >= options_.max_breaks) {
+      result.stop_reason = "max breaks";
+      break;
+    }
+    // The bond reaching ε_c first: strain per unit load t_b = w_bᵀê / r0_b.
+    long next = -1;
+    double lowest = std::numeric_limits<double>::infinity();
+    std::vector<double> load(static_cast<size_t>(bonds_), std::numeric_limits<double>::infinity());
+    for (long b = 0; b < bonds_; ++b) {
+      if (!alive_[static_cast<size_t>(b)]) continue;
+      const double t = w_.row(b).dot(unit_strain.transpose()) / system_.bonds[static_cast<size_t>(b)].rest_length;
+      if (t > 0) load[static_cast<size_t>(b)] = options_.break_strain / t, lowest = std::min(lowest, load[static_cast<size_t>(b)]);
+    }
+    if (!std::isfinite(lowest)) {
+      result.stop_reason = "no bond in tension";
+      break;
+    }
+    for (long b = 0; b < bonds_ && next < 0; ++b)
+      if (load[static_cast<size_t>(b)] <= lowest * (1 + kTie)) next = b;
+
+    FractureEvent e;
+    e.event = event;
+    e.bond = next;
+    e.i = system_.bonds[static_cast<size_t>(next)].i;
+    e.j = system_.bonds[static_cast<size_t>(next)].j;
+    const double factor = load[static_cast<size_t>(next)];
+    e.modulus = now * to_user;
+    e.residual = residual_;
+    if (options_.load == FractureLoad::stress) {
+      e.load = factor * to_user;
+      e.stress_m = e.load;
+      e.strain_m = factor / now;
+    } else {
+      e.load = factor;
+      e.strain_m = factor;
+      e.stress_m = factor * now * to_user;
+    }
+    // The bond's angle springs, then the bond; each removal keeps U and C current.
+    removed_in_event_ = 0;
+    bool definite = true;
+    std::vector<long> removal = angles_of_bond_[static_cast<size_t>(next)];
+    removal.push_back(next);
+    for (const long s : removal) {
+      if (!alive_[static_cast<size_t>(s)]) continue;
+      if (!remove(static_cast<size_t>(s), update)) {
+        definite = false;
+        break;
+      }
+      if (update) measure();  // w of the remaining springs for the next removal
+    }
+    if (!definite) {
+      result.stop_reason = "lost definiteness";
+      break;
+    }
+    if (!update) measure();
+    e.springs_removed = removed_in_event_;
+    e.rattlers = rattlers_;
+    result.events.push_back(e);
+    result.broken_bonds.push_back(next);
+    if (e.stress_m > result.strength) {
+      result.strength = e.stress_m;
+      result.peak_event = event;
+      result.strain_at_peak = e.strain_m;
+    }
+    if (options_.progress && (event + 1) % 100 == 0)
+      options_.progress("fracture: " + std::to_string(event + 1) + " breaks, modulus " +
+                        internal::significant(now / initial, 4) + " of the initial, " +
+                        std::to_string(rattlers_) + " rattlers");
+  }
+  result.event_seconds = seconds_since(events_start);
+  result.final_C = C_ * to_user;
+  Vector6 ignored;
+  result.final_modulus = modulus(C_, &ignored) * to_user;
+  result.rattlers = rattlers_;
+  result.refactorizations = refactorizations_;
+  result.factor_nonzeros = factor_nonzeros_;
+  result.wall_seconds = seconds_since(start);
+  return result;
+}
+
+template <class E, size_t N>
+const char* name_of(const std::pair<E, const char*> (&table)[N], E value) {
+  for (const auto& [v, name] : table)
+    if (v == value) return name;
+  return "?";
+}
+
+template <class E, size_t N>
+bool value_of(const std::pair<E, const char*> (&table)[N], const std::string& text, E* value) {
+  for (const auto& [v, name] : table)
+    if (text == name) {
+      *value = v;
+      return true;
+    }
+  return false;
+}
+
+}  // namespace
+
+const char* to_string(FractureLoad value) { return name_of(kLoads, value); }
+const char* to_string(FractureRoute value) { return name_of(kRoutes, value); }
+bool from_string(const std::string& text, FractureLoad* value) { return value_of(kLoads, text, value); }
+bool from_string(const std::string& text, FractureRoute* value) { return value_of(kRoutes, text, value); }
+
+bool FractureOptions::is_valid(std::string* why) const {
+  auto fail = [why](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (!direction.allFinite() || !(direction.norm() > 0))
+    return fail("direction is " + internal::significant(direction.x(), 6) + "," +
+                internal::significant(direction.y(), 6) + "," + internal::significant(direction.z(), 6) +
+                ": allowed is any finite nonzero vector");
+  if (!(break_strain > 0 && break_strain < 1))
+    return fail("break_strain = " + internal::significant(break_strain, 6) + " is out of range: allowed is 0 < break_strain < 1");
+  if (!(stop_fraction > 0 && stop_fraction < 1))
+    return fail("stop_fraction = " + internal::significant(stop_fraction, 6) + " is out of range: allowed is 0 < stop_fraction < 1");
+  if (max_breaks < 1)
+    return fail("max_breaks = " + std::to_string(max_breaks) + " is out of range: allowed is >= 1");
+  if (!(residual_tolerance > 0 && residual_tolerance < 1))
+    return fail("residual_tolerance = " + internal::significant(residual_tolerance, 6) +
+                " is out of range: allowed is 0 < residual_tolerance < 1");
+  return true;
+}
+
+FractureResult quasi_static_fracture(const Network& network, const FractureOptions& options) {
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidInput(why);
+  validate(network);
+  if (network.bonds().empty()) throw InvalidInput("fracture: the network has no bonds to break");
+  Fracture fracture(network, options);
+  return fracture.run();
+}
+
+}  // namespace qrl

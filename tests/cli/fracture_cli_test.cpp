@@ -1,0 +1,127 @@
+// qrl-fracture and qrl-strength as a user runs them: every output written and in the documented
+// form (the event CSV's columns in order, one VTK line per broken bond, the JSON summary agreeing
+// with the CSV), and bad input refused with exit 2 naming the option, with nothing run.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/tool.hpp"
+
+namespace {
+
+using qrl_cli_test::Outcome;
+using qrl_cli_test::run_tool;
+using qrl_cli_test::TempDir;
+
+const std::string kFracture = QRL_BINARY_DIR "/qrl-fracture";
+const std::string kStrength = QRL_BINARY_DIR "/qrl-strength";
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Outcome run(const TempDir& dir, const std::string& program, const std::vector<std::string>& args) {
+  return run_tool(args, dir.path().string(), {}, std::chrono::seconds(120), program);
+}
+
+TEST(FractureTool, WritesEveryOutput) {
+  TempDir dir;
+  const Outcome o = run(dir, kFracture, {"--cells", "3", "--direction", "1,1,0", "--csv", "events.csv",
+                                         "--vtk", "crack.vtk", "--json", "summary.json", "--plot",
+                                         "curve.png", "--quiet"});
+  ASSERT_TRUE(o.exited && o.exit_code == 0) << o.describe();
+  const std::string csv = read(dir / "events.csv");
+  ASSERT_EQ(csv.rfind("event,bond,i,j,load,strain_m,stress_m,modulus,", 0), 0u) << csv.substr(0, 200);
+  long rows = 0;
+  double largest_stress = 0;
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    ++rows;
+    std::vector<std::string> cells;
+    std::stringstream fields(line);
+    for (std::string cell; std::getline(fields, cell, ',');) cells.push_back(cell);
+    largest_stress = std::max(largest_stress, std::stod(cells[6]));
+  }
+  const auto summary = nlohmann::json::parse(read(dir / "summary.json"));
+  EXPECT_EQ(summary["breaks_to_failure"].get<long>(), rows);
+  EXPECT_EQ(summary["stop_reason"], "modulus");
+  EXPECT_DOUBLE_EQ(summary["strength"].get<double>(), largest_stress);  // %.17g: exact round trip
+  EXPECT_EQ(summary["model"]["load"], "stress");
+  const std::string vtk = read(dir / "crack.vtk");
+  EXPECT_NE(vtk.find("LINES " + std::to_string(rows) + " " + std::to_string(3 * rows)), std::string::npos);
+  EXPECT_EQ(read(dir / "curve.png").substr(1, 3), "PNG");
+}
+
+TEST(FractureTool, RoutesPrintTheSameEvents) {
+  TempDir dir;
+  for (const std::string route : {"update", "refactorize"}) {
+    const Outcome o = run(dir, kFracture, {"--cells", "3", "--max-breaks", "30", "--route", route, "--csv",
+                                           route + ".csv", "--quiet"});
+    ASSERT_TRUE(o.exited && o.exit_code == 0) << o.describe();
+  }
+  auto bonds = [&](const std::string& name) {
+    std::vector<std::string> out;
+    std::istringstream lines(read(dir / name));
+    std::string line;
+    std::getline(lines, line);
+    while (std::getline(lines, line)) out.push_back(line.substr(0, line.find(',', line.find(',') + 1)));
+    return out;
+  };
+  EXPECT_EQ(bonds("update.csv"), bonds("refactorize.csv"));
+  EXPECT_EQ(bonds("update.csv").size(), 30u);
+}
+
+void expect_refused(const std::string& program, const std::vector<std::string>& args, const std::string& message) {
+  TempDir dir;
+  const Outcome o = run(dir, program, args);
+  EXPECT_TRUE(o.exited && o.exit_code == 2) << o.describe();
+  EXPECT_NE(o.err.find(message), std::string::npos) << message << "\n" << o.describe();
+  EXPECT_EQ(o.out, "") << "ran after refusing";
+}
+
+TEST(FractureTool, RefusesBadInput) {
+  expect_refused(kFracture, {"--direction", "0,0,0"}, "direction");
+  expect_refused(kFracture, {"--direction", "1,2"}, "--direction '1,2': expected three numbers");
+  expect_refused(kFracture, {"--direction", "1,x,0"}, "--direction");
+  expect_refused(kFracture, {"--break-strain", "0"}, "--break-strain = '0' is out of range: allowed is 0 < eps_c < 1");
+  expect_refused(kFracture, {"--stop-fraction", "2"}, "--stop-fraction = '2' is out of range");
+  expect_refused(kFracture, {"--max-breaks", "0"}, "--max-breaks = '0' is out of range");
+  expect_refused(kFracture, {"--load", "shear"}, "--load");
+  expect_refused(kFracture, {"--route", "guess"}, "--route");
+  expect_refused(kFracture, {"--network", "absent.qrl"}, "absent.qrl");
+  expect_refused(kFracture, {"--csv", "a.csv", "--json", "a.csv"}, "a.csv");
+  expect_refused(kFracture, {"--cells", "1"}, "cells");
+  expect_refused(kStrength, {"--realizations", "0"}, "--realizations = '0' is out of range");
+  expect_refused(kStrength, {"--random-directions", "-1"}, "--random-directions");
+  expect_refused(kStrength, {"--csv", "same", "--plot", "same"}, "same");
+}
+
+TEST(StrengthTool, ReportsTheSpreadOverDirections) {
+  TempDir dir;
+  const Outcome o = run(dir, kStrength, {"--cells", "3", "--realizations", "2", "--random-directions", "1",
+                                         "--json", "s.json", "--csv", "s.csv", "--quiet"});
+  ASSERT_TRUE(o.exited && o.exit_code == 0) << o.describe();
+  const auto j = nlohmann::json::parse(read(dir / "s.json"));
+  ASSERT_EQ(j["directions"].size(), 14u);  // 3 + 6 + 4 symmetry directions and 1 random
+  double lowest = 1e300, highest = 0;
+  for (const auto& d : j["directions"]) {
+    lowest = std::min(lowest, d["strength_mean"].get<double>());
+    highest = std::max(highest, d["strength_mean"].get<double>());
+  }
+  EXPECT_NEAR(j["spread"]["max_over_min_of_means"].get<double>(), highest / lowest, 1e-12 * highest / lowest);
+  long rows = -1;  // the header
+  std::istringstream lines(read(dir / "s.csv"));
+  for (std::string line; std::getline(lines, line);) ++rows;
+  EXPECT_EQ(rows, 28);  // 14 directions x 2 realizations
+}
+
+}  // namespace

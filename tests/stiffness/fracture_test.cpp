@@ -1,0 +1,219 @@
+// Sequentially linear fracture: the closed form of the first break of perfect FCC, the two routes
+// event by event, the event record against an independent static solve of the damaged network,
+// the stop rules, rattler pruning, and bad options.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <string>
+
+#include "qrl/error.hpp"
+#include "qrl/fracture.hpp"
+#include "qrl/lattice.hpp"
+#include "qrl/stiffness.hpp"
+#include "support/lattices.hpp"
+
+namespace {
+
+qrl::Network without_bonds(const qrl::Network& network, const std::vector<long>& broken) {
+  std::vector<char> gone(network.bonds().size(), 0);
+  for (const long b : broken) gone[static_cast<size_t>(b)] = 1;
+  qrl::Network out(network.box());
+  for (const auto& x : network.positions()) out.add_particle(x);
+  for (size_t b = 0; b < network.bonds().size(); ++b)
+    if (!gone[b]) {
+      const auto& bond = network.bonds()[b];
+      out.add_bond(bond.i, bond.j, bond.rest_length, bond.stiffness);
+    }
+  return out;
+}
+
+// Perfect FCC, N = 3, bonds to the 12 nearest neighbours only (a_cut 1.2 d: the second
+// neighbours are at √2 d), every k = c_L·d/d = 1.
+qrl::QrlParameters nearest_neighbour_fcc() {
+  qrl::QrlParameters p = qrl::test::lattice(3, 0.0);
+  p.a_cut = 1.2;
+  p.L_min = 1.2;
+  return p;
+}
+
+TEST(Fracture, FirstBreakOfPerfectFccIsTheClosedForm) {
+  // Perfect FCC (k_dev = 0), nearest-neighbour bonds k = 1, d = 1, lattice constant a = √2: no
+  // relaxation, C11 = 2k/a, C12 = C44 = k/a. Uniaxial stress s along x: ε11 = 3a·s/(4k),
+  // ε22 = ε33 = −a·s/(4k); the bonds along (1, ±1, 0) and (1, 0, ±1) stretch by a·s/(4k), those
+  // along (0, 1, ±1) shorten. So the first break is at s = 4k·ε_c/a = 2√2·ε_c, with
+  // m·ε·m = ε11 = 3·ε_c and the modulus along x 1/S11 = 4k/(3a).
+  const qrl::Network network = qrl::make_quasi_random_network(nearest_neighbour_fcc(), 0);
+  qrl::FractureOptions options;
+  options.max_breaks = 1;
+  const qrl::FractureResult r = qrl::quasi_static_fracture(network, options);
+  ASSERT_EQ(r.events.size(), 1u);
+  const double eps = options.break_strain, a = std::sqrt(2.0);
+  // Tolerances: the solve and the sum over 648 bonds round to ~1e-15 relative.
+  ASSERT_EQ(network.bonds().size(), 6u * 108u);
+  EXPECT_NEAR(r.events[0].load, 4 * eps / a, 1e-13 * eps);
+  EXPECT_NEAR(r.events[0].stress_m, 4 * eps / a, 1e-13 * eps);
+  EXPECT_NEAR(r.events[0].strain_m, 3 * eps, 1e-13 * eps);
+  EXPECT_NEAR(r.events[0].modulus, 4 / (3 * a), 1e-13);
+  EXPECT_NEAR(r.initial_modulus, 4 / (3 * a), 1e-13);
+  // Ties: every bond along (1, ±1, 0) and (1, 0, ±1) reaches ε_c at once; the lowest index breaks.
+  const auto& bond = network.bonds()[static_cast<size_t>(r.events[0].bond)];
+  const Eigen::Vector3d n = network.minimum_image(network.positions()[bond.j] - network.positions()[bond.i]).normalized();
+  EXPECT_NEAR(std::abs(n.x()), 1 / a, 1e-12);
+  EXPECT_EQ(r.stop_reason, "max breaks");
+}
+
+TEST(Fracture, UniaxialStrainOfPerfectFccIsTheClosedForm) {
+  // Uniaxial strain e along x: bonds along (1, ±1, 0), (1, 0, ±1) stretch by e/2, so the first
+  // break is at e = 2·ε_c, with m·σ·m = C11·e = (2k/a)·2ε_c and the modulus C11 = 2k/a.
+  const qrl::Network network = qrl::make_quasi_random_network(nearest_neighbour_fcc(), 0);
+  qrl::FractureOptions options;
+  options.load = qrl::FractureLoad::strain;
+  options.max_breaks = 1;
+  const qrl::FractureResult r = qrl::quasi_static_fracture(network, options);
+  ASSERT_EQ(r.events.size(), 1u);
+  const double eps = options.break_strain, a = std::sqrt(2.0);
+  EXPECT_NEAR(r.events[0].load, 2 * eps, 1e-13 * eps);
+  EXPECT_NEAR(r.events[0].strain_m, 2 * eps, 1e-13 * eps);
+  EXPECT_NEAR(r.events[0].stress_m, 2 / a * 2 * eps, 1e-13 * eps);
+  EXPECT_NEAR(r.events[0].modulus, 2 / a, 1e-13);
+}
+
+class Routes : public ::testing::TestWithParam<std::tuple<double, qrl::FractureLoad>> {};
+
+TEST_P(Routes, GiveTheSameEventsAndTheStaticAnswer) {
+  // N = 3 QRL (108 particles), with and without angle springs, both loads, along a direction off
+  // the cube axes: 40 events, each route from its own numbers.
+  const auto [cphi0, load] = GetParam();
+  const qrl::Network network = qrl::make_quasi_random_network(qrl::test::lattice(3, 0.67, cphi0), 0);
+  qrl::FractureOptions options;
+  options.direction = Eigen::Vector3d(1, 2, 0.5);
+  options.load = load;
+  options.max_breaks = 40;
+  options.route = qrl::FractureRoute::update;
+  const qrl::FractureResult update = qrl::quasi_static_fracture(network, options);
+  options.route = qrl::FractureRoute::refactorize;
+  const qrl::FractureResult refactor = qrl::quasi_static_fracture(network, options);
+  ASSERT_EQ(update.events.size(), refactor.events.size());
+  ASSERT_GT(update.events.size(), 10u);
+  for (size_t k = 0; k < update.events.size(); ++k) {
+    const auto &u = update.events[k], &f = refactor.events[k];
+    ASSERT_EQ(u.bond, f.bond) << "event " << k;
+    // The updates carry round-off from event to event; 1e-9 relative is their residual
+    // tolerance (1e-8 on the forces) squared-away by the variational C, with margin.
+    EXPECT_NEAR(u.load, f.load, 1e-9 * std::abs(f.load)) << "event " << k;
+    EXPECT_NEAR(u.modulus, f.modulus, 1e-9 * f.modulus) << "event " << k;
+    EXPECT_EQ(u.rattlers, f.rattlers) << "event " << k;
+  }
+  EXPECT_EQ(update.stop_reason, refactor.stop_reason);
+  // The modulus before the last event, against static_stiffness of the network without the
+  // bonds broken until then (bonds only: angle springs go with their bonds otherwise).
+  if (cphi0 == 0.0 && update.rattlers == 0) {
+    std::vector<long> before(update.broken_bonds.begin(), update.broken_bonds.end() - 1);
+    qrl::StaticOptions exact;
+    exact.solver = qrl::LinearSolver::cholmod;
+    const qrl::StiffnessResult s = qrl::static_stiffness(without_bonds(network, before), exact);
+    const qrl::Matrix6d C = s.C;
+    const Eigen::Vector3d m = options.direction.normalized();
+    Eigen::Matrix<double, 6, 1> sigma;
+    sigma << m.x() * m.x(), m.y() * m.y(), m.z() * m.z(), m.y() * m.z(), m.x() * m.z(), m.x() * m.y();
+    Eigen::Matrix<double, 6, 1> g = sigma;
+    g.tail<3>() *= 2;
+    const double modulus = load == qrl::FractureLoad::stress ? 1.0 / sigma.dot(C.ldlt().solve(sigma)) : g.dot(C * g);
+    EXPECT_NEAR(update.events.back().modulus, modulus, 1e-9 * modulus);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Fracture, Routes,
+                         ::testing::Combine(::testing::Values(0.0, 0.1),
+                                            ::testing::Values(qrl::FractureLoad::stress, qrl::FractureLoad::strain)));
+
+TEST(Fracture, BreaksToFailureAndStopsOnTheModulus) {
+  // N = 3 broken until the modulus along x is below 1e-3 of the initial one; removing springs
+  // never stiffens a network, so the modulus before each break is at most the one before.
+  const qrl::Network network = qrl::make_quasi_random_network(qrl::test::lattice(3), 0);
+  qrl::FractureOptions options;
+  const qrl::FractureResult r = qrl::quasi_static_fracture(network, options);
+  EXPECT_EQ(r.stop_reason, "modulus");
+  EXPECT_LT(r.final_modulus, options.stop_fraction * r.initial_modulus);
+  EXPECT_GT(r.strength, 0);
+  EXPECT_GE(r.peak_event, 0);
+  EXPECT_LE(r.max_residual, options.residual_tolerance);
+  for (size_t k = 1; k < r.events.size(); ++k) EXPECT_LE(r.events[k].modulus, r.events[k - 1].modulus * (1 + 1e-12));
+}
+
+TEST(Fracture, PrunesAMechanismAndItsSpringsCarryNoLoad) {
+  // A bond under tension is always part of a state of self-stress, so breaking one never leaves
+  // a mechanism by itself; its angle springs can. Nearest-neighbour FCC plus one particle p held
+  // by a bond to particle i and two angle springs at i, (p, i, k) and (p, i, l): three
+  // constraints for three degrees of freedom, so p carries no load and changes nothing. (i, k)
+  // is the lattice's first break; the angle spring (p, i, k) goes with it, which leaves p a
+  // mechanism: p is pruned with its bond and its other angle spring, and every event is the
+  // plain lattice's.
+  const qrl::Network lattice = qrl::make_quasi_random_network(nearest_neighbour_fcc(), 0);
+  qrl::FractureOptions options;
+  options.max_breaks = 20;
+  const qrl::FractureResult plain = qrl::quasi_static_fracture(lattice, options);
+  const auto& first = lattice.bonds()[static_cast<size_t>(plain.events[0].bond)];
+  const int i = first.i, k = first.j;
+  int l = -1;
+  for (const auto& b : lattice.bonds())
+    if (b.i == i && b.j != k) {
+      l = b.j;
+      break;
+    }
+  ASSERT_GE(l, 0);
+  qrl::Network network = lattice;
+  const Eigen::Vector3d xi = lattice.positions()[static_cast<size_t>(i)];
+  const int p = network.add_particle(xi + 0.5 * Eigen::Vector3d(0.6, 0.3, 0.74).normalized());
+  const Eigen::Vector3d arm = network.positions()[static_cast<size_t>(p)] - xi;
+  auto angle_to = [&](int j) {
+    const Eigen::Vector3d other = lattice.minimum_image(lattice.positions()[static_cast<size_t>(j)] - xi);
+    return std::atan2(arm.cross(other).norm(), arm.dot(other));
+  };
+  network.add_bond(i, p, arm.norm(), 1.0);
+  network.add_angle(i, p, k, angle_to(k), 0.5);
+  network.add_angle(i, p, l, angle_to(l), 0.5);
+  for (const auto route : {qrl::FractureRoute::update, qrl::FractureRoute::refactorize}) {
+    options.route = route;
+    const qrl::FractureResult r = qrl::quasi_static_fracture(network, options);
+    ASSERT_EQ(r.events.size(), plain.events.size());
+    EXPECT_EQ(r.rattlers, 1);
+    EXPECT_EQ(r.events[0].springs_removed, 4);  // (i, k), (p, i, k), then p's bond and (p, i, l)
+    for (size_t e = 0; e < r.events.size(); ++e) {
+      EXPECT_EQ(r.events[e].bond, plain.events[e].bond) << "event " << e;
+      // p's springs carry nothing: the same moduli and loads to the round-off of the solves.
+      EXPECT_NEAR(r.events[e].modulus, plain.events[e].modulus, 1e-10 * plain.events[e].modulus);
+      EXPECT_NEAR(r.events[e].load, plain.events[e].load, 1e-10 * plain.events[e].load);
+    }
+  }
+}
+
+TEST(Fracture, RefusesBadOptions) {
+  const qrl::Network network = qrl::make_quasi_random_network(qrl::test::lattice(3), 0);
+  auto refused = [&](auto change, const std::string& word) {
+    qrl::FractureOptions options;
+    change(options);
+    try {
+      qrl::quasi_static_fracture(network, options);
+      ADD_FAILURE() << word << " accepted";
+    } catch (const qrl::InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+    }
+  };
+  refused([](qrl::FractureOptions& o) { o.direction.setZero(); }, "direction");
+  refused([](qrl::FractureOptions& o) { o.direction.x() = NAN; }, "direction");
+  refused([](qrl::FractureOptions& o) { o.break_strain = 0; }, "break_strain");
+  refused([](qrl::FractureOptions& o) { o.break_strain = 1; }, "break_strain");
+  refused([](qrl::FractureOptions& o) { o.stop_fraction = 1.5; }, "stop_fraction");
+  refused([](qrl::FractureOptions& o) { o.max_breaks = 0; }, "max_breaks");
+  qrl::FractureLoad load;
+  EXPECT_FALSE(qrl::from_string("shear", &load));
+  qrl::FractureRoute route;
+  ASSERT_TRUE(qrl::from_string("refactorize", &route));
+  EXPECT_STREQ(qrl::to_string(route), "refactorize");
+}
+
+}  // namespace

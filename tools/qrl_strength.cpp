@@ -1,0 +1,99 @@
+// qrl-strength: the strength isotropy study. The same quasi-random lattice broken to failure by
+// sequentially linear analysis (qrl-fracture) along the 3 cube axes, the 6 face and 4 body
+// diagonals and --random-directions more (uniform on the sphere, seeded), over --realizations;
+// prints strength against direction and its spread (max/min, coefficient of variation), and
+// writes the runs as CSV, a JSON summary and a PNG. A thin layer over studies/strength_study.
+// Exit codes: 0 done, 2 invalid input, 3 unstable lattice, 4 solver failure.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <iostream>
+#include <string>
+
+#include "app/atomic_file.hpp"
+#include "app/blas_startup.hpp"
+#include "app/cli_numbers.hpp"
+#include "app/option_groups.hpp"
+#include "app/output_paths.hpp"
+#include "app/resources.hpp"
+#include "app/strength_report.hpp"
+#include "app/tool_main.hpp"
+#include "qrl/error.hpp"
+#include "qrl/fracture.hpp"
+#include "studies/strength_study.hpp"
+
+namespace {
+
+int run(int argc, char** argv) {
+  qrl::internal::StrengthOptions o;
+  o.lattice.cells = 5;
+  qrl::internal::NumberOptions numbers;
+  std::string load = "stress", csv_file, json_file, plot_file;
+  bool quiet = false;
+
+  CLI::App app{"qrl-strength: is the strength of a quasi-random lattice isotropic? Breaks the same "
+               "lattice to failure (sequentially linear analysis, as qrl-fracture) along the cube "
+               "axes <100>, face diagonals <110>, body diagonals <111> and random directions, over "
+               "realizations, and reports strength against direction and its spread."};
+  app.set_help_flag("-h,--help", "Print this help and exit");
+  qrl::internal::add_lattice_size_options(app, numbers, o.lattice);
+  qrl::internal::add_lattice_scale_options(app, numbers, o.lattice);
+  qrl::internal::add_cphi0_option(app, numbers, o.lattice);
+  qrl::internal::add_lmin_option(app, numbers, o.lattice);
+  numbers.add_uint64(app, "--seed", o.lattice.seed, "random seed; realization r uses (seed, r)", true);
+  numbers.add_int(app, "--realizations", o.realizations, "number of realizations", "integer >= 1", 1, 100000, true);
+  numbers.add_int(app, "--random-directions", o.random_directions,
+                  "random directions (uniform on the sphere) besides the 13 symmetry directions",
+                  "integer >= 0", 0, 100000, false);
+  numbers.add_uint64(app, "--direction-seed", o.direction_seed, "seed of the random directions", false);
+  app.add_option("--load", load, "stress (uniaxial stress) or strain (uniaxial strain)")
+      ->check(CLI::IsMember({"stress", "strain"}))
+      ->capture_default_str();
+  numbers.add_real(app, "--break-strain", o.fracture.break_strain, "critical elongation strain of a bond",
+                   "0 < eps_c < 1", [](double v) { return v > 0 && v < 1; }, false);
+  numbers.add_real(app, "--stop-fraction", o.fracture.stop_fraction,
+                   "stop each run when the modulus along m is below this fraction of the initial one",
+                   "0 < fraction < 1", [](double v) { return v > 0 && v < 1; }, false);
+  qrl::internal::add_threads_option(app, numbers, o.threads);
+  app.add_option("--csv", csv_file, "write every run to FILE (CSV)");
+  app.add_option("--json", json_file, "write the summary to FILE (JSON)");
+  app.add_option("--plot", plot_file, "write strength against direction to FILE (PNG)");
+  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-strength",
+                                                          qrl::internal::kSeeHelpRanges))
+    return *stop;
+  qrl::internal::check_file_options(app, {}, {"--csv", "--json", "--plot"});
+  numbers.convert();
+  qrl::from_string(load, &o.fracture.load);  // names checked by CLI11
+  qrl::validate(o.lattice);
+  qrl::StaticOptions cholmod;
+  cholmod.solver = qrl::LinearSolver::cholmod;
+  qrl::internal::require_memory(qrl::internal::lattice_memory_case(o.lattice, "static", cholmod, o.realizations, o.threads),
+                                "N = " + std::to_string(o.lattice.cells));
+  if (!quiet) o.progress = [](const std::string& line) { std::cerr << "qrl-strength: " << line << std::endl; };
+
+  const qrl::internal::StrengthStudy study = qrl::internal::run_strength_study(o);
+  std::cout << fmt::format("Strength by sequentially linear fracture (uniaxial {}, break strain {:g}); N = {}, "
+                           "k_dev {:g}, c_phi0 {:g}, {} realization(s), {:.1f} s\n",
+                           load, o.fracture.break_strain, o.lattice.cells, o.lattice.kdev, o.lattice.c_phi0,
+                           o.realizations, study.wall_seconds);
+  qrl::internal::print_strength_table(std::cout, study);
+  if (!csv_file.empty())
+    qrl::internal::write_file_atomically(csv_file, [&](std::ostream& out) { qrl::internal::write_strength_csv(out, study); });
+  if (!json_file.empty()) {
+    const auto j = qrl::internal::strength_json(study);
+    qrl::internal::write_file_atomically(json_file, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+  }
+  if (!plot_file.empty())
+    qrl::internal::plot_strength_png(plot_file, study,
+                                     fmt::format("qrl-strength: N = {}, k_dev {:g}, c_phi0 {:g}, {} realizations; "
+                                                 "max/min {:.3f}, CV {:.3f}",
+                                                 o.lattice.cells, o.lattice.kdev, o.lattice.c_phi0,
+                                                 o.realizations, study.max_over_min, study.cv));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return qrl::internal::tool_main("qrl-strength", run, argc, argv); }
