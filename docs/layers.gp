@@ -7,7 +7,7 @@ set label "qrl: the layers of the tree (tools/layers.py draws it from the includ
 set object 1 rect from 170,40 to 810,132 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "common   src/common/" at 180,56 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "timings and number text (header only)" at 180,73 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "interrupt, text" at 180,85 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "enum_names, interrupt, text" at 180,85 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "public: qrl/error.hpp, qrl/version.hpp" at 180,97 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 2 rect from 170,154 to 810,246 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "geometry   src/geometry/" at 180,170 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front

@@ -58,14 +58,7 @@ int run(int argc, char** argv) {
   app.add_option("--network", network_file,
                  "read the network from FILE (qrl-network v1) instead of generating one");
   app.add_option("--direction", direction_text, "load direction m as x,y,z (normalised)")->capture_default_str();
-  app.add_option("--load", load, "stress: uniaxial stress s*m(x)m; strain: uniaxial strain e*m(x)m")
-      ->check(CLI::IsMember({"stress", "strain"}))
-      ->capture_default_str();
-  numbers.add_real(app, "--break-strain", o.break_strain, "critical elongation strain eps_c of a bond",
-                   "0 < eps_c < 1", [](double v) { return v > 0 && v < 1; }, false);
-  numbers.add_real(app, "--stop-fraction", o.stop_fraction,
-                   "stop when the modulus along m is below this fraction of the initial one",
-                   "0 < fraction < 1", [](double v) { return v > 0 && v < 1; }, false);
+  qrl::internal::add_fracture_criterion_options(app, numbers, o, load);
   numbers.add_int(app, "--max-breaks", max_breaks, "stop after this many breaks", "integer >= 1", 1,
                   INT_MAX, false);
   app.add_option("--route", route,

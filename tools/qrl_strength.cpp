@@ -46,14 +46,7 @@ int run(int argc, char** argv) {
                   "random directions (uniform on the sphere) besides the 13 symmetry directions",
                   "integer >= 0", 0, 100000, false);
   numbers.add_uint64(app, "--direction-seed", o.direction_seed, "seed of the random directions", false);
-  app.add_option("--load", load, "stress (uniaxial stress) or strain (uniaxial strain)")
-      ->check(CLI::IsMember({"stress", "strain"}))
-      ->capture_default_str();
-  numbers.add_real(app, "--break-strain", o.fracture.break_strain, "critical elongation strain of a bond",
-                   "0 < eps_c < 1", [](double v) { return v > 0 && v < 1; }, false);
-  numbers.add_real(app, "--stop-fraction", o.fracture.stop_fraction,
-                   "stop each run when the modulus along m is below this fraction of the initial one",
-                   "0 < fraction < 1", [](double v) { return v > 0 && v < 1; }, false);
+  qrl::internal::add_fracture_criterion_options(app, numbers, o.fracture, load);
   qrl::internal::add_threads_option(app, numbers, o.threads);
   app.add_option("--csv", csv_file, "write every run to FILE (CSV)");
   app.add_option("--json", json_file, "write the summary to FILE (JSON)");

@@ -25,3 +25,9 @@ elif [ -x /usr/bin/python3 ]; then
 fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${python_args[@]}" >/dev/null
 cmake --build build -j"$(nproc)"
+# As root, also install the Python package where Debian's python3 finds it (/usr/local/lib/
+# python3.X/dist-packages), so that `python3 -c "import qrl"` works without PYTHONPATH; the build's
+# own copy (build/python, what the tests use) stays as it is. Nothing to do when the module is off.
+if [ "$(id -u)" -eq 0 ] && [ -z "${QRL_SKIP_INSTALL:-}" ]; then
+  cmake --install build --component Python >/dev/null
+fi

@@ -33,6 +33,18 @@ void add_lmin_option(CLI::App& app, NumberOptions& numbers, QrlParameters& latti
                    "0 <= lmin <= acut", [](double v) { return v >= 0; }, true);
 }
 
+void add_fracture_criterion_options(CLI::App& app, NumberOptions& numbers, FractureOptions& fracture,
+                                    std::string& load) {
+  app.add_option("--load", load, "stress: uniaxial stress s*m(x)m; strain: uniaxial strain e*m(x)m")
+      ->check(CLI::IsMember({"stress", "strain"}))
+      ->capture_default_str();
+  numbers.add_real(app, "--break-strain", fracture.break_strain, "critical elongation strain eps_c of a bond",
+                   "0 < eps_c < 1", [](double v) { return v > 0 && v < 1; }, false);
+  numbers.add_real(app, "--stop-fraction", fracture.stop_fraction,
+                   "stop when the modulus along m is below this fraction of the initial one",
+                   "0 < fraction < 1", [](double v) { return v > 0 && v < 1; }, false);
+}
+
 void add_threads_option(CLI::App& app, NumberOptions& numbers, int& threads) {
   numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)",
                   "integer >= 0", 0, 4096, false);

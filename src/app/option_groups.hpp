@@ -6,6 +6,7 @@
 #include <string>
 
 #include "app/cli_numbers.hpp"
+#include "qrl/fracture.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
 
@@ -20,6 +21,10 @@ void add_lattice_scale_options(CLI::App& app, NumberOptions& numbers, QrlParamet
 void add_cphi0_option(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice);
 // --lmin, the lower bound of the angle-spring triangles (a generator option).
 void add_lmin_option(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice);
+// --load, --break-strain and --stop-fraction of a fracture run (qrl/fracture.hpp); `load` takes
+// the name ("stress" or "strain", checked by CLI11) for qrl::from_string.
+void add_fracture_criterion_options(CLI::App& app, NumberOptions& numbers, FractureOptions& fracture,
+                                    std::string& load);
 // --threads: threads in all (0: all cores).
 void add_threads_option(CLI::App& app, NumberOptions& numbers, int& threads);
 // --cg-tol: CG's relative residual tolerance, with the accuracy it promises.

@@ -31,6 +31,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/enum_names.hpp"
 #include "common/interrupt.hpp"
 #include "common/text.hpp"
 #include "linalg/cholmod_factor.hpp"
@@ -431,24 +432,10 @@ FractureResult Fracture::run() {
   return result;
 }
 
-template <class E, size_t N>
-const char* name_of(const std::pair<E, const char*> (&table)[N], E value) {
-  for (const auto& [v, name] : table)
-    if (v == value) return name;
-  return "?";
-}
-
-template <class E, size_t N>
-bool value_of(const std::pair<E, const char*> (&table)[N], const std::string& text, E* value) {
-  for (const auto& [v, name] : table)
-    if (text == name) {
-      *value = v;
-      return true;
-    }
-  return false;
-}
-
 }  // namespace
+
+using internal::name_of;
+using internal::value_of;
 
 const char* to_string(FractureLoad value) { return name_of(kLoads, value); }
 const char* to_string(FractureRoute value) { return name_of(kRoutes, value); }

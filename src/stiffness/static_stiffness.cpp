@@ -18,6 +18,7 @@
 #include "mechanics/spring_system.hpp"
 #include "mechanics/spring_terms.hpp"
 #include "network/connectivity.hpp"
+#include "common/enum_names.hpp"
 #include "common/interrupt.hpp"
 #include "common/text.hpp"
 #include "qrl/error.hpp"
@@ -565,22 +566,8 @@ Moduli analyze(const StiffnessResult& result) {
 
 namespace {
 
-// One table per enum: value, name. to_string and from_string read the same table.
-template <class E, size_t N>
-const char* name_of(const std::pair<E, const char*> (&table)[N], E value) {
-  for (const auto& [v, name] : table)
-    if (v == value) return name;
-  return "?";
-}
-template <class E, size_t N>
-bool value_of(const std::pair<E, const char*> (&table)[N], const std::string& text, E* value) {
-  for (const auto& [v, name] : table)
-    if (text == name) {
-      *value = v;
-      return true;
-    }
-  return false;
-}
+using internal::name_of;
+using internal::value_of;
 
 const std::pair<Components, const char*> kComponents[] = {{Components::all, "all"}, {Components::cubic, "cubic"}};
 const std::pair<LinearSolver, const char*> kSolvers[] = {

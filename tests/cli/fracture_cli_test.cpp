@@ -107,8 +107,10 @@ TEST(FractureTool, RefusesBadInput) {
 
 TEST(StrengthTool, ReportsTheSpreadOverDirections) {
   TempDir dir;
+  // --stop-fraction 0.5: the peak comes long before (after ~5 % of the breaks to failure), and
+  // the test stays short under the sanitizers.
   const Outcome o = run(dir, kStrength, {"--cells", "3", "--realizations", "2", "--random-directions", "1",
-                                         "--json", "s.json", "--csv", "s.csv", "--quiet"});
+                                         "--stop-fraction", "0.5", "--json", "s.json", "--csv", "s.csv", "--quiet"});
   ASSERT_TRUE(o.exited && o.exit_code == 0) << o.describe();
   const auto j = nlohmann::json::parse(read(dir / "s.json"));
   ASSERT_EQ(j["directions"].size(), 14u);  // 3 + 6 + 4 symmetry directions and 1 random
@@ -122,6 +124,23 @@ TEST(StrengthTool, ReportsTheSpreadOverDirections) {
   std::istringstream lines(read(dir / "s.csv"));
   for (std::string line; std::getline(lines, line);) ++rows;
   EXPECT_EQ(rows, 28);  // 14 directions x 2 realizations
+}
+
+TEST(StrengthTool, GivesTheSameBitsOnAnyThreadCount) {
+  TempDir dir;
+  auto runs = [&](const std::string& threads) {
+    const Outcome o = run(dir, kStrength, {"--cells", "3", "--realizations", "1", "--random-directions", "0",
+                                           "--stop-fraction", "0.5", "--threads", threads, "--csv",
+                                           threads + ".csv", "--quiet"});
+    EXPECT_TRUE(o.exited && o.exit_code == 0) << o.describe();
+    std::string text;  // every column but the last (seconds)
+    std::istringstream lines(read(dir / (threads + ".csv")));
+    for (std::string line; std::getline(lines, line);) text += line.substr(0, line.rfind(',')) + "\n";
+    return text;
+  };
+  const std::string one = runs("1");
+  EXPECT_EQ(one, runs("2"));
+  EXPECT_GT(one.size(), 500u);
 }
 
 }  // namespace

@@ -1,0 +1,28 @@
+#pragma once
+// The names of an enum's values for its to_string / from_string (Ceres's style): one table per
+// enum, {value, name}, that both read, so a name can never be written one way and parsed another.
+#include <cstddef>
+#include <string>
+#include <utility>
+
+namespace qrl::internal {
+
+template <class E, std::size_t N>
+const char* name_of(const std::pair<E, const char*> (&table)[N], E value) {
+  for (const auto& [v, name] : table)
+    if (v == value) return name;
+  return "?";
+}
+
+// False (and *value untouched) for a name not in the table.
+template <class E, std::size_t N>
+bool value_of(const std::pair<E, const char*> (&table)[N], const std::string& text, E* value) {
+  for (const auto& [v, name] : table)
+    if (text == name) {
+      *value = v;
+      return true;
+    }
+  return false;
+}
+
+}  // namespace qrl::internal
