@@ -43,7 +43,7 @@ set object 7 rect from 170,724 to 810,816 fc rgb "#e8f0fa" fs solid 1.0 border l
 set label "studies   src/studies/" at 180,740 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "realizations in parallel, sweeps, calibration and the tools' studies" at 180,757 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
 set label "benchmark, calibration, convergence_study, cross_check, crossings, ensemble, extended_precision," at 180,769 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "extreme_cases, strength_study, sweep" at 180,781 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "extreme_cases, indexed_runs, strength_study, sweep" at 180,781 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "public: qrl/calibration.hpp, qrl/ensemble.hpp, qrl/sweep.hpp" at 180,793 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "uses: common, elasticity, geometry, network, mechanics, linalg, stiffness" at 180,805 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 8 rect from 170,838 to 810,930 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back

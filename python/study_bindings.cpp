@@ -49,9 +49,11 @@ py::dict ensemble_dict(const EnsembleResult& r) {
   d["C"] = matrices(runs, [](const RealizationResult& one) { return one.stiffness.C; });
   d["C_mean"] = matrix6_array(r.stiffness_mean);
   py::dict values, mean, std, sem;
+  std::vector<std::vector<NamedValue>> named;  // per realization, in the order of r.names
+  for (const auto& one : runs) named.push_back(named_values(one.moduli));
   for (std::size_t k = 0; k < r.names.size(); ++k) {
     std::vector<double> samples;
-    for (const auto& one : runs) samples.push_back(named_values(one.moduli)[k].value);
+    for (const auto& one : named) samples.push_back(one[k].value);
     values[r.names[k].c_str()] = vector_array(samples);
     mean[r.names[k].c_str()] = r.statistics[k].mean;
     std[r.names[k].c_str()] = r.statistics[k].std;

@@ -13,7 +13,9 @@
 // Removing spring s (stiffness k, gradients g = ∂q/∂u, h = ∂q/∂ε) changes H, Ξ and B by rank-one
 // terms; with z = H⁻¹g and d = 1 − k·gᵀz (= det H'/det H):
 //   U' = U − (k/d)·z·w_sᵀ,     V·C' = V·C − (k/d)·w_s·w_sᵀ        (Sherman–Morrison),
-// and the factor of H' = H − k·g·gᵀ is CHOLMOD's rank-one downdate of that of H. d → 0 means
+// and the factor of H' = H − k·g·gᵀ is CHOLMOD's rank-one downdate of that of H. Only U is
+// updated so; C is then recomputed in the energy form above (the same pass gives every w and the
+// residual, and the energy form does not accumulate the updates' round-off). d → 0 means
 // H' is singular: the removal leaves a mechanism whose null vector is z (H'z = d·g = 0), so the
 // mechanism's particles are the support of z; d < 0 means H' is indefinite (possible only with
 // negative springs).
@@ -173,6 +175,16 @@ class Fracture {
     U_ += factor_->solve(r);
   }
 
+  // The relaxed elongation per unit strain w_s of one spring under the current U.
+  Vector6 elongation(const internal::SpringGradient& sp) const {
+    Vector6 w = sp.strain;
+    for (int p = 0; p < sp.count; ++p) {
+      const int r = dof_[static_cast<size_t>(sp.particle[p])];
+      if (r >= 0) w.noalias() -= U_.middleRows<3>(r).transpose() * sp.gradient[p];
+    }
+    return w;
+  }
+
   // w_s of every intact spring, V·C, and the residual force relative to ‖Ξ‖.
   void measure() {
     w_.resize(static_cast<Eigen::Index>(springs_.size()), 6);
@@ -181,11 +193,7 @@ class Fracture {
     for (size_t s = 0; s < springs_.size(); ++s) {
       if (!alive_[s]) continue;
       const auto& sp = springs_[s];
-      Vector6 w = sp.strain;
-      for (int p = 0; p < sp.count; ++p) {
-        const int r = dof_[static_cast<size_t>(sp.particle[p])];
-        if (r >= 0) w.noalias() -= U_.middleRows<3>(r).transpose() * sp.gradient[p];
-      }
+      const Vector6 w = elongation(sp);
       w_.row(static_cast<Eigen::Index>(s)) = w.transpose();
       vc.noalias() += sp.stiffness * w * w.transpose();
       for (int p = 0; p < sp.count; ++p) {
@@ -282,7 +290,7 @@ class Fracture {
       factorize();
       return true;
     }
-    const Vector6 w = w_.row(static_cast<Eigen::Index>(s)).transpose();
+    const Vector6 w = elongation(sp);  // under the U of the removals before this one
     U_.noalias() -= (sp.stiffness / d) * z * w.transpose();
     std::vector<std::pair<int, double>> c;
     const double root = std::sqrt(std::abs(sp.stiffness));
@@ -305,6 +313,7 @@ class Fracture {
   std::unique_ptr<internal::CholmodFactor> factor_;
   Response U_;
   Eigen::Matrix<double, Eigen::Dynamic, 6> w_;
+  std::vector<double> load_;  // per bond, the load factor at which it breaks (reused each event)
   Matrix6d C_ = Matrix6d::Zero();
   int rattlers_ = 0;
   long refactorizations_ = 0, factor_nonzeros_ = 0, removed_in_event_ = 0;
@@ -359,7 +368,8 @@ FractureResult Fracture::run() {
     // The bond reaching ε_c first: strain per unit load t_b = w_bᵀê / r0_b.
     long next = -1;
     double lowest = std::numeric_limits<double>::infinity();
-    std::vector<double> load(static_cast<size_t>(bonds_), std::numeric_limits<double>::infinity());
+    std::vector<double>& load = load_;
+    load.assign(static_cast<size_t>(bonds_), std::numeric_limits<double>::infinity());
     for (long b = 0; b < bonds_; ++b) {
       if (!alive_[static_cast<size_t>(b)]) continue;
       const double t = w_.row(b).dot(unit_strain.transpose()) / system_.bonds[static_cast<size_t>(b)].rest_length;
@@ -389,7 +399,8 @@ FractureResult Fracture::run() {
       e.strain_m = factor;
       e.stress_m = factor * now * to_user;
     }
-    // The bond's angle springs, then the bond; each removal keeps U and C current.
+    // The bond's angle springs, then the bond; each removal keeps U current, and one pass over
+    // the springs afterwards gives the new w, C and residual.
     removed_in_event_ = 0;
     bool definite = true;
     std::vector<long> removal = angles_of_bond_[static_cast<size_t>(next)];
@@ -400,13 +411,12 @@ FractureResult Fracture::run() {
         definite = false;
         break;
       }
-      if (update) measure();  // w of the remaining springs for the next removal
     }
     if (!definite) {
       result.stop_reason = "lost definiteness";
       break;
     }
-    if (!update) measure();
+    measure();
     e.springs_removed = removed_in_event_;
     e.rattlers = rattlers_;
     result.events.push_back(e);

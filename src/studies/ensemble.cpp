@@ -3,13 +3,12 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <exception>
 #include <mutex>
-#include <thread>
 
 #include "common/text.hpp"
+#include "studies/indexed_runs.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl {
@@ -85,54 +84,31 @@ EnsembleResult run_ensemble(const EnsembleOptions& options) {
   if (options.realizations < 1)
     throw InvalidInput("realizations = " + std::to_string(options.realizations) +
                        " is out of range: allowed is an integer >= 1");
-  const int hardware = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = options.threads > 0 ? options.threads : hardware;
-  const int workers = std::min(options.realizations, threads);
-  // Threads beyond one per realization go to the solver inside each one.
-  const int inner_threads = std::max(1, threads / workers);
-
   EnsembleResult result;
   result.realizations.resize(static_cast<size_t>(options.realizations));
-  std::vector<std::exception_ptr> errors(static_cast<size_t>(options.realizations));
-  std::atomic<int> next{0};
-  std::atomic<bool> failed{false};
   std::mutex progress_mutex;
   int done = 0;
-
-  auto work = [&]() {
-    limit_solver_threads(inner_threads);
-    for (int r = next++; r < options.realizations && !failed; r = next++) {
-      try {
-        auto t = Clock::now();
-        const auto sites = quasi_random_sites(options.lattice, r);
-        const double generate = seconds_since(t);
-        t = Clock::now();
-        const Network network =
-            connect_springs(lattice_box(options.lattice), sites, spring_rules(options.lattice));
-        const double springs = seconds_since(t);
-        RealizationResult one = solve_one(network, options.solver);
-        one.index = r;
-        one.generate_seconds = generate;
-        one.springs_seconds = springs;
-        result.realizations[static_cast<size_t>(r)] = std::move(one);
-        if (options.progress) {
-          std::lock_guard<std::mutex> lock(progress_mutex);
-          ++done;
-          const auto& m = result.realizations[static_cast<size_t>(r)].moduli;
-          options.progress("realization " + std::to_string(r) + " done (" + std::to_string(done) +
-                           "/" + std::to_string(options.realizations) + "): eta " +
-                           std::to_string(m.eta) + ", nu " + std::to_string(m.nu));
-        }
-      } catch (...) {
-        errors[static_cast<size_t>(r)] = std::current_exception();
-        failed = true;
-      }
+  const auto errors = internal::run_indexed(options.realizations, options.threads, [&](int r) {
+    auto t = Clock::now();
+    const auto sites = quasi_random_sites(options.lattice, r);
+    const double generate = seconds_since(t);
+    t = Clock::now();
+    const Network network = connect_springs(lattice_box(options.lattice), sites, spring_rules(options.lattice));
+    const double springs = seconds_since(t);
+    RealizationResult one = solve_one(network, options.solver);
+    one.index = r;
+    one.generate_seconds = generate;
+    one.springs_seconds = springs;
+    result.realizations[static_cast<size_t>(r)] = std::move(one);
+    if (options.progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      ++done;
+      const auto& m = result.realizations[static_cast<size_t>(r)].moduli;
+      options.progress("realization " + std::to_string(r) + " done (" + std::to_string(done) + "/" +
+                       std::to_string(options.realizations) + "): eta " + std::to_string(m.eta) +
+                       ", nu " + std::to_string(m.nu));
     }
-  };
-  std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  });
   for (int r = 0; r < options.realizations; ++r)
     if (errors[static_cast<size_t>(r)]) rethrow_for(r, errors[static_cast<size_t>(r)]);
 

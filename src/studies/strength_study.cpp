@@ -1,15 +1,13 @@
 #include "studies/strength_study.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <exception>
 #include <mutex>
 #include <random>
-#include <thread>
 
 #include "common/text.hpp"
-#include "qrl/ensemble.hpp"
+#include "studies/indexed_runs.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -62,46 +60,28 @@ StrengthStudy run_strength_study(const StrengthOptions& options) {
   for (int r = 0; r < R; ++r) networks[static_cast<size_t>(r)] = make_quasi_random_network(options.lattice, r);
 
   study.runs.resize(static_cast<size_t>(D * R));
-  std::vector<std::exception_ptr> errors(study.runs.size());
-  std::atomic<int> next{0};
-  std::atomic<bool> failed{false};
   std::mutex progress_mutex;
   int done = 0;
-  const int hardware = std::max(1u, std::thread::hardware_concurrency());
-  const int workers = std::min(D * R, options.threads > 0 ? options.threads : hardware);
-  const int inner_threads = std::max(1, (options.threads > 0 ? options.threads : hardware) / workers);
-  auto work = [&] {
-    limit_solver_threads(inner_threads);
-    for (int k = next++; k < D * R && !failed; k = next++) {
-      try {
-        const int d = k / R, r = k % R;
-        FractureOptions o = options.fracture;
-        o.direction = study.directions[static_cast<size_t>(d)].m;
-        o.progress = nullptr;
-        const FractureResult f = quasi_static_fracture(networks[static_cast<size_t>(r)], o);
-        StrengthRun& run = study.runs[static_cast<size_t>(k)];
-        run.direction = d, run.realization = r, run.strength = f.strength;
-        run.strain_at_peak = f.strain_at_peak, run.initial_modulus = f.initial_modulus;
-        run.breaks_to_peak = f.peak_event + 1, run.breaks_to_failure = static_cast<long>(f.events.size());
-        run.rattlers = f.rattlers, run.stop_reason = f.stop_reason, run.seconds = f.wall_seconds;
-        if (options.progress) {
-          const std::lock_guard<std::mutex> lock(progress_mutex);
-          ++done;
-          options.progress("direction " + study.directions[static_cast<size_t>(d)].label + ", realization " +
-                           std::to_string(r) + ": strength " + significant(f.strength, 5) + " after " +
-                           std::to_string(run.breaks_to_peak) + " breaks (" + std::to_string(done) + "/" +
-                           std::to_string(D * R) + ")");
-        }
-      } catch (...) {
-        errors[static_cast<size_t>(k)] = std::current_exception();
-        failed = true;
-      }
+  const auto errors = run_indexed(D * R, options.threads, [&](int k) {
+    const int d = k / R, r = k % R;
+    FractureOptions o = options.fracture;
+    o.direction = study.directions[static_cast<size_t>(d)].m;
+    o.progress = nullptr;
+    const FractureResult f = quasi_static_fracture(networks[static_cast<size_t>(r)], o);
+    StrengthRun& run = study.runs[static_cast<size_t>(k)];
+    run.direction = d, run.realization = r, run.strength = f.strength;
+    run.strain_at_peak = f.strain_at_peak, run.initial_modulus = f.initial_modulus;
+    run.breaks_to_peak = f.peak_event + 1, run.breaks_to_failure = static_cast<long>(f.events.size());
+    run.rattlers = f.rattlers, run.stop_reason = f.stop_reason, run.seconds = f.wall_seconds;
+    if (options.progress) {
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      ++done;
+      options.progress("direction " + study.directions[static_cast<size_t>(d)].label + ", realization " +
+                       std::to_string(r) + ": strength " + significant(f.strength, 5) + " after " +
+                       std::to_string(run.breaks_to_peak) + " breaks (" + std::to_string(done) + "/" +
+                       std::to_string(D * R) + ")");
     }
-  };
-  std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  });
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
 
