@@ -56,10 +56,10 @@ set label "uses: common, elasticity, geometry, network, mechanics, linalg, stiff
 set object 9 rect from 170,952 to 810,1044 fc rgb "#f2f2f2" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 dashtype 2 back
 set label "app   src/app/" at 180,968 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "tools only, not installed: options, main(), output files, tables, JSON, plots" at 180,985 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "atomic_file, bench_run, bench_table, blas_startup, child_process, cli_numbers, convergence_plot," at 180,997 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "atomic_file, bench_run, bench_table, bench_targets, child_process, cli_numbers, convergence_plot," at 180,997 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "convergence_table, extreme_report, fracture_report, gnuplot, json_report, option_groups," at 180,1009 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "output_paths, resources, stiffness_options, strength_report, sweep_plot, sweep_report, table," at 180,1021 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "tool_main" at 180,1033 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "output_paths, process_startup, resources, stiffness_options, strength_report, sweep_plot," at 180,1021 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "sweep_report, table, tool_main" at 180,1033 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 10 rect from 170,1066 to 810,1158 fc rgb "#f2f2f2" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "tools" at 180,1082 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "shells: parse, call the library, write" at 180,1099 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front

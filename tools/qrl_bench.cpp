@@ -7,9 +7,15 @@
 // exact result of its size (CHOLMOD if it ran, else two-level CG at tolerance 1e-13).
 //
 //   qrl-bench --cells 5,10,20,30,40,60 --angles both --csv data/bench.csv
+//
+// With --targets it runs the performance issue's cases instead, as the user's commands
+// (app/bench_targets.hpp), and with --baseline DIR the same commands of an earlier build beside
+// them:
+//   qrl-bench --targets --baseline /path/to/milestone-1/build --csv data/bench_targets.csv
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -17,7 +23,8 @@
 #include "app/atomic_file.hpp"
 #include "app/bench_run.hpp"
 #include "app/bench_table.hpp"
-#include "app/blas_startup.hpp"
+#include "app/bench_targets.hpp"
+#include "app/process_startup.hpp"
 #include "app/cli_numbers.hpp"
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
@@ -27,6 +34,34 @@
 #include "studies/benchmark.hpp"
 
 namespace {
+
+// The folder of this executable, where the other tools of its build are.
+std::string own_folder() {
+  std::error_code error;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (error) throw qrl::Error("cannot find this program's folder: " + error.message());
+  return self.parent_path().string();
+}
+
+int run_targets(int max_cells, const std::string& baseline, const std::string& csv) {
+  if (!baseline.empty() && !std::filesystem::is_directory(baseline))
+    throw qrl::InvalidInput("--baseline " + baseline + ": not a folder");
+  const std::string here = own_folder();
+  qrl::internal::print_bench_target_header(std::cout);
+  std::vector<qrl::internal::BenchTargetRow> rows;
+  for (const auto& target : qrl::internal::performance_targets(max_cells)) {
+    std::vector<std::pair<std::string, std::string>> builds = {{here, "this"}};
+    if (!baseline.empty()) builds.emplace_back(baseline, "baseline");
+    for (const auto& [folder, build] : builds) {
+      rows.push_back(qrl::internal::run_bench_target(target, folder, build));
+      qrl::internal::print_bench_target_row(std::cout, rows.back());
+      std::cout.flush();
+    }
+  }
+  if (!csv.empty())
+    qrl::internal::write_file_atomically(csv, [&](std::ostream& out) { qrl::internal::write_bench_target_csv(out, rows); });
+  return 0;
+}
 
 int run(int argc, char** argv) {
   std::string cells_list = "5,10,20,30,40,60", angles = "both", csv;
@@ -62,6 +97,17 @@ int run(int argc, char** argv) {
   numbers.add_int(app, "--max-cholmod-cells", max_cholmod, "skip CHOLMOD above this N",
                   "integer >= 0", 0, 100000, false);
   app.add_option("--csv", csv, "write the rows as CSV");
+  bool targets = false;
+  int targets_max_cells = 80;
+  std::string baseline;
+  app.add_flag("--targets", targets,
+               "run the performance targets instead (qrl-stiffness and qrl-calibrate commands, each in a "
+               "process of its own, process wall time and peak memory)");
+  numbers.add_int(app, "--targets-max-cells", targets_max_cells, "--targets: leave out the cases above this N",
+                  "integer >= 20", 20, 100000, false);
+  app.add_option("--baseline", baseline,
+                 "--targets: also run each command with the qrl-stiffness and qrl-calibrate in this folder "
+                 "(an earlier build), side by side");
   if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-bench",
                                                           qrl::internal::kSeeHelpRanges))
     return *stop;
@@ -69,6 +115,7 @@ int run(int argc, char** argv) {
   const std::vector<std::string> solvers = qrl::internal::parse_bench_solvers(solvers_list);
   const std::vector<int> cells = qrl::internal::parse_bench_cells(cells_list, p);
   qrl::internal::check_file_options(app, {}, {"--csv"});
+  if (targets) return run_targets(targets_max_cells, baseline, csv);
 
   std::cout << "BLAS in use: " << qrl::internal::blas_in_use() << "\n";
   std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, tol, p.c_phi0);

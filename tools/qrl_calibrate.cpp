@@ -13,7 +13,7 @@
 #include <unistd.h>
 
 #include "app/atomic_file.hpp"
-#include "app/blas_startup.hpp"
+#include "app/process_startup.hpp"
 #include "app/cli_numbers.hpp"
 #include "app/option_groups.hpp"
 #include "app/output_paths.hpp"

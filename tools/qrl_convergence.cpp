@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "app/atomic_file.hpp"
-#include "app/blas_startup.hpp"
+#include "app/process_startup.hpp"
 #include "app/cli_numbers.hpp"
 #include "app/convergence_plot.hpp"
 #include "app/convergence_table.hpp"

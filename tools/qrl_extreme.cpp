@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "app/atomic_file.hpp"
-#include "app/blas_startup.hpp"
+#include "app/process_startup.hpp"
 #include "app/cli_numbers.hpp"
 #include "app/extreme_report.hpp"
 #include "app/output_paths.hpp"

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "app/atomic_file.hpp"
-#include "app/blas_startup.hpp"
+#include "app/process_startup.hpp"
 #include "app/cli_numbers.hpp"
 #include "app/fracture_report.hpp"
 #include "app/option_groups.hpp"

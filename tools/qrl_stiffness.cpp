@@ -9,7 +9,7 @@
 #include <string>
 
 #include "app/atomic_file.hpp"
-#include "app/blas_startup.hpp"
+#include "app/process_startup.hpp"
 #include "app/cli_numbers.hpp"
 #include "app/json_report.hpp"
 #include "app/output_paths.hpp"

@@ -14,31 +14,57 @@ namespace {
 
 using Eigen::Index;
 
-// The vector operations below run on one thread: each costs O(n·m), a few percent of the product
-// with H, and a parallel region per operation would cost more in synchronisation than it saves
-// (badly so when the cores are shared). Serial sums are also independent of the thread count.
+// The vector operations are split into fixed chunks of rows, the same on any thread count: the
+// updates are elementwise, and a column's dot product is the sum of its chunks' partial sums taken
+// in chunk order, so neither depends on how chunks are shared among threads. Threads are used
+// where the vectors are large enough to be worth a parallel region (as for the products with H).
+constexpr Index kChunkRows = 4096;
+
+Index chunks_of(Index rows) { return (rows + kChunkRows - 1) / kChunkRows; }
+
+// Calls f(first, last) for each chunk of rows.
+template <class F>
+void for_each_chunk(Index rows, F f) {
+  const Index chunks = chunks_of(rows);
+#pragma omp parallel for schedule(static) if (chunks > 6)
+  for (Index c = 0; c < chunks; ++c) f(c * kChunkRows, std::min(rows, (c + 1) * kChunkRows));
+}
+
+// Σ_i A(i, j)·B(i, j) per column j.
 Eigen::VectorXd column_dots(const MultiVector& A, const MultiVector& B) {
-  return A.cwiseProduct(B).colwise().sum().transpose();
+  const Index m = A.cols();
+  Eigen::MatrixXd partial(m, chunks_of(A.rows()));
+  for_each_chunk(A.rows(), [&](Index first, Index last) {
+    partial.col(first / kChunkRows) =
+        A.middleRows(first, last - first).cwiseProduct(B.middleRows(first, last - first)).colwise().sum().transpose();
+  });
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(m);
+  for (Index c = 0; c < partial.cols(); ++c) sum += partial.col(c);
+  return sum;
 }
 
 }  // namespace
 
-MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const MultiVector& B,
+MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, MultiVector B,
                      const BlockCgOptions& options, BlockCgReport* report, const MultiVector* initial) {
   const Index n = H.rows(), m = B.cols();
-
-  MultiVector X = MultiVector::Zero(n, m);
-  MultiVector R = B, Z(n, m), P(n, m), Q(n, m);
-  if (initial != nullptr) {
-    X = *initial;
-    H.multiply(X, Q);
-    R = B - Q;
-  }
-  M.apply(R, Z);
-  P = Z;
-  Eigen::VectorXd rz = column_dots(R, Z);
   const Eigen::VectorXd b_norm = column_dots(B, B).cwiseSqrt();
   Eigen::VectorXd r_norm = b_norm;
+
+  MultiVector X = MultiVector::Zero(n, m);
+  // b_jᵀx_0, the start of the energy sums below (zero from x_0 = 0).
+  std::vector<double> energy_sum(size_t(m), 0.0);
+  // Q = H·P and Z = M⁻¹R share one block: Q is dead once R is updated, before Z is formed.
+  MultiVector R = std::move(B), P(n, m), QZ(n, m);
+  if (initial != nullptr) {
+    X = *initial;
+    for (Index j = 0; j < m; ++j) energy_sum[size_t(j)] = R.col(j).dot(X.col(j));
+    H.multiply(X, QZ);
+    R -= QZ;
+  }
+  M.apply(R, QZ);
+  P = QZ;
+  Eigen::VectorXd rz = column_dots(R, QZ);
 
   std::vector<int> iterations(static_cast<size_t>(m), 0);
   // A converged column gets alpha = 0 from then on: the shared products go on, its X and R stay.
@@ -58,9 +84,6 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
   constexpr int kRatioTerms = 5;
   // b_jᵀx_k: from the start, plus α_i·r_iᵀz_i per step (exactly so from x_0 = 0; from a start
   // close to the solution, b_jᵀx_0 is as good as a scale for the target).
-  std::vector<double> energy_sum(size_t(m), 0.0);
-  if (initial != nullptr)
-    for (Index j = 0; j < m; ++j) energy_sum[size_t(j)] = B.col(j).dot(X.col(j));
   std::vector<double> tail(size_t(m), std::numeric_limits<double>::infinity());
   std::vector<std::vector<double>> last_terms(static_cast<size_t>(m));
   std::vector<double> best_tail(size_t(m), std::numeric_limits<double>::infinity());
@@ -92,8 +115,8 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
   for (int it = 0; it < options.max_iterations; ++it) {
     throw_if_interrupted(options.interrupt, "conjugate gradients");
     if (std::none_of(active.begin(), active.begin() + required, [](char a) { return a != 0; })) break;
-    H.multiply(P, Q);
-    const Eigen::VectorXd pq = column_dots(P, Q);
+    H.multiply(P, QZ);
+    const Eigen::VectorXd pq = column_dots(P, QZ);
     for (Index j = 0; j < m; ++j) {
       alpha(j) = 0.0;
       if (!active[size_t(j)]) continue;
@@ -103,12 +126,14 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
             "non-positive curvature): the lattice is mechanically unstable or floppy");
       alpha(j) = rz(j) / pq(j);
     }
-    for (Index i = 0; i < n; ++i) {
-      X.row(i) += alpha.cwiseProduct(P.row(i));
-      R.row(i) -= alpha.cwiseProduct(Q.row(i));
-    }
-    M.apply(R, Z);
-    const Eigen::VectorXd rz_new = column_dots(R, Z);
+    for_each_chunk(n, [&](Index first, Index last) {
+      for (Index i = first; i < last; ++i) {
+        X.row(i) += alpha.cwiseProduct(P.row(i));
+        R.row(i) -= alpha.cwiseProduct(QZ.row(i));
+      }
+    });
+    M.apply(R, QZ);
+    const Eigen::VectorXd rz_new = column_dots(R, QZ);
     r_norm = column_dots(R, R).cwiseSqrt();
     for (Index j = 0; j < m; ++j) {
       beta(j) = 0.0;
@@ -144,7 +169,9 @@ MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const Multi
         stagnated[size_t(j)] = 1;
       }
     }
-    for (Index i = 0; i < n; ++i) P.row(i) = Z.row(i) + beta.cwiseProduct(P.row(i));
+    for_each_chunk(n, [&](Index first, Index last) {
+      for (Index i = first; i < last; ++i) P.row(i) = QZ.row(i) + beta.cwiseProduct(P.row(i));
+    });
   }
 
   if (report) {

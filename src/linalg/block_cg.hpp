@@ -58,7 +58,9 @@ struct BlockCgReport {
 // Solves H·X = B for symmetric positive definite H. Throws qrl::UnstableLattice on negative
 // curvature (pᵀHp ≤ 0).
 // initial: a starting guess (nullptr: zero). The energy sums of the report then count from it.
-MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, const MultiVector& B,
+// B is taken by value and becomes the residual's storage: a caller done with its right-hand sides
+// moves them in (at N = 60 each n×8 block is 166 MB).
+MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, MultiVector B,
                      const BlockCgOptions& options, BlockCgReport* report,
                      const MultiVector* initial = nullptr);
 

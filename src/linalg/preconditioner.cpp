@@ -38,9 +38,12 @@ BlockJacobi::BlockJacobi(const BlockSparse3& H) : inverse_(static_cast<size_t>(H
 
 void BlockJacobi::apply(const MultiVector& R, MultiVector& Z) const {
   Z.resize(R.rows(), R.cols());
-  for (size_t b = 0; b < inverse_.size(); ++b) {
+  const long blocks = static_cast<long>(inverse_.size());
+  // Block by block, so the same bits on any thread count; threaded as the products with H are.
+#pragma omp parallel for schedule(static) if (blocks > 8192)
+  for (long b = 0; b < blocks; ++b) {
     const auto i = static_cast<Eigen::Index>(3 * b);
-    Z.middleRows<3>(i).noalias() = inverse_[b] * R.middleRows<3>(i);
+    Z.middleRows<3>(i).noalias() = inverse_[size_t(b)] * R.middleRows<3>(i);
   }
 }
 
@@ -76,14 +79,13 @@ Eigen::SparseMatrix<double> group_blocks(const BlockSparse3& H, const std::vecto
   std::vector<Eigen::Triplet<double>> entries;
   for (int b : rows) {
     const int i = local[size_t(b)];
-    H.for_each_block(b, [&](int J, const double* block) {
+    H.for_each_block(b, [&](int J, const Eigen::Matrix3d& block) {
       const int j = local[size_t(J)];
       if (j < i || group_of[size_t(J)] != group_of[size_t(b)]) return;
-      // Block (b, J) row-major; the upper triangle in local numbering: (3i + r, 3j + c) with
-      // 3i + r ≤ 3j + c.
+      // The upper triangle in local numbering: (3i + r, 3j + c) with 3i + r ≤ 3j + c.
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
-          if (3 * i + r <= 3 * j + c) entries.emplace_back(3 * i + r, 3 * j + c, block[3 * r + c]);
+          if (3 * i + r <= 3 * j + c) entries.emplace_back(3 * i + r, 3 * j + c, block(r, c));
     });
   }
   const Eigen::Index n = 3 * static_cast<Eigen::Index>(rows.size());
@@ -121,7 +123,7 @@ TwoLevel::TwoLevel(const BlockSparse3& H, std::vector<int> aggregate, int aggreg
   for (int A = 0; A < aggregates_; ++A) {
     touched.clear();
     for (int p = start[size_t(A)]; p < start[size_t(A) + 1]; ++p) {
-      H.for_each_block(members[size_t(p)], [&](int J, const double* block) {
+      H.for_each_block(members[size_t(p)], [&](int J, const Eigen::Matrix3d& block) {
         const int B = aggregate_[size_t(J)];
         if (B > A) return;
         if (!seen[size_t(B)]) {
@@ -129,7 +131,7 @@ TwoLevel::TwoLevel(const BlockSparse3& H, std::vector<int> aggregate, int aggreg
           touched.push_back(B);
           sum[size_t(B)].setZero();
         }
-        sum[size_t(B)] += Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(block);
+        sum[size_t(B)] += block;
       });
     }
     std::sort(touched.begin(), touched.end());
@@ -166,8 +168,10 @@ void TwoLevel::apply(const MultiVector& R, MultiVector& Z) const {
   for (size_t b = 0; b < aggregate_.size(); ++b)
     restricted.middleRows<3>(3L * aggregate_[b]) += R.middleRows<3>(static_cast<Eigen::Index>(3 * b));
   const Eigen::MatrixXd correction = coarse_->solve(restricted);
-  for (size_t b = 0; b < aggregate_.size(); ++b)
-    Z.middleRows<3>(static_cast<Eigen::Index>(3 * b)) += correction.middleRows<3>(3L * aggregate_[b]);
+  const long blocks = static_cast<long>(aggregate_.size());
+#pragma omp parallel for schedule(static) if (blocks > 8192)
+  for (long b = 0; b < blocks; ++b)
+    Z.middleRows<3>(static_cast<Eigen::Index>(3 * b)) += correction.middleRows<3>(3L * aggregate_[size_t(b)]);
 }
 
 std::vector<int> spatial_aggregates(const std::vector<Eigen::Vector3d>& positions,

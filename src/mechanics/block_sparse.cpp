@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "qrl/error.hpp"
 
@@ -11,35 +13,98 @@ namespace qrl::internal {
 
 namespace {
 
+// One block row of Y = A·X for M right-hand sides: the row's blocks in storage order, each
+// column's sum in the same order whatever the instruction set (the M columns are independent, so
+// vectorising across them reorders nothing).
+struct Pattern {
+  const int* start;
+  const int* column;
+  const double* value;
+  const int* bond_start;
+  const int* bond_column;
+  const double* bond_value;
+};
+
 template <int M>
-void multiply_fixed(int block_rows, const int* start, const int* column, const double* value,
-                    const double* x, double* y) {
-  // Threads only where a product is worth a parallel region (≈ 1 ms of work and up).
-#pragma omp parallel for schedule(dynamic, 512) if (block_rows > 8192)
-  for (int b = 0; b < block_rows; ++b) {
-    double acc[3][M] = {};
-    for (int p = start[b]; p < start[b + 1]; ++p) {
-      const double* a = value + 9 * static_cast<long>(p);
-      const double* xc = x + 3L * M * column[p];
-      for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < M; ++k)
-          acc[r][k] += a[3 * r] * xc[k] + a[3 * r + 1] * xc[M + k] + a[3 * r + 2] * xc[2 * M + k];
-    }
-    double* yr = y + 3L * M * b;
+inline __attribute__((always_inline)) void multiply_row(int b, const Pattern& A, const double* x, double* y) {
+  double acc[3][M] = {};
+  for (int p = A.start[b]; p < A.start[b + 1]; ++p) {
+    const double* a = A.value + 9 * static_cast<long>(p);
+    const double* xc = x + 3L * M * A.column[p];
     for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < M; ++k) yr[r * M + k] = acc[r][k];
+      for (int k = 0; k < M; ++k)
+        acc[r][k] += a[3 * r] * xc[k] + a[3 * r + 1] * xc[M + k] + a[3 * r + 2] * xc[2 * M + k];
   }
+  // Bond blocks: −(k·n)(n·x), 4 loads and 6 products per column instead of 9 and 9.
+  for (int q = A.bond_start[b]; q < A.bond_start[b + 1]; ++q) {
+    const double* v = A.bond_value + 4 * static_cast<long>(q);
+    const double* xc = x + 3L * M * A.bond_column[q];
+    const double w[3] = {v[3] * v[0], v[3] * v[1], v[3] * v[2]};
+    for (int k = 0; k < M; ++k) {
+      const double t = v[0] * xc[k] + v[1] * xc[M + k] + v[2] * xc[2 * M + k];
+      for (int r = 0; r < 3; ++r) acc[r][k] -= w[r] * t;
+    }
+  }
+  double* yr = y + 3L * M * b;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < M; ++k) yr[r * M + k] = acc[r][k];
+}
+
+// Threads only where a product is worth a parallel region (≈ 1 ms of work and up).
+template <int M>
+void multiply_baseline(int block_rows, const Pattern& A, const double* x, double* y) {
+#pragma omp parallel for schedule(dynamic, 512) if (block_rows > 8192)
+  for (int b = 0; b < block_rows; ++b) multiply_row<M>(b, A, x, y);
+}
+
+// The same loop compiled for AVX2, chosen at run time where the processor has it: 4 columns per
+// instruction instead of 2 (measured N = 20, 8 columns: 7.1 ms per product instead of 12.3). AVX2
+// without FMA, so that every product and sum rounds as in the baseline: the same bits on any
+// x86-64 (a fused multiply-add would round once where the baseline rounds twice).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define QRL_HAVE_AVX2_KERNEL 1
+template <int M>
+__attribute__((target("avx2"))) void multiply_avx2(int block_rows, const Pattern& A, const double* x,
+                                                   double* y) {
+#pragma omp parallel for schedule(dynamic, 512) if (block_rows > 8192)
+  for (int b = 0; b < block_rows; ++b) multiply_row<M>(b, A, x, y);
+}
+
+bool processor_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#endif
+
+template <int M>
+void multiply_fixed(int block_rows, const Pattern& A, const double* x, double* y) {
+#ifdef QRL_HAVE_AVX2_KERNEL
+  if (processor_has_avx2()) return multiply_avx2<M>(block_rows, A, x, y);
+#endif
+  multiply_baseline<M>(block_rows, A, x, y);
 }
 
 }  // namespace
 
-BlockSparse3::BlockSparse3(std::vector<int> row_start, std::vector<int> columns)
+BlockSparse3::BlockSparse3(std::vector<int> row_start, std::vector<int> columns, std::vector<int> bond_start,
+                           std::vector<int> bond_columns)
     : block_rows_(static_cast<int>(row_start.size()) - 1),
       row_start_(std::move(row_start)),
       column_(std::move(columns)),
       value_(9 * column_.size(), 0.0),
-      diagonal_(size_t(block_rows_), -1) {
-  for (int b = 0; b < block_rows_; ++b) diagonal_[size_t(b)] = position(b, b);
+      diagonal_(size_t(block_rows_), -1),
+      bond_start_(std::move(bond_start)),
+      bond_column_(std::move(bond_columns)) {
+  if (bond_start_.empty()) bond_start_.assign(size_t(block_rows_) + 1, 0);
+  if (bond_start_.size() != row_start_.size() || bond_start_.back() != static_cast<int>(bond_column_.size()))
+    throw std::logic_error("BlockSparse3: the bond block pattern does not match the rows");
+  bond_value_.assign(4 * bond_column_.size(), 0.0);
+  for (int b = 0; b < block_rows_; ++b) {
+    diagonal_[size_t(b)] = static_cast<int>(position(b, b));
+    for (int q = bond_start_[size_t(b)]; q < bond_start_[size_t(b) + 1]; ++q)
+      if (bond_column_[size_t(q)] == b || position(b, bond_column_[size_t(q)]) >= 0)
+        throw std::logic_error("BlockSparse3: a bond block on the diagonal or among the general blocks");
+  }
 }
 
 long BlockSparse3::position(int I, int J) const {
@@ -49,20 +114,36 @@ long BlockSparse3::position(int I, int J) const {
   return (it != last && *it == J) ? static_cast<long>(it - column_.begin()) : -1;
 }
 
+long BlockSparse3::bond_position(int I, int J) const {
+  const auto first = bond_column_.begin() + bond_start_[size_t(I)];
+  const auto last = bond_column_.begin() + bond_start_[size_t(I) + 1];
+  const auto it = std::lower_bound(first, last, J);
+  return (it != last && *it == J) ? static_cast<long>(it - bond_column_.begin()) : -1;
+}
+
 void BlockSparse3::add(int I, int J, const Eigen::Matrix3d& block) {
   const long p = position(I, J);
-  if (p < 0) throw std::logic_error("BlockSparse3::add: block outside the pattern");
+  if (p < 0) throw std::logic_error("BlockSparse3::add: block outside the general pattern");
   Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(value_.data() + 9 * p) += block;
+}
+
+void BlockSparse3::set_bond_block(int I, int J, double k, const Eigen::Vector3d& n) {
+  const long q = bond_position(I, J);
+  if (q < 0) throw std::logic_error("BlockSparse3::set_bond_block: not a bond block");
+  double* v = bond_value_.data() + 4 * q;
+  v[0] = n[0], v[1] = n[1], v[2] = n[2], v[3] = k;
 }
 
 Eigen::SparseMatrix<double> BlockSparse3::upper() const {
   // H is symmetric, so the upper part of column 3J + c is the lower part of row 3J + c: the
   // blocks (J, I) with I ≤ J, entries (c, r) with 3I + r ≤ 3J + c.
-  long nonzeros = 0;
-  for (int J = 0; J < block_rows_; ++J)
+  long nonzeros = 6L * block_rows_;
+  for (int J = 0; J < block_rows_; ++J) {
     for (int p = row_start_[size_t(J)]; p < row_start_[size_t(J) + 1]; ++p)
       if (column_[size_t(p)] < J) nonzeros += 9;
-  nonzeros += 6L * block_rows_;
+    for (int q = bond_start_[size_t(J)]; q < bond_start_[size_t(J) + 1]; ++q)
+      if (bond_column_[size_t(q)] < J) nonzeros += 9;
+  }
   if (nonzeros > std::numeric_limits<int>::max())
     throw InvalidInput("the Hessian has " + std::to_string(nonzeros) +
                        " stored entries, more than 32-bit sparse indices allow; use a smaller network");
@@ -74,18 +155,19 @@ Eigen::SparseMatrix<double> BlockSparse3::upper() const {
   double* value = m.valuePtr();
   int pos = 0;
   outer[0] = 0;
+  std::vector<std::pair<int, Eigen::Matrix3d>> lower;  // row J's blocks (J, I), I ≤ J, ascending I
   for (int J = 0; J < block_rows_; ++J) {
+    lower.clear();
+    for_each_block(J, [&](int I, const Eigen::Matrix3d& block) {
+      if (I <= J) lower.emplace_back(I, block);
+    });
     for (int c = 0; c < 3; ++c) {
-      for (int p = row_start_[size_t(J)]; p < row_start_[size_t(J) + 1]; ++p) {
-        const int I = column_[size_t(p)];
-        if (I > J) break;
-        const double* block = value_.data() + 9 * static_cast<size_t>(p);
+      for (const auto& [I, block] : lower)
         for (int r = 0; r < 3 && 3 * I + r <= 3 * J + c; ++r) {
           inner[pos] = 3 * I + r;
-          value[pos] = block[3 * c + r];
+          value[pos] = block(c, r);
           ++pos;
         }
-      }
       outer[3 * J + c + 1] = pos;
     }
   }
@@ -94,28 +176,24 @@ Eigen::SparseMatrix<double> BlockSparse3::upper() const {
 
 void BlockSparse3::multiply(const MultiVector& X, MultiVector& Y) const {
   Y.resize(X.rows(), X.cols());
-  const int* s = row_start_.data();
-  const int* c = column_.data();
-  const double* v = value_.data();
+  const Pattern A{row_start_.data(), column_.data(),      value_.data(),
+                  bond_start_.data(), bond_column_.data(), bond_value_.data()};
   switch (X.cols()) {
-    case 1: multiply_fixed<1>(block_rows_, s, c, v, X.data(), Y.data()); break;
-    case 2: multiply_fixed<2>(block_rows_, s, c, v, X.data(), Y.data()); break;
-    case 3: multiply_fixed<3>(block_rows_, s, c, v, X.data(), Y.data()); break;
-    case 4: multiply_fixed<4>(block_rows_, s, c, v, X.data(), Y.data()); break;
-    case 5: multiply_fixed<5>(block_rows_, s, c, v, X.data(), Y.data()); break;
-    case 6: multiply_fixed<6>(block_rows_, s, c, v, X.data(), Y.data()); break;
-    case 7: multiply_fixed<7>(block_rows_, s, c, v, X.data(), Y.data()); break;  // six strains + a probe
-    default: throw std::invalid_argument("BlockSparse3::multiply: 1 to 7 right-hand sides");
+    case 1: multiply_fixed<1>(block_rows_, A, X.data(), Y.data()); break;
+    case 2: multiply_fixed<2>(block_rows_, A, X.data(), Y.data()); break;
+    case 3: multiply_fixed<3>(block_rows_, A, X.data(), Y.data()); break;
+    case 4: multiply_fixed<4>(block_rows_, A, X.data(), Y.data()); break;
+    case 5: multiply_fixed<5>(block_rows_, A, X.data(), Y.data()); break;
+    case 6: multiply_fixed<6>(block_rows_, A, X.data(), Y.data()); break;
+    case 7: multiply_fixed<7>(block_rows_, A, X.data(), Y.data()); break;
+    case 8: multiply_fixed<8>(block_rows_, A, X.data(), Y.data()); break;  // six strains, a probe, a pad
+    default: throw std::invalid_argument("BlockSparse3::multiply: 1 to 8 right-hand sides");
   }
 }
 
 Eigen::Matrix3d BlockSparse3::diagonal_block(int b) const {
-  Eigen::Matrix3d d = Eigen::Matrix3d::Zero();
   const int p = diagonal_[size_t(b)];
-  if (p >= 0)
-    for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) d(r, k) = value_[size_t(9 * p + 3 * r + k)];
-  return d;
+  return p >= 0 ? block(p) : Eigen::Matrix3d::Zero();
 }
 
 }  // namespace qrl::internal

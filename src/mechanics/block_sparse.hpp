@@ -2,6 +2,12 @@
 // A symmetric matrix stored as full 3×3 blocks in block-compressed rows (BSR), the natural form of
 // a particle Hessian: one index per block instead of nine, and each block's values contiguous.
 // Products with a few right-hand sides at once stream the matrix once for all of them.
+//
+// Both triangles are stored. Storing the upper one alone would halve the memory, but a product
+// then reads the blocks left of the diagonal through a transposed index, scattered over the
+// matrix instead of streamed: measured N = 20, 8 columns, 18.4 ms per product against 7.1 ms
+// (a scatter of those products instead would make the sums depend on how rows are split among
+// threads).
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <vector>
@@ -14,19 +20,30 @@ using MultiVector = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen:
 class BlockSparse3 {
  public:
   BlockSparse3() = default;
-  // An all-zero matrix with a given block pattern: block row b holds the block columns
-  // columns[row_start[b] .. row_start[b + 1]), sorted ascending, its diagonal among them.
-  BlockSparse3(std::vector<int> row_start, std::vector<int> columns);
+  // An all-zero matrix with a given block pattern. Block row b holds
+  //   general blocks at the block columns columns[row_start[b] .. row_start[b + 1]), its
+  //     diagonal among them, and
+  //   bond blocks at bond_columns[bond_start[b] .. bond_start[b + 1]): blocks −k·n nᵀ that one
+  //     bond alone makes (most blocks of a lattice Hessian), stored as n and k, 4 doubles instead
+  //     of 9 (N = 20: 46 MB instead of 99 MB) and multiplied as a rank-one product,
+  // each list sorted ascending, a column in one list only. Throws std::logic_error otherwise.
+  BlockSparse3(std::vector<int> row_start, std::vector<int> columns, std::vector<int> bond_start = {},
+               std::vector<int> bond_columns = {});
 
-  // Adds `block` at block (I, J), which must be in the pattern.
+  // Adds `block` at general block (I, J), which must be in the pattern.
   void add(int I, int J, const Eigen::Matrix3d& block);
+  // Whether (I, J) is a bond block; sets it to −k·n nᵀ (k: the bond's stiffness, n: its unit
+  // direction). A bond block is set once.
+  bool is_bond_block(int I, int J) const { return bond_position(I, J) >= 0; }
+  void set_bond_block(int I, int J, double k, const Eigen::Vector3d& n);
 
   // The upper triangle as a compressed column-major scalar matrix (what CHOLMOD takes). Throws
   // qrl::InvalidInput if it has more entries than 32-bit sparse indices allow.
   Eigen::SparseMatrix<double> upper() const;
 
   Eigen::Index rows() const { return 3 * static_cast<Eigen::Index>(block_rows_); }
-  long blocks() const { return static_cast<long>(column_.size()); }
+  // Nonzero 3×3 blocks of the matrix, general and bond blocks.
+  long blocks() const { return static_cast<long>(column_.size() + bond_column_.size()); }
 
   // Y = A·X; threaded over block rows; each row is summed in a fixed order, so the result does
   // not depend on the thread count.
@@ -35,21 +52,43 @@ class BlockSparse3 {
   // The diagonal 3×3 block of block row b.
   Eigen::Matrix3d diagonal_block(int b) const;
 
-  // Calls f(column, values) for each block of block row b; values: 9 doubles, row-major.
+  // Calls f(column, block) for each block of block row b, in ascending column order.
   template <class F>
   void for_each_block(int b, F&& f) const {
-    for (int p = row_start_[size_t(b)]; p < row_start_[size_t(b) + 1]; ++p)
-      f(column_[size_t(p)], value_.data() + 9 * static_cast<size_t>(p));
+    int p = row_start_[size_t(b)], q = bond_start_[size_t(b)];
+    const int p_end = row_start_[size_t(b) + 1], q_end = bond_start_[size_t(b) + 1];
+    while (p < p_end || q < q_end) {
+      if (q == q_end || (p < p_end && column_[size_t(p)] < bond_column_[size_t(q)])) {
+        f(column_[size_t(p)], block(p));
+        ++p;
+      } else {
+        f(bond_column_[size_t(q)], bond_block(q));
+        ++q;
+      }
+    }
   }
 
  private:
-  long position(int I, int J) const;  // index of block (I, J), −1 if not in the pattern
+  long position(int I, int J) const;       // index of general block (I, J), −1 if none
+  long bond_position(int I, int J) const;  // index of bond block (I, J), −1 if none
+  Eigen::Matrix3d block(long position) const {
+    return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(value_.data() + 9 * position);
+  }
+  // −(k·n)·nᵀ, rounded as the product rounds it.
+  Eigen::Matrix3d bond_block(long position) const {
+    const double* v = bond_value_.data() + 4 * position;
+    const Eigen::Vector3d n(v[0], v[1], v[2]);
+    return -(v[3] * n) * n.transpose();
+  }
 
   int block_rows_ = 0;
-  std::vector<int> row_start_;  // block_rows_ + 1
-  std::vector<int> column_;     // block column of each block
-  std::vector<double> value_;   // 9 per block, row-major
-  std::vector<int> diagonal_;   // position of each row's diagonal block
+  std::vector<int> row_start_;     // block_rows_ + 1
+  std::vector<int> column_;        // block column of each general block
+  std::vector<double> value_;      // 9 per general block, row-major
+  std::vector<int> diagonal_;      // position of each row's diagonal block
+  std::vector<int> bond_start_;    // block_rows_ + 1
+  std::vector<int> bond_column_;   // block column of each bond block
+  std::vector<double> bond_value_; // 4 per bond block: n, k
 };
 
 }  // namespace qrl::internal

@@ -80,52 +80,98 @@ void for_each_spring_gradient(const SpringSystem& system, F f) {
 
 std::string describe(double value) { return significant(value, 15); }
 
-// Calls f(p, q) for every pair of distinct particles a spring couples (a bond its two particles,
-// an angle spring all three).
+// Block row of particle p with `fixed` removed (−1: none): p, or p − 1 after the fixed one.
+inline int block_row(int p, int fixed) { return (fixed >= 0 && p > fixed) ? p - 1 : p; }
+
+// Calls f(p, q, from_bond) for every pair of distinct particles a spring couples (a bond its two
+// particles, an angle spring all three).
 template <class F>
-void for_each_coupled_pair(const SpringSystem& system, F f) {
-  for (const PeriodicBond& bond : system.bonds) f(bond.i, bond.j);
+void for_each_coupling(const SpringSystem& system, F f) {
+  for (const PeriodicBond& bond : system.bonds) f(bond.i, bond.j, true);
   for (const PeriodicAngle& spring : system.angles) {
-    f(spring.vertex, spring.arm1);
-    f(spring.vertex, spring.arm2);
-    f(spring.arm1, spring.arm2);
+    f(spring.vertex, spring.arm1, false);
+    f(spring.vertex, spring.arm2, false);
+    f(spring.arm1, spring.arm2, false);
   }
 }
 
-// The block pattern of H without the fixed particle: counting sort of the coupled pairs by row,
-// then each row sorted and deduplicated (most angle pairs repeat a bond). Linear in the springs.
+// The block pattern of H without the fixed particle: counting sort of the couplings by row, then
+// each row sorted. A block that one bond alone makes is a bond block (rank one); the diagonal and
+// every block of several springs (two images of one pair, or any angle spring) are general
+// blocks. Linear in the springs.
 BlockSparse3 empty_hessian(const SpringSystem& system, int fixed) {
   const int n = system.particles - (fixed >= 0 ? 1 : 0);
-  auto row = [fixed](int p) { return (fixed >= 0 && p > fixed) ? p - 1 : p; };
   std::vector<int> start(size_t(n) + 1, 0);
-  for (int b = 0; b < n; ++b) start[size_t(b) + 1] = 1;  // the diagonal
-  for_each_coupled_pair(system, [&](int p, int q) {
+  for_each_coupling(system, [&](int p, int q, bool) {
     if (p == fixed || q == fixed) return;
-    ++start[size_t(row(p)) + 1];
-    ++start[size_t(row(q)) + 1];
+    ++start[size_t(block_row(p, fixed)) + 1];
+    ++start[size_t(block_row(q, fixed)) + 1];
   });
   for (int b = 0; b < n; ++b) start[size_t(b) + 1] += start[size_t(b)];
-  std::vector<int> columns(size_t(start[size_t(n)]));
+  // Each coupling as 2·column + (1 for an angle spring's), so that sorting groups a column's.
+  std::vector<int> coupled(size_t(start[size_t(n)]));
   std::vector<int> fill(start.begin(), start.end() - 1);
-  for (int b = 0; b < n; ++b) columns[size_t(fill[size_t(b)]++)] = b;
-  for_each_coupled_pair(system, [&](int p, int q) {
+  for_each_coupling(system, [&](int p, int q, bool from_bond) {
     if (p == fixed || q == fixed) return;
-    columns[size_t(fill[size_t(row(p))]++)] = row(q);
-    columns[size_t(fill[size_t(row(q))]++)] = row(p);
+    const int a = block_row(p, fixed), b = block_row(q, fixed), tag = from_bond ? 0 : 1;
+    coupled[size_t(fill[size_t(a)]++)] = 2 * b + tag;
+    coupled[size_t(fill[size_t(b)]++)] = 2 * a + tag;
   });
-  std::vector<int> compact_start(size_t(n) + 1, 0);
-  size_t kept = 0;
+  std::vector<int> row_start(size_t(n) + 1, 0), columns, bond_start(size_t(n) + 1, 0), bond_columns;
+  columns.reserve(size_t(n));
   for (int b = 0; b < n; ++b) {
-    const auto first = columns.begin() + start[size_t(b)];
-    const auto last = columns.begin() + start[size_t(b) + 1];
+    const auto first = coupled.begin() + start[size_t(b)];
+    const auto last = coupled.begin() + start[size_t(b) + 1];
     std::sort(first, last);
-    const auto end = std::unique(first, last);
-    // Compacting in place never overtakes the reading: kept ≤ start[b].
-    kept = size_t(std::copy(first, end, columns.begin() + static_cast<std::ptrdiff_t>(kept)) - columns.begin());
-    compact_start[size_t(b) + 1] = static_cast<int>(kept);
+    bool diagonal = false;
+    for (auto it = first; it != last;) {
+      const int column = *it / 2;
+      auto next = it;
+      while (next != last && *next / 2 == column) ++next;
+      if (!diagonal && column > b) columns.push_back(b), diagonal = true;
+      if (next - it == 1 && *it % 2 == 0)
+        bond_columns.push_back(column);
+      else
+        columns.push_back(column);
+      it = next;
+    }
+    if (!diagonal) columns.push_back(b);
+    row_start[size_t(b) + 1] = static_cast<int>(columns.size());
+    bond_start[size_t(b) + 1] = static_cast<int>(bond_columns.size());
   }
-  columns.resize(kept);
-  return BlockSparse3(std::move(compact_start), std::move(columns));
+  std::vector<int>().swap(coupled);
+  columns.shrink_to_fit();
+  bond_columns.shrink_to_fit();
+  return BlockSparse3(std::move(row_start), std::move(columns), std::move(bond_start), std::move(bond_columns));
+}
+
+// The springs at each particle, bonds first (their index s), then angle springs (bonds + their
+// index), each ascending: the order in which the springs' terms are summed into H.
+struct Incidence {
+  std::vector<int> start;  // particles + 1
+  std::vector<int> spring;
+};
+
+Incidence incidence(const SpringSystem& system) {
+  Incidence in;
+  in.start.assign(size_t(system.particles) + 1, 0);
+  for (const PeriodicBond& bond : system.bonds) ++in.start[size_t(bond.i) + 1], ++in.start[size_t(bond.j) + 1];
+  for (const PeriodicAngle& a : system.angles)
+    ++in.start[size_t(a.vertex) + 1], ++in.start[size_t(a.arm1) + 1], ++in.start[size_t(a.arm2) + 1];
+  for (int p = 0; p < system.particles; ++p) in.start[size_t(p) + 1] += in.start[size_t(p)];
+  in.spring.resize(size_t(in.start[size_t(system.particles)]));
+  std::vector<int> fill(in.start.begin(), in.start.end() - 1);
+  const int bonds = static_cast<int>(system.bonds.size());
+  for (int s = 0; s < bonds; ++s) {
+    const PeriodicBond& bond = system.bonds[size_t(s)];
+    in.spring[size_t(fill[size_t(bond.i)]++)] = s;
+    in.spring[size_t(fill[size_t(bond.j)]++)] = s;
+  }
+  for (int s = 0; s < static_cast<int>(system.angles.size()); ++s) {
+    const PeriodicAngle& a = system.angles[size_t(s)];
+    for (const int p : {a.vertex, a.arm1, a.arm2}) in.spring[size_t(fill[size_t(p)]++)] = bonds + s;
+  }
+  return in;
 }
 
 }  // namespace
@@ -160,31 +206,46 @@ StrainResponse assemble_strain_response(const SpringSystem& system) {
 }
 
 BlockSparse3 assemble_hessian_blocks(const SpringSystem& system, int fixed) {
+  // Gathered by block row: row b sums the terms of the springs at its particle in the springs'
+  // order, the order in which a pass over the springs would add them, so each block is the same
+  // sum in the same order on any thread count, and rows go to threads without any two writing one
+  // block. Each spring's gradients are computed again for each particle it moves (two or three
+  // times): cheap beside what the threads save.
+  if (system.bonds.size() + system.angles.size() > size_t(std::numeric_limits<int>::max() / 3))
+    throw InvalidInput("the network has too many springs for 32-bit indices; use a smaller network");
   BlockSparse3 H = empty_hessian(system, fixed);
-  auto row = [fixed](int p) { return (fixed >= 0 && p > fixed) ? p - 1 : p; };
+  const Incidence in = incidence(system);
   const Eigen::Matrix3d box = system.box.asDiagonal();
-  for (const PeriodicBond& bond : system.bonds) {
-    // ∂r/∂x_i = −n, ∂r/∂x_j = n: blocks k·n nᵀ on the diagonal, −k·n nᵀ off it.
-    const Eigen::Vector3d n = length_gradient(arm(system.positions, box, bond.i, bond.j, bond.shift));
-    const Eigen::Matrix3d K = bond.stiffness * n * n.transpose();
-    const bool has_i = bond.i != fixed, has_j = bond.j != fixed;
-    if (has_i) H.add(row(bond.i), row(bond.i), K);
-    if (has_j) H.add(row(bond.j), row(bond.j), K);
-    if (has_i && has_j) {
-      H.add(row(bond.i), row(bond.j), -K);
-      H.add(row(bond.j), row(bond.i), -K);
-    }
-  }
-  for (const PeriodicAngle& spring : system.angles) {
-    const Eigen::Vector3d a = arm(system.positions, box, spring.vertex, spring.arm1, spring.shift1);
-    const Eigen::Vector3d b = arm(system.positions, box, spring.vertex, spring.arm2, spring.shift2);
-    const AngleParticleGradients g = angle_particle_gradients(spring, a, b);
-    for (int p = 0; p < 3; ++p) {
-      if (g.particle[p] == fixed) continue;
-      for (int q = 0; q < 3; ++q) {
-        if (g.particle[q] == fixed) continue;
-        H.add(row(g.particle[p]), row(g.particle[q]), spring.stiffness * g.g[p] * g.g[q].transpose());
+  const int rows = static_cast<int>(H.rows() / 3);
+  const int bonds = static_cast<int>(system.bonds.size());
+#pragma omp parallel for schedule(dynamic, 256) if (rows > 8192)
+  for (int b = 0; b < rows; ++b) {
+    const int particle = (fixed >= 0 && b >= fixed) ? b + 1 : b;
+    for (int e = in.start[size_t(particle)]; e < in.start[size_t(particle) + 1]; ++e) {
+      const int s = in.spring[size_t(e)];
+      if (s < bonds) {
+        // ∂r/∂x_i = −n, ∂r/∂x_j = n: blocks k·n nᵀ on the diagonal, −k·n nᵀ off it.
+        const PeriodicBond& bond = system.bonds[size_t(s)];
+        const Eigen::Vector3d n = length_gradient(arm(system.positions, box, bond.i, bond.j, bond.shift));
+        const Eigen::Matrix3d K = bond.stiffness * n * n.transpose();
+        H.add(b, b, K);
+        const int other = bond.i == particle ? bond.j : bond.i;
+        if (other == fixed) continue;
+        const int J = block_row(other, fixed);
+        if (H.is_bond_block(b, J))
+          H.set_bond_block(b, J, bond.stiffness, n);
+        else
+          H.add(b, J, -K);
+        continue;
       }
+      const PeriodicAngle& spring = system.angles[size_t(s - bonds)];
+      const Eigen::Vector3d a = arm(system.positions, box, spring.vertex, spring.arm1, spring.shift1);
+      const Eigen::Vector3d c = arm(system.positions, box, spring.vertex, spring.arm2, spring.shift2);
+      const AngleParticleGradients g = angle_particle_gradients(spring, a, c);
+      const int self = g.particle[0] == particle ? 0 : g.particle[1] == particle ? 1 : 2;
+      for (int q = 0; q < 3; ++q)
+        if (g.particle[q] != fixed)
+          H.add(b, block_row(g.particle[q], fixed), spring.stiffness * g.g[self] * g.g[q].transpose());
     }
   }
   return H;

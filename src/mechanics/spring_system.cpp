@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
+
+#include "network/network_source.hpp"
 
 namespace qrl::internal {
 
@@ -11,10 +14,18 @@ namespace {
 
 // The integer image vector s with x_to − x_from + diag(L)·s the minimum image. nearbyint, as in
 // Network::minimum_image, so both agree on which image a separation of exactly L/2 takes.
-Eigen::Vector3d image_shift(const Network& network, int from, int to) {
+// Throws NetworkItemError naming the spring when a count does not fit ImageShift.
+ImageShift image_shift(const Network& network, int from, int to, const char* item, std::size_t index) {
   const Eigen::Vector3d delta = network.positions()[to] - network.positions()[from];
-  Eigen::Vector3d shift;
-  for (int c = 0; c < 3; ++c) shift[c] = -std::nearbyint(delta[c] / network.box()[c]);
+  ImageShift shift;
+  for (int c = 0; c < 3; ++c) {
+    const double count = -std::nearbyint(delta[c] / network.box()[c]);
+    if (!(std::abs(count) <= std::numeric_limits<std::int16_t>::max()))
+      throw NetworkItemError(item, index, std::string(item) + " " + std::to_string(index) + ": particles " +
+                                              std::to_string(from) + " and " + std::to_string(to) +
+                                              " are more than 32767 box lengths apart; wrap the positions into the box");
+    shift.count[c] = static_cast<std::int16_t>(count);
+  }
   return shift;
 }
 
@@ -26,12 +37,16 @@ SpringSystem make_spring_system(const Network& network) {
   system.particles = network.particle_count();
   system.positions = reference_coordinates(network);
   system.bonds.reserve(network.bonds().size());
-  for (const Bond& b : network.bonds())
-    system.bonds.push_back({b.i, b.j, image_shift(network, b.i, b.j), b.rest_length, b.stiffness});
+  for (std::size_t s = 0; s < network.bonds().size(); ++s) {
+    const Bond& b = network.bonds()[s];
+    system.bonds.push_back({b.i, b.j, image_shift(network, b.i, b.j, "bond", s), b.rest_length, b.stiffness});
+  }
   system.angles.reserve(network.angles().size());
-  for (const AngleSpring& a : network.angles())
-    system.angles.push_back({a.vertex, a.arm1, a.arm2, image_shift(network, a.vertex, a.arm1),
-                             image_shift(network, a.vertex, a.arm2), a.rest_angle, a.stiffness});
+  for (std::size_t s = 0; s < network.angles().size(); ++s) {
+    const AngleSpring& a = network.angles()[s];
+    system.angles.push_back({a.vertex, a.arm1, a.arm2, image_shift(network, a.vertex, a.arm1, "angle", s),
+                             image_shift(network, a.vertex, a.arm2, "angle", s), a.rest_angle, a.stiffness});
+  }
   return system;
 }
 

@@ -4,21 +4,32 @@
 // strained (possibly sheared) box: arm = x_j − x_i + B·shift with B the box matrix (columns = box
 // vectors; B = diag(L) at the reference, (I + ε)·diag(L) under the affine strain ε).
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "qrl/network.hpp"
 
 namespace qrl::internal {
 
+// The periodic image counts of an arm, as 16-bit integers: a bond then takes 32 bytes instead
+// of 48 (N = 60: 17 M bonds, 275 MB less). make_spring_system refuses counts beyond ±32767 (positions
+// more than that many boxes from their images).
+struct ImageShift {
+  std::int16_t count[3] = {0, 0, 0};
+  Eigen::Vector3d vector() const {
+    return {static_cast<double>(count[0]), static_cast<double>(count[1]), static_cast<double>(count[2])};
+  }
+};
+
 struct PeriodicBond {
   int i, j;
-  Eigen::Vector3d shift;  // integer image counts, stored as doubles
+  ImageShift shift;
   double rest_length, stiffness;
 };
 
 struct PeriodicAngle {
   int vertex, arm1, arm2;
-  Eigen::Vector3d shift1, shift2;  // image shifts of the arms vertex→arm1 and vertex→arm2
+  ImageShift shift1, shift2;  // image shifts of the arms vertex→arm1 and vertex→arm2
   double rest_angle, stiffness;
 };
 
@@ -70,8 +81,8 @@ Eigen::VectorXd reference_coordinates(const Network& network);
 // The arm from particle `from` to particle `to` in coordinates x and box matrix B:
 // x_to − x_from + B·shift.
 inline Eigen::Vector3d arm(const Eigen::VectorXd& x, const Eigen::Matrix3d& box_matrix, int from,
-                           int to, const Eigen::Vector3d& shift) {
-  return x.segment<3>(3 * to) - x.segment<3>(3 * from) + box_matrix * shift;
+                           int to, const ImageShift& shift) {
+  return x.segment<3>(3 * to) - x.segment<3>(3 * from) + box_matrix * shift.vector();
 }
 
 }  // namespace qrl::internal

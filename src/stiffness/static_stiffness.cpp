@@ -163,7 +163,7 @@ NaturalSystem prepare(const Network& network, const StaticOptions& options) {
 struct LinearResponse {
   internal::StrainResponse strain;  // Ξ and B
   StrainDirections S;               // the strains solved for, as columns
-  Eigen::MatrixXd xi;               // Ξ·S with particle 0 fixed: the relaxation's right-hand sides
+  internal::MultiVector xi;         // Ξ·S with particle 0 fixed: the relaxation's right-hand sides
   double scale = 0;                 // √tr H·√tr B, the size the non-affine forces are measured against
   bool negative = false;            // some springs have negative stiffness
   bool needs_relaxation = false;
@@ -183,6 +183,7 @@ LinearResponse linear_response(const SpringSystem& system, Components components
   response.S = strain_directions(components);
   const internal::StrainResponse& strain = response.strain;
   response.xi = (strain.xi * response.S).bottomRows(strain.xi.rows() - 3);  // particle 0 fixed
+  response.strain.xi.resize(0, 6);  // Ξ itself is not needed again (N = 60: 124 MB)
   diag.xi_norm = response.xi.norm();
 
   response.scale =
@@ -312,10 +313,15 @@ void estimate_cg_error(const internal::MultiVector& rhs, const internal::MultiVe
 // the error was 9e-8). A random start has a component along every eigenvector, so its
 // column cannot converge before Lanczos has found such an eigenvalue; sharing the products
 // with H makes it cheap (measured N = 20: +0.1 s of 1.1 s).
+// Six strains and the probe are seven columns; a zero eighth rides along (CG leaves a zero
+// right-hand side idle from the start), because the product with H runs four columns per AVX2
+// instruction and is faster on eight columns than on seven (N = 20: 7.1 ms against 12.5 ms).
 internal::MultiVector with_probe(const internal::MultiVector& rhs) {
   const Eigen::Index m = rhs.cols();
-  internal::MultiVector rhs_with_probe(rhs.rows(), m + 1);
-  rhs_with_probe << rhs, pseudo_random_column(rhs.rows()) * rhs.norm() / std::sqrt(double(m));
+  const Eigen::Index width = m + 1 == 7 ? 8 : m + 1;
+  internal::MultiVector rhs_with_probe = internal::MultiVector::Zero(rhs.rows(), width);
+  rhs_with_probe.leftCols(m) = rhs;
+  rhs_with_probe.col(m) = pseudo_random_column(rhs.rows()) * rhs.norm() / std::sqrt(double(m));
   return rhs_with_probe;
 }
 
@@ -330,8 +336,7 @@ void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings&
       make_preconditioner(p.network, p.system, p.blocks, p.options);
   time.analyse = seconds_since(t);
   t = Clock::now();
-  const internal::MultiVector rhs = p.response.xi;
-  const internal::MultiVector rhs_with_probe = with_probe(rhs);
+  const internal::MultiVector& rhs = p.response.xi;
   double lambda_min = std::numeric_limits<double>::infinity();
   // CG, then the estimates of the error of its answer; while they exceed the promise and CG
   // has not stagnated, CG goes on from its answer with tolerances ten times tighter.
@@ -341,7 +346,7 @@ void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings&
     if (round == 0) {
       cg.lanczos_column = static_cast<int>(m);
       cg.required_columns = static_cast<int>(m);
-      const internal::MultiVector both = internal::block_cg(p.blocks, *M, rhs_with_probe, cg, &report);
+      const internal::MultiVector both = internal::block_cg(p.blocks, *M, with_probe(rhs), cg, &report);
       s.U = both.leftCols(m);
       lambda_min = report.ritz_min;
       cg.lanczos_column = 0;
@@ -398,7 +403,7 @@ void fall_back_or_refuse(const StaticOptions& options, long unknowns, const std:
 // H⁻¹·Ξ from the factor, refined; s.solver_error holds the refinement's error estimates.
 Eigen::MatrixXd refined_solve(const internal::CholmodFactor& factor, const Eigen::SparseMatrix<double>& H,
                               const Problem& p, Relaxation& s) {
-  const Eigen::MatrixXd& xi = p.response.xi;
+  const Eigen::MatrixXd xi = p.response.xi;  // CHOLMOD's column-major form (small lattices only)
   Eigen::MatrixXd X = factor.solve(xi);
   // Iterative refinement: the correction D = H⁻¹r solves for the error itself, so rᵀD =
   // ‖e‖²_H is the error of U before the correction (an upper estimate after it). Up to four

@@ -57,15 +57,18 @@ struct Variant {
   Environment env;
 };
 
-// Threads given on the command line, through OpenMP's and OpenBLAS's variables, and repeats.
-// OMP_NUM_THREADS / OPENBLAS_NUM_THREADS are removed where not set, so the environment of the
+// Threads given on the command line, through OpenMP's and OpenBLAS's variables, repeats, and
+// memory without huge pages. OMP_NUM_THREADS / OPENBLAS_NUM_THREADS / GLIBC_TUNABLES are removed
+// where not set, so the environment of the
 // test runner does not decide what is compared.
 std::vector<Variant> variants() {
-  const Environment plain{{}, {"OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"}};
+  const Environment plain{{}, {"OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "GLIBC_TUNABLES"}};
   const Environment omp1{{{"OMP_NUM_THREADS", "1"}}, {"OPENBLAS_NUM_THREADS"}};
   const Environment omp2{{{"OMP_NUM_THREADS", "2"}}, {"OPENBLAS_NUM_THREADS"}};
   const Environment blas1{{{"OMP_NUM_THREADS", "1"}, {"OPENBLAS_NUM_THREADS", "1"}}, {}};
   const Environment blas2{{{"OMP_NUM_THREADS", "2"}, {"OPENBLAS_NUM_THREADS", "2"}}, {}};
+  // The user's own malloc tunables are kept (no huge pages: app/process_startup.hpp).
+  const Environment small_pages{{{"GLIBC_TUNABLES", "glibc.malloc.hugetlb=0"}}, {"OMP_NUM_THREADS"}};
   return {{"--threads 1", {"--threads", "1"}, plain},
           {"--threads 2", {"--threads", "2"}, plain},
           {"--threads 1 again", {"--threads", "1"}, plain},
@@ -74,7 +77,8 @@ std::vector<Variant> variants() {
           {"OMP_NUM_THREADS=2", {}, omp2},
           {"OMP_NUM_THREADS=2 --threads 1", {"--threads", "1"}, omp2},
           {"OPENBLAS_NUM_THREADS=1", {}, blas1},
-          {"OPENBLAS_NUM_THREADS=2", {}, blas2}};
+          {"OPENBLAS_NUM_THREADS=2", {}, blas2},
+          {"GLIBC_TUNABLES=glibc.malloc.hugetlb=0", {}, small_pages}};
 }
 
 Outputs run(const std::vector<std::string>& path_args, const Variant& v) {

@@ -209,8 +209,8 @@ TEST(LinearResponse, SpringsThroughTheBoundaryGiveTheSameResponse) {
   ASSERT_GT(a.angles.size(), 10u);
   int crossing = 0;
   for (std::size_t s = 0; s < a.bonds.size(); ++s) {
-    EXPECT_FALSE(a.bonds[s].shift.any());
-    crossing += b.bonds[s].shift.any() ? 1 : 0;
+    EXPECT_FALSE(a.bonds[s].shift.vector().any());
+    crossing += b.bonds[s].shift.vector().any() ? 1 : 0;
   }
   EXPECT_GT(crossing, static_cast<int>(a.bonds.size()) / 3);
   expect_same_response(a, b);

@@ -1,0 +1,45 @@
+#pragma once
+// qrl-bench --targets: the performance issue's cases as the user runs them, each a qrl-stiffness or
+// qrl-calibrate command in a process of its own, timed from start to exit (process wall time, what
+// a user waits for) with its peak resident memory, and the same commands run by an earlier build
+// (--baseline DIR: its qrl-stiffness and qrl-calibrate) side by side in the same run.
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace qrl::internal {
+
+struct BenchTarget {
+  std::string name;               // e.g. "N = 20, 1 realization, 2 threads"
+  std::string tool;               // "qrl-stiffness" or "qrl-calibrate"
+  std::vector<std::string> args;  // the command's options (--json and --quiet are added)
+  int cells = 0;
+  double target_seconds = 0;      // the target wall time
+  double target_mb = 0;           // the target peak memory in MB (1e6 bytes); 0: none
+};
+
+// The cases up to max_cells (N = 20 with 2 threads and with 1, the default run of 10
+// realizations, qrl-calibrate --nu 0.3, N = 40, 60, 80), all bond-only, k_dev 0.67, full C.
+std::vector<BenchTarget> performance_targets(int max_cells);
+
+struct BenchTargetRow {
+  BenchTarget target;
+  std::string build;          // "this" or "baseline"
+  double wall_seconds = 0;
+  double peak_mb = 0;         // MB (1e6 bytes), the child's ru_maxrss
+  double error_estimate = 0;  // the largest relative error estimate of C over the realizations
+                              // (qrl-stiffness) or over the final evaluation's (qrl-calibrate: 0)
+  std::string answer;         // qrl-calibrate: the calibrated L_min / c_phi0 and the achieved nu
+  std::string failure;        // "" when the command exited 0; else its exit status and stderr's tail
+};
+
+// Runs the target's command with the tools in tool_dir (the environment passed on without the
+// huge-page tunable that qrl's own tools set at startup, so that an earlier build runs as it
+// would from a shell).
+BenchTargetRow run_bench_target(const BenchTarget& target, const std::string& tool_dir, const std::string& build);
+
+void print_bench_target_header(std::ostream& out);
+void print_bench_target_row(std::ostream& out, const BenchTargetRow& row);
+void write_bench_target_csv(std::ostream& out, const std::vector<BenchTargetRow>& rows);
+
+}  // namespace qrl::internal
