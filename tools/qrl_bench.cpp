@@ -43,7 +43,7 @@ std::string own_folder() {
   return self.parent_path().string();
 }
 
-int run_targets(int max_cells, const std::string& baseline, const std::string& csv) {
+int run_targets(int max_cells, const std::string& baseline, int baseline_max_cells, const std::string& csv) {
   if (!baseline.empty() && !std::filesystem::is_directory(baseline))
     throw qrl::InvalidInput("--baseline " + baseline + ": not a folder");
   const std::string here = own_folder();
@@ -51,7 +51,7 @@ int run_targets(int max_cells, const std::string& baseline, const std::string& c
   std::vector<qrl::internal::BenchTargetRow> rows;
   for (const auto& target : qrl::internal::performance_targets(max_cells)) {
     std::vector<std::pair<std::string, std::string>> builds = {{here, "this"}};
-    if (!baseline.empty()) builds.emplace_back(baseline, "baseline");
+    if (!baseline.empty() && target.cells <= baseline_max_cells) builds.emplace_back(baseline, "baseline");
     for (const auto& [folder, build] : builds) {
       rows.push_back(qrl::internal::run_bench_target(target, folder, build));
       qrl::internal::print_bench_target_row(std::cout, rows.back());
@@ -98,7 +98,7 @@ int run(int argc, char** argv) {
                   "integer >= 0", 0, 100000, false);
   app.add_option("--csv", csv, "write the rows as CSV");
   bool targets = false;
-  int targets_max_cells = 80;
+  int targets_max_cells = 80, baseline_max_cells = 60;
   std::string baseline;
   app.add_flag("--targets", targets,
                "run the performance targets instead (qrl-stiffness and qrl-calibrate commands, each in a "
@@ -108,6 +108,9 @@ int run(int argc, char** argv) {
   app.add_option("--baseline", baseline,
                  "--targets: also run each command with the qrl-stiffness and qrl-calibrate in this folder "
                  "(an earlier build), side by side");
+  numbers.add_int(app, "--baseline-max-cells", baseline_max_cells,
+                  "--baseline: leave out its cases above this N (an earlier build may need far more time and memory)",
+                  "integer >= 20", 20, 100000, false);
   if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-bench",
                                                           qrl::internal::kSeeHelpRanges))
     return *stop;
@@ -115,7 +118,7 @@ int run(int argc, char** argv) {
   const std::vector<std::string> solvers = qrl::internal::parse_bench_solvers(solvers_list);
   const std::vector<int> cells = qrl::internal::parse_bench_cells(cells_list, p);
   qrl::internal::check_file_options(app, {}, {"--csv"});
-  if (targets) return run_targets(targets_max_cells, baseline, csv);
+  if (targets) return run_targets(targets_max_cells, baseline, baseline_max_cells, csv);
 
   std::cout << "BLAS in use: " << qrl::internal::blas_in_use() << "\n";
   std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, tol, p.c_phi0);

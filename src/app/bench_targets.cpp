@@ -74,8 +74,8 @@ std::vector<BenchTarget> performance_targets(int max_cells) {
       {"default run (N = 20, 10 realizations)", "qrl-stiffness", {"--cells", "20", "--realizations", "10"}, 20, 3, 0},
       {"qrl-calibrate --nu 0.3 (N = 20, 10 realizations)", "qrl-calibrate", {"--nu", "0.3"}, 20, 15, 0},
       {"N = 40, 1 realization", "qrl-stiffness", with(one, {"--cells", "40"}), 40, 6, 0},
-      {"N = 60, 1 realization", "qrl-stiffness", with(one, {"--cells", "60"}), 60, 45, 3000},
-      {"N = 80, 1 realization", "qrl-stiffness", with(one, {"--cells", "80"}), 80, 0, 16000},
+      {"N = 60, 1 realization", "qrl-stiffness", with(one, {"--cells", "60"}), 60, 45, 3072},
+      {"N = 80, 1 realization", "qrl-stiffness", with(one, {"--cells", "80"}), 80, 0, 16384},
   };
   std::vector<BenchTarget> kept;
   for (const auto& t : all)
@@ -115,7 +115,7 @@ BenchTargetRow run_bench_target(const BenchTarget& target, const std::string& to
   rusage usage{};
   const int status = wait_child(pid, &usage);
   row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  row.peak_mb = static_cast<double>(usage.ru_maxrss) * 1024.0 / 1e6;
+  row.peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
   if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
     std::string tail = slurp_file(log);
     if (tail.size() > 300) tail = "..." + tail.substr(tail.size() - 300);
@@ -132,7 +132,7 @@ BenchTargetRow run_bench_target(const BenchTarget& target, const std::string& to
 
 void print_bench_target_header(std::ostream& out) {
   out << fmt::format("{:<50} {:<9} {:>9} {:>9} {:>10} {:>10}  {}\n", "case", "build", "wall_s", "target_s",
-                     "peak_MB", "target_MB", "error estimate / answer");
+                     "peak_MiB", "target_MiB", "error estimate / answer");
 }
 
 void print_bench_target_row(std::ostream& out, const BenchTargetRow& r) {
@@ -149,7 +149,7 @@ void print_bench_target_row(std::ostream& out, const BenchTargetRow& r) {
 }
 
 void write_bench_target_csv(std::ostream& out, const std::vector<BenchTargetRow>& rows) {
-  out << "case,build,command,wall_s,target_s,peak_mb,target_mb,error_estimate,answer,failure\n";
+  out << "case,build,command,wall_s,target_s,peak_mib,target_mib,error_estimate,answer,failure\n";
   auto quoted = [](std::string s) {
     std::string q = "\"";
     for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);

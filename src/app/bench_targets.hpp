@@ -15,7 +15,7 @@ struct BenchTarget {
   std::vector<std::string> args;  // the command's options (--json and --quiet are added)
   int cells = 0;
   double target_seconds = 0;      // the target wall time
-  double target_mb = 0;           // the target peak memory in MB (1e6 bytes); 0: none
+  double target_mb = 0;           // the target peak memory in MiB (its "3 GB": 3072); 0: none
 };
 
 // The cases up to max_cells (N = 20 with 2 threads and with 1, the default run of 10
@@ -26,7 +26,7 @@ struct BenchTargetRow {
   BenchTarget target;
   std::string build;          // "this" or "baseline"
   double wall_seconds = 0;
-  double peak_mb = 0;         // MB (1e6 bytes), the child's ru_maxrss
+  double peak_mb = 0;         // MiB, the child's ru_maxrss (as qrl-bench's other rows)
   double error_estimate = 0;  // the largest relative error estimate of C over the realizations
                               // (qrl-stiffness) or over the final evaluation's (qrl-calibrate: 0)
   std::string answer;         // qrl-calibrate: the calibrated L_min / c_phi0 and the achieved nu

@@ -30,13 +30,27 @@ void for_each_chunk(Index rows, F f) {
   for (Index c = 0; c < chunks; ++c) f(c * kChunkRows, std::min(rows, (c + 1) * kChunkRows));
 }
 
-// Σ_i A(i, j)·B(i, j) per column j.
+// Σ_i A(i, j)·B(i, j) per column j, over rows [first, last), added to sum[0 … m): rows in order,
+// each column its own sum (the compiler vectorises across the columns, which reorders nothing).
+template <int M>
+void add_column_dots(const double* a, const double* b, Index first, Index last, Index m, double* sum) {
+  const Index width = M > 0 ? M : m;
+  double acc[8] = {};
+  for (Index i = first; i < last; ++i)
+    for (Index j = 0; j < width; ++j) acc[j] += a[i * width + j] * b[i * width + j];
+  for (Index j = 0; j < width; ++j) sum[j] = acc[j];
+}
+
 Eigen::VectorXd column_dots(const MultiVector& A, const MultiVector& B) {
   const Index m = A.cols();
+  if (m > 8) return A.cwiseProduct(B).colwise().sum().transpose();  // not used by qrl (≤ 8 columns)
   Eigen::MatrixXd partial(m, chunks_of(A.rows()));
   for_each_chunk(A.rows(), [&](Index first, Index last) {
-    partial.col(first / kChunkRows) =
-        A.middleRows(first, last - first).cwiseProduct(B.middleRows(first, last - first)).colwise().sum().transpose();
+    double* sum = partial.col(first / kChunkRows).data();
+    if (m == 8)
+      add_column_dots<8>(A.data(), B.data(), first, last, m, sum);
+    else
+      add_column_dots<0>(A.data(), B.data(), first, last, m, sum);
   });
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(m);
   for (Index c = 0; c < partial.cols(); ++c) sum += partial.col(c);

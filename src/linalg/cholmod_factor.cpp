@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <exception>
 #include <mutex>
 #include <string>
 
@@ -108,6 +109,8 @@ std::mutex analysis_mutex;
 
 struct CholmodFactor::State {
   cholmod_common common{};
+  cholmod_common second{};    // the workspace of solve_in_halves' second half
+  bool second_started = false;
   cholmod_factor* factor = nullptr;
   std::vector<int> position;  // position[row of A] = its row in the permuted factor (modify)
 };
@@ -173,6 +176,9 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, Ordering 
                           std::to_string(minor) + " of " + std::to_string(n) +
                           "): the lattice is mechanically unstable or floppy");
   }
+  cholmod_start(&state_->second);
+  state_->second.print = 0;
+  state_->second_started = true;
   stats_.rcond = cholmod_rcond(state_->factor, &c);
   stats_.factor_nonzeros = c.lnz;
   stats_.flops = c.fl;
@@ -181,6 +187,7 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, Ordering 
 
 CholmodFactor::~CholmodFactor() {
   if (state_->factor) cholmod_free_factor(&state_->factor, &state_->common);
+  if (state_->second_started) cholmod_finish(&state_->second);
   cholmod_finish(&state_->common);
 }
 
@@ -224,8 +231,8 @@ void CholmodFactor::modify(const std::vector<std::pair<int, double>>& entries, b
   if (!ok || c.status < CHOLMOD_OK) throw_failure("rank-one modification", c.status, L->n);
 }
 
-Eigen::MatrixXd CholmodFactor::solve(const Eigen::MatrixXd& rhs) const {
-  cholmod_common& c = state_->common;
+Eigen::MatrixXd CholmodFactor::solve_with(const Eigen::MatrixXd& rhs, void* workspace) const {
+  cholmod_common& c = *static_cast<cholmod_common*>(workspace);
   cholmod_dense b{};
   b.nrow = static_cast<size_t>(rhs.rows());
   b.ncol = static_cast<size_t>(rhs.cols());
@@ -234,12 +241,56 @@ Eigen::MatrixXd CholmodFactor::solve(const Eigen::MatrixXd& rhs) const {
   b.x = const_cast<double*>(rhs.data());
   b.xtype = CHOLMOD_REAL;
   b.dtype = CHOLMOD_DOUBLE;
-  const OpenMpThreadCap cap;
   cholmod_dense* x = cholmod_solve(CHOLMOD_A, state_->factor, &b, &c);
   if (!x) throw_failure("solve", c.status, b.nrow);
   Eigen::MatrixXd out =
       Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x->x), rhs.rows(), rhs.cols());
   cholmod_free_dense(&x, &c);
+  return out;
+}
+
+Eigen::MatrixXd CholmodFactor::solve(const Eigen::MatrixXd& rhs) const {
+  const OpenMpThreadCap cap;
+  return solve_with(rhs, &state_->common);
+}
+
+Eigen::MatrixXd CholmodFactor::solve_in_halves(const Eigen::MatrixXd& rhs) const {
+  const Eigen::Index m = rhs.cols(), half = m / 2;
+  if (m < 2) return solve(rhs);
+  const Eigen::MatrixXd first = rhs.leftCols(half), second = rhs.rightCols(m - half);
+  Eigen::MatrixXd out(rhs.rows(), m);
+  if (omp_in_parallel() || omp_get_max_threads() < 2) {
+    const OpenMpThreadCap cap;
+    out.leftCols(half) = solve_with(first, &state_->common);
+    out.rightCols(m - half) = solve_with(second, &state_->second);
+    return out;
+  }
+  // Each half with its own CHOLMOD workspace on the one (read-only) factor; an exception is
+  // carried out of the parallel region. No OpenMpThreadCap here: it sets a process-wide OpenMP
+  // setting, which two threads must not save and restore at once (and a region nested in this one
+  // does not go parallel anyway).
+  std::exception_ptr error[2];
+#pragma omp parallel sections num_threads(2)
+  {
+#pragma omp section
+    {
+      try {
+        out.leftCols(half) = solve_with(first, &state_->common);
+      } catch (...) {
+        error[0] = std::current_exception();
+      }
+    }
+#pragma omp section
+    {
+      try {
+        out.rightCols(m - half) = solve_with(second, &state_->second);
+      } catch (...) {
+        error[1] = std::current_exception();
+      }
+    }
+  }
+  for (const auto& e : error)
+    if (e) std::rethrow_exception(e);
   return out;
 }
 

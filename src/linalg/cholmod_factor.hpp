@@ -32,6 +32,11 @@ class CholmodFactor {
   CholmodFactor& operator=(const CholmodFactor&) = delete;
 
   Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const;
+  // The same in two fixed halves of the columns, at once on two threads where OpenMP allows two
+  // (the coarse solve of linalg/preconditioner's TwoLevel, every CG iteration): the halves are the
+  // same whatever the thread count, so the bits are too (solved whole, a different BLAS blocking
+  // could round otherwise).
+  Eigen::MatrixXd solve_in_halves(const Eigen::MatrixXd& rhs) const;
 
   // The factor of A + c·cᵀ (update) or A − c·cᵀ (downdate) in place of that of A, by CHOLMOD's
   // rank-one modification (cholmod_updown): cost proportional to the columns of L that c's
@@ -42,6 +47,8 @@ class CholmodFactor {
   const CholmodStatistics& statistics() const { return stats_; }
 
  private:
+  Eigen::MatrixXd solve_with(const Eigen::MatrixXd& rhs, void* workspace) const;  // workspace: a cholmod_common
+
   struct State;
   std::unique_ptr<State> state_;
   CholmodStatistics stats_;

@@ -167,7 +167,7 @@ void TwoLevel::apply(const MultiVector& R, MultiVector& Z) const {
   Eigen::MatrixXd restricted = Eigen::MatrixXd::Zero(3L * aggregates_, m);
   for (size_t b = 0; b < aggregate_.size(); ++b)
     restricted.middleRows<3>(3L * aggregate_[b]) += R.middleRows<3>(static_cast<Eigen::Index>(3 * b));
-  const Eigen::MatrixXd correction = coarse_->solve(restricted);
+  const Eigen::MatrixXd correction = coarse_->solve_in_halves(restricted);
   const long blocks = static_cast<long>(aggregate_.size());
 #pragma omp parallel for schedule(static) if (blocks > 8192)
   for (long b = 0; b < blocks; ++b)

@@ -77,10 +77,11 @@ bool processor_has_avx2() {
 #endif
 
 template <int M>
-void multiply_fixed(int block_rows, const Pattern& A, const double* x, double* y) {
+void multiply_fixed(int block_rows, const Pattern& A, const double* x, double* y, bool fastest) {
 #ifdef QRL_HAVE_AVX2_KERNEL
-  if (processor_has_avx2()) return multiply_avx2<M>(block_rows, A, x, y);
+  if (fastest && processor_has_avx2()) return multiply_avx2<M>(block_rows, A, x, y);
 #endif
+  (void)fastest;
   multiply_baseline<M>(block_rows, A, x, y);
 }
 
@@ -174,19 +175,20 @@ Eigen::SparseMatrix<double> BlockSparse3::upper() const {
   return m;
 }
 
-void BlockSparse3::multiply(const MultiVector& X, MultiVector& Y) const {
+void BlockSparse3::multiply(const MultiVector& X, MultiVector& Y, Kernel kernel) const {
   Y.resize(X.rows(), X.cols());
+  const bool fastest = kernel == Kernel::fastest;
   const Pattern A{row_start_.data(), column_.data(),      value_.data(),
                   bond_start_.data(), bond_column_.data(), bond_value_.data()};
   switch (X.cols()) {
-    case 1: multiply_fixed<1>(block_rows_, A, X.data(), Y.data()); break;
-    case 2: multiply_fixed<2>(block_rows_, A, X.data(), Y.data()); break;
-    case 3: multiply_fixed<3>(block_rows_, A, X.data(), Y.data()); break;
-    case 4: multiply_fixed<4>(block_rows_, A, X.data(), Y.data()); break;
-    case 5: multiply_fixed<5>(block_rows_, A, X.data(), Y.data()); break;
-    case 6: multiply_fixed<6>(block_rows_, A, X.data(), Y.data()); break;
-    case 7: multiply_fixed<7>(block_rows_, A, X.data(), Y.data()); break;
-    case 8: multiply_fixed<8>(block_rows_, A, X.data(), Y.data()); break;  // six strains, a probe, a pad
+    case 1: multiply_fixed<1>(block_rows_, A, X.data(), Y.data(), fastest); break;
+    case 2: multiply_fixed<2>(block_rows_, A, X.data(), Y.data(), fastest); break;
+    case 3: multiply_fixed<3>(block_rows_, A, X.data(), Y.data(), fastest); break;
+    case 4: multiply_fixed<4>(block_rows_, A, X.data(), Y.data(), fastest); break;
+    case 5: multiply_fixed<5>(block_rows_, A, X.data(), Y.data(), fastest); break;
+    case 6: multiply_fixed<6>(block_rows_, A, X.data(), Y.data(), fastest); break;
+    case 7: multiply_fixed<7>(block_rows_, A, X.data(), Y.data(), fastest); break;
+    case 8: multiply_fixed<8>(block_rows_, A, X.data(), Y.data(), fastest); break;  // six strains, a probe, a pad
     default: throw std::invalid_argument("BlockSparse3::multiply: 1 to 8 right-hand sides");
   }
 }

@@ -45,9 +45,11 @@ class BlockSparse3 {
   // Nonzero 3×3 blocks of the matrix, general and bond blocks.
   long blocks() const { return static_cast<long>(column_.size() + bond_column_.size()); }
 
-  // Y = A·X; threaded over block rows; each row is summed in a fixed order, so the result does
-  // not depend on the thread count.
-  void multiply(const MultiVector& X, MultiVector& Y) const;
+  // Y = A·X (1 to 8 columns); threaded over block rows; each row is summed in a fixed order, so
+  // the result does not depend on the thread count. `fastest` takes the AVX2 loop where the
+  // processor has it, `baseline` never (the tests' check that both give the same bits).
+  enum class Kernel { fastest, baseline };
+  void multiply(const MultiVector& X, MultiVector& Y, Kernel kernel = Kernel::fastest) const;
 
   // The diagonal 3×3 block of block row b.
   Eigen::Matrix3d diagonal_block(int b) const;

@@ -48,15 +48,15 @@ AngleParticleGradients angle_particle_gradients(const PeriodicAngle& spring,
   return out;
 }
 
-// Calls f(k, count, particle, gradient, strain) for every spring at the reference: its
-// stiffness, the `count` (2 or 3) particles it moves, ∂q/∂x of each and ∂q/∂ε — the one place
-// the linear response takes its per-spring gradients from.
+// Calls f(k, count, particle, gradient, strain) for spring s at the reference (bonds first, then
+// angle springs): its stiffness, the `count` (2 or 3) particles it moves, ∂q/∂x of each and ∂q/∂ε
+// — the one place the linear response takes its per-spring gradients from. box: diag(system.box).
 template <class F>
-void for_each_spring_gradient(const SpringSystem& system, F f) {
-  const Eigen::Matrix3d box = system.box.asDiagonal();
+inline void spring_gradient(const SpringSystem& system, const Eigen::Matrix3d& box, std::size_t s, F& f) {
   int particle[3];
   Eigen::Vector3d gradient[3];
-  for (const PeriodicBond& bond : system.bonds) {
+  if (s < system.bonds.size()) {
+    const PeriodicBond& bond = system.bonds[s];
     const Eigen::Vector3d a = arm(system.positions, box, bond.i, bond.j, bond.shift);
     const Eigen::Vector3d n = length_gradient(a);
     particle[0] = bond.i;
@@ -64,19 +64,32 @@ void for_each_spring_gradient(const SpringSystem& system, F f) {
     gradient[0] = -n;
     gradient[1] = n;
     f(bond.stiffness, 2, particle, gradient, strain_gradient(n * a.transpose()));
+    return;
   }
-  for (const PeriodicAngle& spring : system.angles) {
-    const Eigen::Vector3d a = arm(system.positions, box, spring.vertex, spring.arm1, spring.shift1);
-    const Eigen::Vector3d b = arm(system.positions, box, spring.vertex, spring.arm2, spring.shift2);
-    const AngleParticleGradients g = angle_particle_gradients(spring, a, b);
-    for (int p = 0; p < 3; ++p) {
-      particle[p] = g.particle[p];
-      gradient[p] = g.g[p];
-    }
-    f(spring.stiffness, 3, particle, gradient,
-      strain_gradient(g.arms.head<3>() * a.transpose() + g.arms.tail<3>() * b.transpose()));
+  const PeriodicAngle& spring = system.angles[s - system.bonds.size()];
+  const Eigen::Vector3d a = arm(system.positions, box, spring.vertex, spring.arm1, spring.shift1);
+  const Eigen::Vector3d b = arm(system.positions, box, spring.vertex, spring.arm2, spring.shift2);
+  const AngleParticleGradients g = angle_particle_gradients(spring, a, b);
+  for (int p = 0; p < 3; ++p) {
+    particle[p] = g.particle[p];
+    gradient[p] = g.g[p];
   }
+  f(spring.stiffness, 3, particle, gradient,
+    strain_gradient(g.arms.head<3>() * a.transpose() + g.arms.tail<3>() * b.transpose()));
 }
+
+// The same for every spring, in order.
+template <class F>
+void for_each_spring_gradient(const SpringSystem& system, F f) {
+  const Eigen::Matrix3d box = system.box.asDiagonal();
+  const std::size_t springs = system.bonds.size() + system.angles.size();
+  for (std::size_t s = 0; s < springs; ++s) spring_gradient(system, box, s, f);
+}
+
+// Springs in fixed chunks for the sums over springs that run on threads: each chunk's partial sum
+// in spring order, the chunks' sums added in chunk order, so that the result does not depend on
+// the thread count.
+constexpr std::size_t kSpringChunk = 16384;
 
 std::string describe(double value) { return significant(value, 15); }
 
@@ -190,6 +203,8 @@ std::vector<SpringGradient> spring_gradients(const SpringSystem& system) {
 }
 
 StrainResponse assemble_strain_response(const SpringSystem& system) {
+  // One pass on one thread: gathering Ξ by particle on threads, as H is, computes each spring's
+  // gradients two or three times and was slower at N = 20 on two threads (0.044 s against 0.033).
   StrainResponse response;
   response.xi.setZero(3 * system.particles, 6);
   // B accumulates in its lower triangle and is mirrored at the end, so it is exactly symmetric
@@ -255,44 +270,82 @@ Eigen::SparseMatrix<double> assemble_hessian_upper(const SpringSystem& system) {
   return assemble_hessian_blocks(system, -1).upper();
 }
 
-RelaxedStiffness relaxed_stiffness(const SpringSystem& system, const Eigen::Matrix<double, 6, Eigen::Dynamic>& S,
-                                   const MultiVector& U, int fixed) {
-  const Eigen::Index m = S.cols();
+namespace {
+
+// relaxed_stiffness with the strain count M fixed at compile time where it is 6 or 3 (the sums
+// over millions of springs are then free of dynamic-size arithmetic).
+template <int M>
+RelaxedStiffness relaxed_stiffness_of(const SpringSystem& system, const Eigen::Matrix<double, 6, Eigen::Dynamic>& S_in,
+                                      const MultiVector& U, int fixed) {
+  const Eigen::Index m = S_in.cols();
+  const Eigen::Matrix<double, 6, M> S = S_in;
+  struct Sums {
+    Eigen::Matrix<double, M, M> solved;
+    Eigen::Matrix<double, 6, M> mixed;
+    Eigen::Matrix<double, 1, M> magnitude, energy;
+  };
+  const std::size_t springs = system.bonds.size() + system.angles.size();
+  const long chunks = static_cast<long>((springs + kSpringChunk - 1) / kSpringChunk);
+  std::vector<Sums> partial(size_t(std::max(chunks, 1L)));
+  const Eigen::Matrix3d box = system.box.asDiagonal();
+#pragma omp parallel for schedule(dynamic, 1) if (chunks > 4)
+  for (long c = 0; c < chunks; ++c) {
+    Sums& sum = partial[size_t(c)];
+    sum.solved.setZero(m, m);
+    sum.mixed.setZero(6, m);
+    sum.magnitude.setZero(1, m);
+    sum.energy.setZero(1, m);
+    Eigen::Matrix<double, 3, M> u(3, m);
+    Eigen::Matrix<double, 1, M> delta(1, m), size(1, m);  // δ per column, and the magnitudes it is summed from
+    // Particle p's rows of U (zero for the fixed particle).
+    auto displacement = [&](int p) {
+      if (p == fixed) {
+        u.setZero(3, m);
+        return;
+      }
+      u = U.middleRows(3 * static_cast<Eigen::Index>((fixed >= 0 && p > fixed) ? p - 1 : p), 3);
+    };
+    auto add = [&](double k, int count, const int* particle, const Eigen::Vector3d* gradient, const Vector6d& strain) {
+      delta.noalias() = strain.transpose() * S;
+      size = delta.cwiseAbs();
+      for (int p = 0; p < count; ++p) {
+        displacement(particle[p]);
+        delta.noalias() -= gradient[p].transpose() * u;
+        size += gradient[p].cwiseAbs().transpose() * u.cwiseAbs();
+      }
+      sum.solved.noalias() += k * delta.transpose() * delta;
+      sum.mixed.noalias() += k * strain * delta;
+      sum.magnitude += std::abs(k) * delta.cwiseAbs().cwiseProduct(size);
+      sum.energy += std::abs(k) * delta.cwiseAbs2();
+    };
+    const std::size_t last = std::min(springs, size_t(c + 1) * kSpringChunk);
+    for (std::size_t s = size_t(c) * kSpringChunk; s < last; ++s) spring_gradient(system, box, s, add);
+  }
   RelaxedStiffness out;
   out.solved.setZero(m, m);
   out.mixed.setZero(6, m);
   Eigen::VectorXd magnitude_sum = Eigen::VectorXd::Zero(m), energy_sum = Eigen::VectorXd::Zero(m);
-  // Particle p's rows of U (zero for the fixed particle).
-  auto displacement = [&](int p, Eigen::Matrix<double, 3, Eigen::Dynamic>& u) {
-    if (p == fixed) {
-      u.setZero(3, m);
-      return;
-    }
-    const Eigen::Index row = 3 * static_cast<Eigen::Index>((fixed >= 0 && p > fixed) ? p - 1 : p);
-    u = U.middleRows(row, 3);
-  };
-  Eigen::Matrix<double, 3, Eigen::Dynamic> u(3, m);
-  Eigen::RowVectorXd delta(m), size(m);  // δ per column, and the magnitudes it is summed from
-  for_each_spring_gradient(system, [&](double k, int count, const int* particle,
-                                       const Eigen::Vector3d* gradient, const Vector6d& strain) {
-    delta.noalias() = strain.transpose() * S;
-    size = delta.cwiseAbs();
-    for (int p = 0; p < count; ++p) {
-      displacement(particle[p], u);
-      delta.noalias() -= gradient[p].transpose() * u;
-      size += gradient[p].cwiseAbs().transpose() * u.cwiseAbs();
-    }
-    out.solved.noalias() += k * delta.transpose() * delta;
-    out.mixed.noalias() += k * strain * delta;
-    magnitude_sum += (std::abs(k) * delta.cwiseAbs().cwiseProduct(size)).transpose();
-    energy_sum += (std::abs(k) * delta.cwiseAbs2()).transpose();
-  });
+  for (long c = 0; c < chunks; ++c) {
+    const Sums& sum = partial[size_t(c)];
+    out.solved += sum.solved;
+    out.mixed += sum.mixed;
+    magnitude_sum += sum.magnitude.transpose();
+    energy_sum += sum.energy.transpose();
+  }
   constexpr double eps = std::numeric_limits<double>::epsilon();
-  const double springs = static_cast<double>(system.bonds.size() + system.angles.size());
-  out.rounding = 4.0 * eps * magnitude_sum + eps * std::sqrt(std::max(springs, 1.0)) * energy_sum;
+  out.rounding = 4.0 * eps * magnitude_sum + eps * std::sqrt(std::max(static_cast<double>(springs), 1.0)) * energy_sum;
   // Exactly symmetric (the rank-one updates round both triangles alike, but say so explicitly).
   out.solved = 0.5 * (out.solved + out.solved.transpose()).eval();
   return out;
+}
+
+}  // namespace
+
+RelaxedStiffness relaxed_stiffness(const SpringSystem& system, const Eigen::Matrix<double, 6, Eigen::Dynamic>& S,
+                                   const MultiVector& U, int fixed) {
+  if (S.cols() == 6) return relaxed_stiffness_of<6>(system, S, U, fixed);
+  if (S.cols() == 3) return relaxed_stiffness_of<3>(system, S, U, fixed);
+  return relaxed_stiffness_of<Eigen::Dynamic>(system, S, U, fixed);
 }
 
 std::vector<double> spring_hessian_weights(const SpringSystem& system) {
@@ -309,7 +362,11 @@ std::vector<double> spring_hessian_weights(const SpringSystem& system) {
 
 double hessian_trace(const SpringSystem& system) {
   double trace = 0.0;
-  for (double w : spring_hessian_weights(system)) trace += w;
+  for_each_spring_gradient(system, [&](double k, int count, const int*, const Eigen::Vector3d* g, const Vector6d&) {
+    double spring = 0.0;
+    for (int p = 0; p < count; ++p) spring += g[p].squaredNorm();
+    trace += std::abs(k) * spring;
+  });
   return trace;
 }
 

@@ -173,7 +173,9 @@ void check_inputs(const Eigen::Vector3d& box, const std::vector<Eigen::Vector3d>
 }
 
 // Every pair closer than cutoff (compared as squares, r² < cutoff²), added to the network in (i, j)
-// order; the shell bonds among them are collected into `shell` when it is given.
+// order; the shell bonds among them are collected into `shell` when it is given. The search runs
+// on threads over fixed chunks of particles i, each chunk's pairs kept in order and added chunk by
+// chunk: the network is the same, bit for bit, on any thread count.
 void add_bonds(const Eigen::Vector3d& box, const std::vector<Eigen::Vector3d>& positions,
                const SpringRules& rules, Network& network, Shell* shell) {
   const int n = static_cast<int>(positions.size());
@@ -187,29 +189,51 @@ void add_bonds(const Eigen::Vector3d& box, const std::vector<Eigen::Vector3d>& p
     double length2;
     Eigen::Vector3d arm;
   };
-  std::vector<Found> found;
-  found.reserve(128);
-  if (shell) shell->start.assign(n + 1, 0);
-  for (int i = 0; i < n; ++i) {
-    found.clear();
-    const Eigen::Vector3d& xi = positions[i];
-    const int cell = grid.cell_of(i);
-    for (const int* nb = grid.neighbours_begin(cell); nb != grid.neighbours_end(cell); ++nb) {
-      for (int slot = grid.start(*nb); slot < grid.start(*nb + 1); ++slot) {
-        const int j = grid.member(slot);
-        if (j <= i) continue;
-        const Eigen::Vector3d arm = minimum_image(grid.member_position(slot) - xi, box, half_box);
-        const double length2 = arm.squaredNorm();
-        if (length2 < cutoff2) found.push_back({j, length2, arm});
+  struct Chunk {
+    std::vector<int> count;     // pairs of each particle of the chunk
+    std::vector<Found> found;   // the chunk's pairs, by i then j
+  };
+  constexpr int kChunk = 4096;
+  const int chunks = (n + kChunk - 1) / kChunk;
+  std::vector<Chunk> results(static_cast<std::size_t>(chunks));
+#pragma omp parallel for schedule(dynamic, 1) if (chunks > 4)
+  for (int c = 0; c < chunks; ++c) {
+    Chunk& chunk = results[static_cast<std::size_t>(c)];
+    const int first = c * kChunk, last = std::min(n, first + kChunk);
+    chunk.count.assign(static_cast<std::size_t>(last - first), 0);
+    for (int i = first; i < last; ++i) {
+      const std::size_t begin = chunk.found.size();
+      const Eigen::Vector3d& xi = positions[i];
+      const int cell = grid.cell_of(i);
+      for (const int* nb = grid.neighbours_begin(cell); nb != grid.neighbours_end(cell); ++nb) {
+        for (int slot = grid.start(*nb); slot < grid.start(*nb + 1); ++slot) {
+          const int j = grid.member(slot);
+          if (j <= i) continue;
+          const Eigen::Vector3d arm = minimum_image(grid.member_position(slot) - xi, box, half_box);
+          const double length2 = arm.squaredNorm();
+          if (length2 < cutoff2) chunk.found.push_back({j, length2, arm});
+        }
       }
+      std::sort(chunk.found.begin() + static_cast<std::ptrdiff_t>(begin), chunk.found.end(),
+                [](const Found& a, const Found& b) { return a.j < b.j; });
+      chunk.count[static_cast<std::size_t>(i - first)] = static_cast<int>(chunk.found.size() - begin);
     }
-    std::sort(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.j < b.j; });
-    for (const Found& f : found) {
-      const double length = std::sqrt(f.length2);
-      network.add_bond(i, f.j, length, rules.c_L * rules.d / length);
-      if (shell && f.length2 > angle_min2) shell->bonds.push_back({f.j, length, f.arm});
+  }
+  if (shell) shell->start.assign(n + 1, 0);
+  for (int c = 0; c < chunks; ++c) {
+    Chunk& chunk = results[static_cast<std::size_t>(c)];
+    std::size_t next = 0;
+    for (int i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+      const int count = chunk.count[static_cast<std::size_t>(i - c * kChunk)];
+      for (int k = 0; k < count; ++k) {
+        const Found& f = chunk.found[next++];
+        const double length = std::sqrt(f.length2);
+        network.add_bond(i, f.j, length, rules.c_L * rules.d / length);
+        if (shell && f.length2 > angle_min2) shell->bonds.push_back({f.j, length, f.arm});
+      }
+      if (shell) shell->start[i + 1] = static_cast<int>(shell->bonds.size());
     }
-    if (shell) shell->start[i + 1] = static_cast<int>(shell->bonds.size());
+    Chunk().found.swap(chunk.found);  // done with it
   }
 }
 
