@@ -43,7 +43,20 @@ std::string own_folder() {
   return self.parent_path().string();
 }
 
-int run_targets(int max_cells, const std::string& baseline, int baseline_max_cells, const std::string& csv) {
+// The best of `repeats` runs (wall time; the machine's other load only ever adds to it), except
+// for a case whose first run took over 20 s, run once.
+qrl::internal::BenchTargetRow best_run(const qrl::internal::BenchTarget& target, const std::string& folder,
+                                       const std::string& build, int repeats) {
+  qrl::internal::BenchTargetRow best = qrl::internal::run_bench_target(target, folder, build);
+  for (int r = 1; r < repeats && best.failure.empty() && best.wall_seconds <= 20.0; ++r) {
+    qrl::internal::BenchTargetRow again = qrl::internal::run_bench_target(target, folder, build);
+    if (!again.failure.empty() || again.wall_seconds < best.wall_seconds) best = again;
+  }
+  return best;
+}
+
+int run_targets(int max_cells, const std::string& baseline, int baseline_max_cells, int repeats,
+                const std::string& csv) {
   if (!baseline.empty() && !std::filesystem::is_directory(baseline))
     throw qrl::InvalidInput("--baseline " + baseline + ": not a folder");
   const std::string here = own_folder();
@@ -53,7 +66,7 @@ int run_targets(int max_cells, const std::string& baseline, int baseline_max_cel
     std::vector<std::pair<std::string, std::string>> builds = {{here, "this"}};
     if (!baseline.empty() && target.cells <= baseline_max_cells) builds.emplace_back(baseline, "baseline");
     for (const auto& [folder, build] : builds) {
-      rows.push_back(qrl::internal::run_bench_target(target, folder, build));
+      rows.push_back(best_run(target, folder, build, repeats));
       qrl::internal::print_bench_target_row(std::cout, rows.back());
       std::cout.flush();
     }
@@ -98,13 +111,16 @@ int run(int argc, char** argv) {
                   "integer >= 0", 0, 100000, false);
   app.add_option("--csv", csv, "write the rows as CSV");
   bool targets = false;
-  int targets_max_cells = 80, baseline_max_cells = 60;
+  int targets_max_cells = 80, baseline_max_cells = 60, repeats = 3;
   std::string baseline;
   app.add_flag("--targets", targets,
                "run the performance targets instead (qrl-stiffness and qrl-calibrate commands, each in a "
                "process of its own, process wall time and peak memory)");
   numbers.add_int(app, "--targets-max-cells", targets_max_cells, "--targets: leave out the cases above this N",
                   "integer >= 20", 20, 100000, false);
+  numbers.add_int(app, "--repeats", repeats,
+                  "--targets: the best of this many runs of each case (a case over 20 s runs once)",
+                  "integer 1..100", 1, 100, false);
   app.add_option("--baseline", baseline,
                  "--targets: also run each command with the qrl-stiffness and qrl-calibrate in this folder "
                  "(an earlier build), side by side");
@@ -118,7 +134,7 @@ int run(int argc, char** argv) {
   const std::vector<std::string> solvers = qrl::internal::parse_bench_solvers(solvers_list);
   const std::vector<int> cells = qrl::internal::parse_bench_cells(cells_list, p);
   qrl::internal::check_file_options(app, {}, {"--csv"});
-  if (targets) return run_targets(targets_max_cells, baseline, baseline_max_cells, csv);
+  if (targets) return run_targets(targets_max_cells, baseline, baseline_max_cells, repeats, csv);
 
   std::cout << "BLAS in use: " << qrl::internal::blas_in_use() << "\n";
   std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, tol, p.c_phi0);

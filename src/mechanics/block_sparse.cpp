@@ -1,6 +1,7 @@
 #include "mechanics/block_sparse.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -35,13 +36,12 @@ inline __attribute__((always_inline)) void multiply_row(int b, const Pattern& A,
       for (int k = 0; k < M; ++k)
         acc[r][k] += a[3 * r] * xc[k] + a[3 * r + 1] * xc[M + k] + a[3 * r + 2] * xc[2 * M + k];
   }
-  // Bond blocks: −(k·n)(n·x), 4 loads and 6 products per column instead of 9 and 9.
+  // Bond blocks: −w (w·x), 3 values and 6 products per column instead of 9 and 9.
   for (int q = A.bond_start[b]; q < A.bond_start[b + 1]; ++q) {
-    const double* v = A.bond_value + 4 * static_cast<long>(q);
+    const double* w = A.bond_value + 3 * static_cast<long>(q);
     const double* xc = x + 3L * M * A.bond_column[q];
-    const double w[3] = {v[3] * v[0], v[3] * v[1], v[3] * v[2]};
     for (int k = 0; k < M; ++k) {
-      const double t = v[0] * xc[k] + v[1] * xc[M + k] + v[2] * xc[2 * M + k];
+      const double t = w[0] * xc[k] + w[1] * xc[M + k] + w[2] * xc[2 * M + k];
       for (int r = 0; r < 3; ++r) acc[r][k] -= w[r] * t;
     }
   }
@@ -99,7 +99,7 @@ BlockSparse3::BlockSparse3(std::vector<int> row_start, std::vector<int> columns,
   if (bond_start_.empty()) bond_start_.assign(size_t(block_rows_) + 1, 0);
   if (bond_start_.size() != row_start_.size() || bond_start_.back() != static_cast<int>(bond_column_.size()))
     throw std::logic_error("BlockSparse3: the bond block pattern does not match the rows");
-  bond_value_.assign(4 * bond_column_.size(), 0.0);
+  bond_value_.assign(3 * bond_column_.size(), 0.0);
   for (int b = 0; b < block_rows_; ++b) {
     diagonal_[size_t(b)] = static_cast<int>(position(b, b));
     for (int q = bond_start_[size_t(b)]; q < bond_start_[size_t(b) + 1]; ++q)
@@ -131,8 +131,10 @@ void BlockSparse3::add(int I, int J, const Eigen::Matrix3d& block) {
 void BlockSparse3::set_bond_block(int I, int J, double k, const Eigen::Vector3d& n) {
   const long q = bond_position(I, J);
   if (q < 0) throw std::logic_error("BlockSparse3::set_bond_block: not a bond block");
-  double* v = bond_value_.data() + 4 * q;
-  v[0] = n[0], v[1] = n[1], v[2] = n[2], v[3] = k;
+  if (!(k >= 0)) throw std::logic_error("BlockSparse3::set_bond_block: a bond block needs k >= 0");
+  const double root = std::sqrt(k);
+  double* v = bond_value_.data() + 3 * q;
+  v[0] = root * n[0], v[1] = root * n[1], v[2] = root * n[2];
 }
 
 Eigen::SparseMatrix<double> BlockSparse3::upper() const {

@@ -24,16 +24,18 @@ class BlockSparse3 {
   //   general blocks at the block columns columns[row_start[b] .. row_start[b + 1]), its
   //     diagonal among them, and
   //   bond blocks at bond_columns[bond_start[b] .. bond_start[b + 1]): blocks −k·n nᵀ that one
-  //     bond alone makes (most blocks of a lattice Hessian), stored as n and k, 4 doubles instead
-  //     of 9 (N = 20: 46 MB instead of 99 MB) and multiplied as a rank-one product,
+  //     bond of stiffness k ≥ 0 alone makes (most blocks of a lattice Hessian), stored as
+  //     w = √k·n, 3 doubles instead of 9 (N = 20: 40 MB instead of 99 MB; N = 60: 1.0 GB instead
+  //     of 2.5 GB), and multiplied as the rank-one product −w (wᵀx),
   // each list sorted ascending, a column in one list only. Throws std::logic_error otherwise.
   BlockSparse3(std::vector<int> row_start, std::vector<int> columns, std::vector<int> bond_start = {},
                std::vector<int> bond_columns = {});
 
   // Adds `block` at general block (I, J), which must be in the pattern.
   void add(int I, int J, const Eigen::Matrix3d& block);
-  // Whether (I, J) is a bond block; sets it to −k·n nᵀ (k: the bond's stiffness, n: its unit
-  // direction). A bond block is set once.
+  // Whether (I, J) is a bond block; sets it to −k·n nᵀ (k ≥ 0: the bond's stiffness, n: its unit
+  // direction). A bond block is set once. Throws std::logic_error for k < 0 (such a bond's blocks
+  // are general ones).
   bool is_bond_block(int I, int J) const { return bond_position(I, J) >= 0; }
   void set_bond_block(int I, int J, double k, const Eigen::Vector3d& n);
 
@@ -76,11 +78,11 @@ class BlockSparse3 {
   Eigen::Matrix3d block(long position) const {
     return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(value_.data() + 9 * position);
   }
-  // −(k·n)·nᵀ, rounded as the product rounds it.
+  // −w wᵀ.
   Eigen::Matrix3d bond_block(long position) const {
-    const double* v = bond_value_.data() + 4 * position;
-    const Eigen::Vector3d n(v[0], v[1], v[2]);
-    return -(v[3] * n) * n.transpose();
+    const double* v = bond_value_.data() + 3 * position;
+    const Eigen::Vector3d w(v[0], v[1], v[2]);
+    return -w * w.transpose();
   }
 
   int block_rows_ = 0;
@@ -90,7 +92,7 @@ class BlockSparse3 {
   std::vector<int> diagonal_;      // position of each row's diagonal block
   std::vector<int> bond_start_;    // block_rows_ + 1
   std::vector<int> bond_column_;   // block column of each bond block
-  std::vector<double> bond_value_; // 4 per bond block: n, k
+  std::vector<double> bond_value_; // 3 per bond block: w = √k·n
 };
 
 }  // namespace qrl::internal

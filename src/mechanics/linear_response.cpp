@@ -96,11 +96,12 @@ std::string describe(double value) { return significant(value, 15); }
 // Block row of particle p with `fixed` removed (−1: none): p, or p − 1 after the fixed one.
 inline int block_row(int p, int fixed) { return (fixed >= 0 && p > fixed) ? p - 1 : p; }
 
-// Calls f(p, q, from_bond) for every pair of distinct particles a spring couples (a bond its two
-// particles, an angle spring all three).
+// Calls f(p, q, rank_one) for every pair of distinct particles a spring couples (a bond its two
+// particles, an angle spring all three); rank_one: a bond of k ≥ 0, whose block alone is −k·n nᵀ
+// with k = (√k)².
 template <class F>
 void for_each_coupling(const SpringSystem& system, F f) {
-  for (const PeriodicBond& bond : system.bonds) f(bond.i, bond.j, true);
+  for (const PeriodicBond& bond : system.bonds) f(bond.i, bond.j, bond.stiffness >= 0);
   for (const PeriodicAngle& spring : system.angles) {
     f(spring.vertex, spring.arm1, false);
     f(spring.vertex, spring.arm2, false);
@@ -109,9 +110,9 @@ void for_each_coupling(const SpringSystem& system, F f) {
 }
 
 // The block pattern of H without the fixed particle: counting sort of the couplings by row, then
-// each row sorted. A block that one bond alone makes is a bond block (rank one); the diagonal and
-// every block of several springs (two images of one pair, or any angle spring) are general
-// blocks. Linear in the springs.
+// each row sorted. A block that one bond of k ≥ 0 alone makes is a bond block (rank one); the
+// diagonal and every block of several springs (two images of one pair, or any angle spring), or
+// of a bond of negative stiffness, are general blocks. Linear in the springs.
 BlockSparse3 empty_hessian(const SpringSystem& system, int fixed) {
   const int n = system.particles - (fixed >= 0 ? 1 : 0);
   std::vector<int> start(size_t(n) + 1, 0);
@@ -121,12 +122,12 @@ BlockSparse3 empty_hessian(const SpringSystem& system, int fixed) {
     ++start[size_t(block_row(q, fixed)) + 1];
   });
   for (int b = 0; b < n; ++b) start[size_t(b) + 1] += start[size_t(b)];
-  // Each coupling as 2·column + (1 for an angle spring's), so that sorting groups a column's.
+  // Each coupling as 2·column + (1 unless a rank-one bond's), so that sorting groups a column's.
   std::vector<int> coupled(size_t(start[size_t(n)]));
   std::vector<int> fill(start.begin(), start.end() - 1);
-  for_each_coupling(system, [&](int p, int q, bool from_bond) {
+  for_each_coupling(system, [&](int p, int q, bool rank_one) {
     if (p == fixed || q == fixed) return;
-    const int a = block_row(p, fixed), b = block_row(q, fixed), tag = from_bond ? 0 : 1;
+    const int a = block_row(p, fixed), b = block_row(q, fixed), tag = rank_one ? 0 : 1;
     coupled[size_t(fill[size_t(a)]++)] = 2 * b + tag;
     coupled[size_t(fill[size_t(b)]++)] = 2 * a + tag;
   });

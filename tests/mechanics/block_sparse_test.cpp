@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <utility>
 
 #include "mechanics/linear_response.hpp"
 #include "mechanics/random_network.hpp"
@@ -21,11 +22,14 @@ struct Fixture {
   Eigen::MatrixXd dense;
 };
 
-Fixture make_fixture(int angles) {
+// negative: bonds of negative stiffness among them (general blocks, not rank-one ones).
+Fixture make_fixture(int angles, bool negative = false) {
   qrl::test::RandomNetworkOptions options;
   options.particles = 40;
   options.angles = angles;
-  const SpringSystem system = make_spring_system(qrl::test::random_network(options));
+  SpringSystem system = make_spring_system(qrl::test::random_network(options));
+  if (negative)
+    for (std::size_t s = 0; s < system.bonds.size(); s += 7) system.bonds[s].stiffness *= -0.5;
   Fixture f;
   f.H = assemble_hessian_blocks(system, 0);
   const Eigen::Index n = f.H.rows();
@@ -36,8 +40,8 @@ Fixture make_fixture(int angles) {
 }
 
 TEST(BlockSparse3, ProductsMatchTheDenseMatrixForOneToEightColumns) {
-  for (const int angles : {0, 30}) {
-    const Fixture f = make_fixture(angles);
+  for (const auto& [angles, negative] : {std::pair{0, false}, std::pair{30, false}, std::pair{0, true}}) {
+    const Fixture f = make_fixture(angles, negative);
     // Rounding of a row sum of ~20 blocks of size ~1: a few ulps of the row's magnitude.
     const double tolerance = 1e-13 * f.dense.cwiseAbs().maxCoeff();
     for (int m = 1; m <= 8; ++m) {
@@ -46,7 +50,7 @@ TEST(BlockSparse3, ProductsMatchTheDenseMatrixForOneToEightColumns) {
       f.H.multiply(X, Y);
       const Eigen::MatrixXd expected = f.dense * Eigen::MatrixXd(X);
       EXPECT_LE((Eigen::MatrixXd(Y) - expected).cwiseAbs().maxCoeff(), tolerance * X.cwiseAbs().maxCoeff())
-          << m << " columns, " << angles << " angle springs";
+          << m << " columns, " << angles << " angle springs" << (negative ? ", negative bonds" : "");
     }
   }
 }
@@ -64,7 +68,8 @@ TEST(BlockSparse3, TheFastestKernelGivesTheBaselinesBits) {
 
 TEST(BlockSparse3, BondBlocksHoldWhatTheGeneralFormHolds) {
   // A pattern with one general and one bond block per off-diagonal pair: the bond block set
-  // from (k, n) is −k·n nᵀ and multiplies as the general block with those entries does.
+  // from (k, n) is −k·n nᵀ (stored as √k·n: equal to a few ulps) and multiplies as the general
+  // block with those entries does.
   const Eigen::Vector3d n = Eigen::Vector3d(1.0, -2.0, 0.5).normalized();
   const double k = 1.75;
   BlockSparse3 bonds({0, 1, 2}, {0, 1}, {0, 1, 2}, {1, 0});
@@ -84,8 +89,9 @@ TEST(BlockSparse3, BondBlocksHoldWhatTheGeneralFormHolds) {
   bonds.multiply(X, a);
   general.multiply(X, b);
   EXPECT_LE((a - b).cwiseAbs().maxCoeff(), 1e-15 * X.cwiseAbs().maxCoeff() * 4);
-  EXPECT_TRUE(Eigen::MatrixXd(bonds.upper()) == Eigen::MatrixXd(general.upper()));
+  EXPECT_LE((Eigen::MatrixXd(bonds.upper()) - Eigen::MatrixXd(general.upper())).cwiseAbs().maxCoeff(), 4e-15 * k);
   EXPECT_THROW(BlockSparse3({0, 1, 2}, {0, 1}, {0, 1, 1}, {0}), std::logic_error);  // a bond block on the diagonal
+  EXPECT_THROW(bonds.set_bond_block(0, 1, -1.0, n), std::logic_error);  // √k: only k >= 0
 }
 
 TEST(BlockSparse3, UpperTriangleIsTheDenseMatrixsUpperPart) {
