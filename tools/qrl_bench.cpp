@@ -43,18 +43,6 @@ std::string own_folder() {
   return self.parent_path().string();
 }
 
-// The best of `repeats` runs (wall time; the machine's other load only ever adds to it), except
-// for a case whose first run took over 20 s, run once.
-qrl::internal::BenchTargetRow best_run(const qrl::internal::BenchTarget& target, const std::string& folder,
-                                       const std::string& build, int repeats) {
-  qrl::internal::BenchTargetRow best = qrl::internal::run_bench_target(target, folder, build);
-  for (int r = 1; r < repeats && best.failure.empty() && best.wall_seconds <= 20.0; ++r) {
-    qrl::internal::BenchTargetRow again = qrl::internal::run_bench_target(target, folder, build);
-    if (!again.failure.empty() || again.wall_seconds < best.wall_seconds) best = again;
-  }
-  return best;
-}
-
 int run_targets(int max_cells, const std::string& baseline, int baseline_max_cells, int repeats,
                 const std::string& csv) {
   if (!baseline.empty() && !std::filesystem::is_directory(baseline))
@@ -66,7 +54,7 @@ int run_targets(int max_cells, const std::string& baseline, int baseline_max_cel
     std::vector<std::pair<std::string, std::string>> builds = {{here, "this"}};
     if (!baseline.empty() && target.cells <= baseline_max_cells) builds.emplace_back(baseline, "baseline");
     for (const auto& [folder, build] : builds) {
-      rows.push_back(best_run(target, folder, build, repeats));
+      rows.push_back(qrl::internal::run_bench_target(target, folder, build, repeats));
       qrl::internal::print_bench_target_row(std::cout, rows.back());
       std::cout.flush();
     }

@@ -11,10 +11,13 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <ostream>
 #include <random>
+#include <sstream>
 #include <streambuf>
+#include <string>
 #include <vector>
 
 #include "app/child_process.hpp"
@@ -232,6 +235,13 @@ void write_file_atomically(const std::string& path,
   }
   std::lock_guard<std::mutex> lock(written_mutex);
   written.push_back(path);
+}
+
+std::string file_contents(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace qrl::internal

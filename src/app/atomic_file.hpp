@@ -17,6 +17,10 @@ namespace qrl::internal {
 // written: ..."), or if write throws (that exception is rethrown).
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
+// The whole content of the file at path ("" when it cannot be read): for reading back what a
+// child process wrote.
+std::string file_contents(const std::string& path);
+
 // The file a write to path goes to: path with its symbolic links followed to the end of the chain
 // (which may not exist yet). Throws qrl::Error on a loop of links.
 std::string final_target(const std::string& path);

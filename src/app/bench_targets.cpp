@@ -10,13 +10,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <ostream>
-#include <sstream>
 
 #include <fmt/format.h>
 
+#include "app/atomic_file.hpp"
 #include "app/child_process.hpp"
 #include "common/text.hpp"
 #include "qrl/error.hpp"
@@ -24,13 +23,6 @@
 namespace qrl::internal {
 
 namespace {
-
-std::string slurp_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The environment for the child: this process's, without the tunable app/process_startup.hpp
 // adds (qrl's tools add it again themselves; an earlier build then runs without it, as from a
@@ -83,7 +75,9 @@ std::vector<BenchTarget> performance_targets(int max_cells) {
   return kept;
 }
 
-BenchTargetRow run_bench_target(const BenchTarget& target, const std::string& tool_dir, const std::string& build) {
+namespace {
+
+BenchTargetRow run_once(const BenchTarget& target, const std::string& tool_dir, const std::string& build) {
   BenchTargetRow row;
   row.target = target;
   row.build = build;
@@ -117,17 +111,29 @@ BenchTargetRow run_bench_target(const BenchTarget& target, const std::string& to
   row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   row.peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
   if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-    std::string tail = slurp_file(log);
+    std::string tail = file_contents(log);
     if (tail.size() > 300) tail = "..." + tail.substr(tail.size() - 300);
     row.failure = (WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status))
                                      : "signal " + std::to_string(WTERMSIG(status))) +
                   (WIFEXITED(status) && WEXITSTATUS(status) == 127 ? " (cannot run " + program + ")" : "") + ": " + tail;
   } else {
-    read_json(slurp_file(json), row);
+    read_json(file_contents(json), row);
   }
   std::error_code ignored;
   std::filesystem::remove_all(folder, ignored);
   return row;
+}
+
+}  // namespace
+
+BenchTargetRow run_bench_target(const BenchTarget& target, const std::string& tool_dir, const std::string& build,
+                                int repeats) {
+  BenchTargetRow best = run_once(target, tool_dir, build);
+  for (int r = 1; r < repeats && best.failure.empty() && best.wall_seconds <= kRepeatedUpTo; ++r) {
+    BenchTargetRow again = run_once(target, tool_dir, build);
+    if (!again.failure.empty() || again.wall_seconds < best.wall_seconds) best = again;
+  }
+  return best;
 }
 
 void print_bench_target_header(std::ostream& out) {
@@ -150,18 +156,13 @@ void print_bench_target_row(std::ostream& out, const BenchTargetRow& r) {
 
 void write_bench_target_csv(std::ostream& out, const std::vector<BenchTargetRow>& rows) {
   out << "case,build,command,wall_s,target_s,peak_mib,target_mib,error_estimate,answer,failure\n";
-  auto quoted = [](std::string s) {
-    std::string q = "\"";
-    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return q + "\"";
-  };
   for (const auto& r : rows) {
     std::string command = r.target.tool;
     for (const auto& a : r.target.args) command += " " + a;
-    out << quoted(r.target.name) << ',' << r.build << ',' << quoted(command) << ','
+    out << csv_field(r.target.name) << ',' << r.build << ',' << csv_field(command) << ','
         << fmt::format("{:.3f},{},{:.0f},{},{:.3e}", r.wall_seconds, r.target.target_seconds, r.peak_mb,
                        r.target.target_mb, r.error_estimate)
-        << ',' << quoted(r.answer) << ',' << quoted(r.failure) << '\n';
+        << ',' << csv_field(r.answer) << ',' << csv_field(r.failure) << '\n';
   }
 }
 

@@ -35,8 +35,11 @@ struct BenchTargetRow {
 
 // Runs the target's command with the tools in tool_dir (the environment passed on without the
 // huge-page tunable that qrl's own tools set at startup, so that an earlier build runs as it
-// would from a shell).
-BenchTargetRow run_bench_target(const BenchTarget& target, const std::string& tool_dir, const std::string& build);
+// would from a shell): the best of `repeats` runs by wall time (the machine's other load only
+// ever adds to it), except for a case whose first run took over kRepeatedUpTo seconds, run once.
+constexpr double kRepeatedUpTo = 20.0;
+BenchTargetRow run_bench_target(const BenchTarget& target, const std::string& tool_dir, const std::string& build,
+                                int repeats);
 
 void print_bench_target_header(std::ostream& out);
 void print_bench_target_row(std::ostream& out, const BenchTargetRow& row);

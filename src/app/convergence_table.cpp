@@ -8,6 +8,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "common/text.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -44,13 +45,6 @@ std::vector<std::string> split_csv(const std::string& line) {
     }
   }
   return f;
-}
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
 }
 
 // One data row of write_convergence_csv (the reference column is not read: the setting says

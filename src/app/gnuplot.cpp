@@ -34,13 +34,6 @@ char folder_name[kNameLength];
 char file_names[kFiles][kNameLength];
 static_assert(std::atomic<int>::is_always_lock_free, "a signal handler reads the state");
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 bool plain_name(const std::string& name) {
   if (name.empty() || name[0] == '.') return false;
   for (char c : name)
@@ -138,8 +131,8 @@ void GnuplotFolder::render_png(const std::string& script, const std::string& out
   if (rc == 127) throw Error("cannot run gnuplot (is it installed and on PATH?)");
   std::error_code error;
   if (rc != 0 || !std::filesystem::exists(image, error) || std::filesystem::file_size(image, error) == 0)
-    throw Error("gnuplot failed (exit " + std::to_string(rc) + "): " + slurp(log));
-  const std::string bytes = slurp(image);
+    throw Error("gnuplot failed (exit " + std::to_string(rc) + "): " + file_contents(log));
+  const std::string bytes = file_contents(image);
   write_file_atomically(output, [&](std::ostream& out) {
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   });

@@ -64,6 +64,15 @@ inline std::string shortest_text(double v) {
   return buf;
 }
 
+// A CSV field as RFC 4180 writes it: quoted (a quote doubled) when it holds a comma, quote or
+// newline, else as it is.
+inline std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
 // The tail of every options struct's is_valid(why): true when `problem` is empty, else false with
 // *why = problem (when why is given).
 inline bool valid_unless(const std::string& problem, std::string* why) {

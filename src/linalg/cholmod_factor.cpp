@@ -257,37 +257,29 @@ Eigen::MatrixXd CholmodFactor::solve(const Eigen::MatrixXd& rhs) const {
 Eigen::MatrixXd CholmodFactor::solve_in_halves(const Eigen::MatrixXd& rhs) const {
   const Eigen::Index m = rhs.cols(), half = m / 2;
   if (m < 2) return solve(rhs);
-  const Eigen::MatrixXd first = rhs.leftCols(half), second = rhs.rightCols(m - half);
   Eigen::MatrixXd out(rhs.rows(), m);
+  // Half h: columns [first, first + count), solved with workspace h; an exception is kept for the
+  // caller (none may leave a parallel region).
+  std::exception_ptr error[2];
+  auto solve_half = [&](int h) {
+    const Eigen::Index first = h == 0 ? 0 : half, count = h == 0 ? half : m - half;
+    try {
+      out.middleCols(first, count) =
+          solve_with(rhs.middleCols(first, count), h == 0 ? &state_->common : &state_->second);
+    } catch (...) {
+      error[h] = std::current_exception();
+    }
+  };
   if (omp_in_parallel() || omp_get_max_threads() < 2) {
     const OpenMpThreadCap cap;
-    out.leftCols(half) = solve_with(first, &state_->common);
-    out.rightCols(m - half) = solve_with(second, &state_->second);
-    return out;
-  }
-  // Each half with its own CHOLMOD workspace on the one (read-only) factor; an exception is
-  // carried out of the parallel region. No OpenMpThreadCap here: it sets a process-wide OpenMP
-  // setting, which two threads must not save and restore at once (and a region nested in this one
-  // does not go parallel anyway).
-  std::exception_ptr error[2];
-#pragma omp parallel sections num_threads(2)
-  {
-#pragma omp section
-    {
-      try {
-        out.leftCols(half) = solve_with(first, &state_->common);
-      } catch (...) {
-        error[0] = std::current_exception();
-      }
-    }
-#pragma omp section
-    {
-      try {
-        out.rightCols(m - half) = solve_with(second, &state_->second);
-      } catch (...) {
-        error[1] = std::current_exception();
-      }
-    }
+    solve_half(0);
+    solve_half(1);
+  } else {
+    // Each half with its own CHOLMOD workspace on the one (read-only) factor. No OpenMpThreadCap
+    // here: it sets a process-wide OpenMP setting, which two threads must not save and restore
+    // at once (and a region nested in this one does not go parallel anyway).
+#pragma omp parallel for num_threads(2) schedule(static, 1)
+    for (int h = 0; h < 2; ++h) solve_half(h);
   }
   for (const auto& e : error)
     if (e) std::rethrow_exception(e);

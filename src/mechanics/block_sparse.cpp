@@ -128,13 +128,23 @@ void BlockSparse3::add(int I, int J, const Eigen::Matrix3d& block) {
   Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(value_.data() + 9 * p) += block;
 }
 
-void BlockSparse3::set_bond_block(int I, int J, double k, const Eigen::Vector3d& n) {
-  const long q = bond_position(I, J);
-  if (q < 0) throw std::logic_error("BlockSparse3::set_bond_block: not a bond block");
+void BlockSparse3::set_bond_value(long q, double k, const Eigen::Vector3d& n) {
   if (!(k >= 0)) throw std::logic_error("BlockSparse3::set_bond_block: a bond block needs k >= 0");
   const double root = std::sqrt(k);
   double* v = bond_value_.data() + 3 * q;
   v[0] = root * n[0], v[1] = root * n[1], v[2] = root * n[2];
+}
+
+void BlockSparse3::set_bond_block(int I, int J, double k, const Eigen::Vector3d& n) {
+  const long q = bond_position(I, J);
+  if (q < 0) throw std::logic_error("BlockSparse3::set_bond_block: not a bond block");
+  set_bond_value(q, k, n);
+}
+
+void BlockSparse3::add_bond(int I, int J, double k, const Eigen::Vector3d& n) {
+  const long q = bond_position(I, J);
+  if (q >= 0) return set_bond_value(q, k, n);
+  add(I, J, -(k * n * n.transpose()));
 }
 
 Eigen::SparseMatrix<double> BlockSparse3::upper() const {

@@ -38,6 +38,9 @@ class BlockSparse3 {
   // are general ones).
   bool is_bond_block(int I, int J) const { return bond_position(I, J) >= 0; }
   void set_bond_block(int I, int J, double k, const Eigen::Vector3d& n);
+  // A bond's off-diagonal term −k·n nᵀ at (I, J): the bond block there when (I, J) is one, else
+  // added to the general block (one lookup for the common case, the bond block).
+  void add_bond(int I, int J, double k, const Eigen::Vector3d& n);
 
   // The upper triangle as a compressed column-major scalar matrix (what CHOLMOD takes). Throws
   // qrl::InvalidInput if it has more entries than 32-bit sparse indices allow.
@@ -75,6 +78,7 @@ class BlockSparse3 {
  private:
   long position(int I, int J) const;       // index of general block (I, J), −1 if none
   long bond_position(int I, int J) const;  // index of bond block (I, J), −1 if none
+  void set_bond_value(long position, double k, const Eigen::Vector3d& n);  // w = √k·n
   Eigen::Matrix3d block(long position) const {
     return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(value_.data() + 9 * position);
   }

@@ -246,12 +246,7 @@ BlockSparse3 assemble_hessian_blocks(const SpringSystem& system, int fixed) {
         const Eigen::Matrix3d K = bond.stiffness * n * n.transpose();
         H.add(b, b, K);
         const int other = bond.i == particle ? bond.j : bond.i;
-        if (other == fixed) continue;
-        const int J = block_row(other, fixed);
-        if (H.is_bond_block(b, J))
-          H.set_bond_block(b, J, bond.stiffness, n);
-        else
-          H.add(b, J, -K);
+        if (other != fixed) H.add_bond(b, block_row(other, fixed), bond.stiffness, n);
         continue;
       }
       const PeriodicAngle& spring = system.angles[size_t(s - bonds)];
@@ -349,25 +344,31 @@ RelaxedStiffness relaxed_stiffness(const SpringSystem& system, const Eigen::Matr
   return relaxed_stiffness_of<Eigen::Dynamic>(system, S, U, fixed);
 }
 
+namespace {
+
+// Calls f(w) with each spring's Hessian weight w = |k|·Σ_p‖∂q/∂x_p‖², in the springs' order.
+template <class F>
+void for_each_hessian_weight(const SpringSystem& system, F f) {
+  for_each_spring_gradient(system, [&](double k, int count, const int*, const Eigen::Vector3d* g, const Vector6d&) {
+    double trace = 0.0;
+    for (int p = 0; p < count; ++p) trace += g[p].squaredNorm();
+    f(std::abs(k) * trace);
+  });
+}
+
+}  // namespace
+
 std::vector<double> spring_hessian_weights(const SpringSystem& system) {
   std::vector<double> weight;
   weight.reserve(system.bonds.size() + system.angles.size());
-  for_each_spring_gradient(system, [&](double k, int count, const int*, const Eigen::Vector3d* g,
-                                       const Vector6d&) {
-    double trace = 0.0;
-    for (int p = 0; p < count; ++p) trace += g[p].squaredNorm();
-    weight.push_back(std::abs(k) * trace);
-  });
+  for_each_hessian_weight(system, [&](double w) { weight.push_back(w); });
   return weight;
 }
 
 double hessian_trace(const SpringSystem& system) {
+  // Summed as the weights come, without the vector of them (N = 60: 137 MB).
   double trace = 0.0;
-  for_each_spring_gradient(system, [&](double k, int count, const int*, const Eigen::Vector3d* g, const Vector6d&) {
-    double spring = 0.0;
-    for (int p = 0; p < count; ++p) spring += g[p].squaredNorm();
-    trace += std::abs(k) * spring;
-  });
+  for_each_hessian_weight(system, [&](double w) { trace += w; });
   return trace;
 }
 
