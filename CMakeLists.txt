@@ -53,6 +53,31 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Ceres REQUIRED)
 
+# Beyond one machine (issue 17), both optional and found when installed (tools/setup.sh installs
+# them): MPI spreads a study's independent solves over ranks (linalg/ranks, studies/indexed_runs);
+# PETSc solves one lattice across ranks (--solver petsc, the module qrl_petsc below). Without
+# them every tool works on one process as before, and --solver petsc is refused with a message.
+option(QRL_MPI "Use MPI when it is found" ON)
+option(QRL_PETSC "Use PETSc when it is found (needs MPI)" ON)
+set(QRL_WITH_MPI OFF)
+set(QRL_WITH_PETSC OFF)
+if(QRL_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    set(QRL_WITH_MPI ON)
+  endif()
+endif()
+if(QRL_WITH_MPI AND QRL_PETSC)
+  find_package(PkgConfig QUIET)
+  if(PKG_CONFIG_FOUND)
+    pkg_check_modules(PETSC QUIET IMPORTED_TARGET GLOBAL petsc)
+    if(PETSC_FOUND)
+      set(QRL_WITH_PETSC ON)
+    endif()
+  endif()
+endif()
+message(STATUS "qrl: MPI ${QRL_WITH_MPI}, PETSc ${QRL_WITH_PETSC}")
+
 # CHOLMOD has no CMake package on Debian 12: find it directly.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
@@ -89,9 +114,29 @@ qrl_stage(linalg qrl_mechanics)
 if(TARGET qrl_linalg)
   target_link_libraries(qrl_linalg PRIVATE qrl_cholmod OpenMP::OpenMP_CXX)
 endif()
+if(TARGET qrl_linalg AND QRL_WITH_MPI)
+  target_link_libraries(qrl_linalg PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(qrl_linalg PRIVATE QRL_HAVE_MPI)
+endif()
 qrl_stage(stiffness qrl_linalg qrl_elasticity Threads::Threads)
 if(TARGET qrl_stiffness)
   target_link_libraries(qrl_stiffness PRIVATE qrl_cholmod Ceres::ceres OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
+endif()
+# The PETSc solver is a module of its own (qrl_petsc.so), loaded by qrl_stiffness with dlopen on the
+# first --solver petsc: linked into the library, PETSc's ~100 shared libraries cost every start of
+# every tool ~80 ms and 25 MB, and the dynamic loader alone then needs more than 128 MiB of address
+# space. The module carries its own copy of the stage libraries it uses (their symbols hidden in
+# it, --exclude-libs), and exports only its two entry points.
+if(QRL_WITH_PETSC AND TARGET qrl_stiffness)
+  add_library(qrl_petsc MODULE ${PROJECT_SOURCE_DIR}/src/stiffness/petsc_module/petsc_stiffness.cpp)
+  set_target_properties(qrl_petsc PROPERTIES PREFIX "")
+  target_include_directories(qrl_petsc PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(qrl_petsc PRIVATE qrl_stiffness PkgConfig::PETSC MPI::MPI_CXX OpenMP::OpenMP_CXX)
+  target_link_options(qrl_petsc PRIVATE -Wl,--exclude-libs,ALL)
+  include(GNUInstallDirs)
+  target_compile_definitions(qrl_stiffness PRIVATE
+    QRL_PETSC_MODULE="$<TARGET_FILE:qrl_petsc>"
+    QRL_PETSC_MODULE_INSTALLED="${CMAKE_INSTALL_FULL_LIBDIR}/qrl/qrl_petsc.so")
 endif()
 qrl_stage(studies qrl_stiffness Threads::Threads)
 if(TARGET qrl_studies)
@@ -114,6 +159,9 @@ foreach(src ${tool_sources})
   add_executable(${exe} ${src})
   target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(${exe} PRIVATE qrl_app)
+  if(TARGET qrl_petsc)
+    add_dependencies(${exe} qrl_petsc)  # loaded at run time by --solver petsc
+  endif()
 endforeach()
 
 if(QRL_BUILD_TESTS)

@@ -46,6 +46,12 @@ foreach(stage io studies stiffness elasticity linalg mechanics network geometry)
   endif()
 endforeach()
 
+# The PETSc module, where the library was built with it (loaded from here by installed programs).
+if(TARGET qrl_petsc)
+  install(TARGETS qrl_petsc LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/qrl COMPONENT Development)
+  install(TARGETS qrl_petsc LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/qrl COMPONENT Runtime)
+endif()
+
 install(TARGETS ${qrl_install_targets} qrl_cholmod qrl
   EXPORT qrlTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Development
@@ -107,6 +113,15 @@ if(CMAKE_USE_PTHREADS_INIT)
   string(APPEND QRL_PC_LIBS " -pthread")
 endif()
 string(STRIP "${QRL_PC_LIBS}" QRL_PC_LIBS)
+# MPI (issue 17) has a .pc file on Debian (mpi-cxx: the alternative of the MPI installed):
+# required, where qrl was built with it. (PETSc is in the module, not linked.)
+set(QRL_PC_REQUIRES "eigen3 fmt")
+if(QRL_WITH_MPI)
+  string(APPEND QRL_PC_REQUIRES " mpi-cxx")
+endif()
+foreach(library ${CMAKE_DL_LIBS})  # dlopen of the PETSc module
+  string(APPEND QRL_PC_LIBS " -l${library}")
+endforeach()
 configure_file(${CMAKE_CURRENT_LIST_DIR}/qrl.pc.in ${PROJECT_BINARY_DIR}/cmake/qrl.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/cmake/qrl.pc DESTINATION ${QRL_PKGCONFIG_DIR} COMPONENT Development)
 

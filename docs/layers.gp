@@ -7,7 +7,7 @@ set label "qrl: the layers of the tree (tools/layers.py draws it from the includ
 set object 1 rect from 170,40 to 810,132 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "common   src/common/" at 180,56 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "timings and number text (header only)" at 180,73 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "enum_names, interrupt, text" at 180,85 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "bytes, enum_names, interrupt, text" at 180,85 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "public: qrl/error.hpp, qrl/version.hpp" at 180,97 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 2 rect from 170,154 to 810,246 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "geometry   src/geometry/" at 180,170 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
@@ -29,21 +29,22 @@ set label "block_sparse, energy, linear_response, spring_system, spring_terms" a
 set label "uses: common, network" at 180,439 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 5 rect from 170,496 to 810,588 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "linalg   src/linalg/" at 180,512 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
-set label "block CG, preconditioners, CHOLMOD" at 180,529 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "block_cg, cholmod_factor, preconditioner" at 180,541 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "block CG, preconditioners, CHOLMOD, MPI ranks" at 180,529 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
+set label "block_cg, cholmod_factor, preconditioner, ranks" at 180,541 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "public: qrl/ordering.hpp" at 180,553 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "uses: common, mechanics" at 180,565 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 6 rect from 170,610 to 810,702 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "stiffness   src/stiffness/" at 180,626 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
-set label "static C with its error estimate; dynamic, nonlinear and finite-strain checks" at 180,643 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "dynamic_relaxation, finite_strain, fracture, nonlinear_stiffness, static_stiffness" at 180,655 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "public: qrl/cross_checks.hpp, qrl/fracture.hpp, qrl/stiffness.hpp" at 180,667 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "uses: common, elasticity, network, mechanics, linalg" at 180,679 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "static C with its error estimate, also across ranks; dynamic, nonlinear, finite-strain checks" at 180,643 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
+set label "distributed_stiffness, dynamic_relaxation, finite_strain, fracture, lattice_partition," at 180,655 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "nonlinear_stiffness, petsc_stiffness, static_stiffness, stiffness_bytes" at 180,667 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "public: qrl/cross_checks.hpp, qrl/fracture.hpp, qrl/stiffness.hpp" at 180,679 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "uses: common, elasticity, geometry, network, mechanics, linalg" at 180,691 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 7 rect from 170,724 to 810,816 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "studies   src/studies/" at 180,740 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "realizations in parallel, sweeps, calibration and the tools' studies" at 180,757 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
 set label "benchmark, calibration, convergence_study, cross_check, crossings, ensemble, extended_precision," at 180,769 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "extreme_cases, indexed_runs, strength_study, sweep" at 180,781 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "extreme_cases, indexed_runs, result_bytes, strength_study, sweep" at 180,781 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "public: qrl/calibration.hpp, qrl/ensemble.hpp, qrl/sweep.hpp" at 180,793 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "uses: common, elasticity, geometry, network, mechanics, linalg, stiffness" at 180,805 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 8 rect from 170,838 to 810,930 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back

@@ -47,3 +47,32 @@ if(Python3_Interpreter_FOUND)
                    --compare ${PROJECT_SOURCE_DIR}/docs/layers.gp)
   set_tests_properties(layers_check PROPERTIES LABELS fast)
 endif()
+
+# Issue 17: studies spread over MPI ranks give the serial outputs bit for bit (P = 1, 2, 3, ranks
+# beyond the cores with --oversubscribe); ~20 s. mpirun refuses root unless told; CI runs as root.
+if(QRL_WITH_MPI AND Python3_Interpreter_FOUND)
+  add_test(NAME ranks_identical
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/studies/ranks_identical_test.py
+                   ${PROJECT_BINARY_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(ranks_identical PROPERTIES LABELS "fast;mpi"
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endif()
+
+# ---- The distributed solver (issue 17), only where qrl was built with PETSc ----
+# Run on 1, 2 and 3 ranks (label mpi: `ctest -L mpi`). Its own main() starts MPI, so it is not one
+# of the globbed *_test.cpp executables above. One OpenMP thread per rank: three ranks share two
+# cores here. mpirun refuses to run as root without the two OMPI_ALLOW variables (containers).
+if(TARGET qrl_petsc)
+  add_executable(distributed_stiffness_mpi stiffness/distributed_stiffness_mpi.cpp)
+  target_include_directories(distributed_stiffness_mpi PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(distributed_stiffness_mpi PRIVATE qrl_stiffness GTest::gtest)
+  add_dependencies(distributed_stiffness_mpi qrl_petsc)
+  foreach(ranks 1 2 3)
+    add_test(NAME distributed_stiffness_mpi_${ranks}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
+                     $<TARGET_FILE:distributed_stiffness_mpi>)
+    set_tests_properties(distributed_stiffness_mpi_${ranks} PROPERTIES
+      LABELS "fast;mpi" TIMEOUT 300
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  endforeach()
+endif()

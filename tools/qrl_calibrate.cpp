@@ -19,6 +19,7 @@
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
 #include "app/tool_main.hpp"
+#include "linalg/ranks.hpp"
 #include "qrl/calibration.hpp"
 #include "qrl/error.hpp"
 #include "common/text.hpp"
@@ -185,6 +186,7 @@ int run(int argc, char** argv) {
         {"nu_tolerance", o.nu_tolerance},
         {"evaluations", evaluations},
         {"wall_s", r.wall_seconds},
+        {"ranks", qrl::internal::rank_count()},
         {"command", command}};
     qrl::internal::write_file_atomically(json_file, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
   }

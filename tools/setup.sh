@@ -8,12 +8,14 @@ if [ -z "${QRL_SKIP_APT:-}" ]; then
   if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -qq
-  # libopenblas-dev matters: CHOLMOD's supernodal factorisation runs its dense kernels through BLAS,
+  # openmpi and PETSc are optional (issue 17: studies over MPI ranks, --solver petsc); installed
+  # here so that CI builds and tests them. libopenblas-dev matters: CHOLMOD's supernodal factorisation runs its dense kernels through BLAS,
   # and Debian's default libblas is the slow reference implementation.
   $SUDO apt-get install -y -qq --no-install-recommends \
     build-essential cmake libeigen3-dev libsuitesparse-dev libceres-dev libfmt-dev libgtest-dev \
     libcli11-dev nlohmann-json3-dev libopenblas-dev gnuplot-nox \
-    pybind11-dev python3-dev python3-numpy python3-pytest python3-ase python3-matplotlib >/dev/null
+    pybind11-dev python3-dev python3-numpy python3-pytest python3-ase python3-matplotlib \
+    openmpi-bin libopenmpi-dev libpetsc-real-dev >/dev/null
 fi
 # The Python module (python/) is built for Debian's interpreter, the one that sees python3-numpy
 # and python3-pytest (a pyenv or virtualenv python3 first on PATH would not); QRL_PYTHON overrides.

@@ -26,6 +26,9 @@ enum class LinearSolver {
   automatic,  // by measurement: CG except for tiny systems; CHOLMOD where stability needs proof
   cholmod,    // sparse Cholesky (supernodal), the exact reference
   cg,         // block-Jacobi preconditioned conjugate gradients
+  petsc,      // a quasi-random lattice across MPI ranks: PETSc's CG with algebraic multigrid, each
+              // rank connecting and assembling a slab of the box (run_ensemble, qrl-stiffness
+              // --solver petsc; issue 17). Not for static_stiffness of a given network.
 };
 
 // The preconditioner of CG.
@@ -38,7 +41,7 @@ enum class CgPreconditioner {
   jacobi,        // the diagonal alone (for comparison)
 };
 
-// Names as the command line and the JSON spell them: "all", "cubic"; "auto", "cholmod", "cg";
+// Names as the command line and the JSON spell them: "all", "cubic"; "auto", "cholmod", "cg", "petsc";
 // "two-level", "block-jacobi", "jacobi"; "metis", "amd". from_string returns false (and leaves
 // *value alone) for any other text.
 const char* to_string(Components value);
@@ -86,7 +89,7 @@ struct StaticOptions {
 
 struct StiffnessDiagnostics {
   bool relaxed = true;      // false when Ξ vanished (inversion-symmetric lattice): C = Born term
-  std::string solver;       // "cholmod", "cg" or "none"
+  std::string solver;       // "cholmod", "cg", "petsc" or "none"
   // How the stability of H was established:
   //   "cholesky"       H positive definite, proven by the factorisation;
   //   "construction"   every stiffness ≥ 0, so H = Σ k·g⊗g is positive semi-definite, and no
@@ -127,7 +130,8 @@ struct StiffnessResult {
   StiffnessTimings timings;
 };
 
-// Throws qrl::InvalidInput for an invalid network or one not at rest (a spring whose rest value
+// Throws qrl::InvalidInput for LinearSolver::petsc (which solves a lattice across ranks, not a given
+// network), for an invalid network or one not at rest (a spring whose rest value
 // differs from its current value by more than 1e-9 relative), qrl::UnstableLattice if H is not
 // positive definite (floppy or unstable) or C is not, qrl::SolverFailure if CG does not converge.
 StiffnessResult static_stiffness(const Network& network, const StaticOptions& options = {});

@@ -22,6 +22,7 @@
 
 #include "app/child_process.hpp"
 #include "app/gnuplot.hpp"
+#include "linalg/ranks.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -175,6 +176,8 @@ std::string final_target(const std::string& path) {
 void write_file_atomically(const std::string& path,
                            const std::function<void(std::ostream&)>& write) {
   if (path.empty()) throw Error("cannot write a file with an empty name");
+  // Under MPI only rank 0 writes (every rank holds the same results, issue 17).
+  if (this_rank() != 0) return;
   const std::string target = final_target(path);
   struct stat st {};
   const bool exists = ::lstat(target.c_str(), &st) == 0;

@@ -15,6 +15,7 @@
 
 #include "app/atomic_file.hpp"
 #include "app/child_process.hpp"
+#include "linalg/ranks.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -105,6 +106,7 @@ void GnuplotFolder::write(const std::string& name, const std::string& content) {
 }
 
 void GnuplotFolder::render_png(const std::string& script, const std::string& output) {
+  if (this_rank() != 0) return;  // only rank 0 writes outputs (issue 17)
   write("plot.gp", script);
   const std::string log = path("gnuplot.log");
   const std::string image = path(kImage);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "app/table.hpp"
+#include "linalg/ranks.hpp"
 
 namespace qrl::internal {
 
@@ -47,6 +48,7 @@ nlohmann::json ensemble_json(const nlohmann::json& parameters, const std::string
   nlohmann::json out;
   out["parameters"] = parameters;
   out["method"] = method;
+  out["ranks"] = rank_count();  // the MPI ranks the run was spread over (issue 17); 1 without MPI
   out["constants"] = constants_definition(result);
   nlohmann::json realizations = nlohmann::json::array();
   StiffnessTimings sum;

@@ -59,8 +59,9 @@ void add_cg_tol_option(CLI::App& app, NumberOptions& numbers, StaticOptions& sol
 void add_solver_option(CLI::App& app, std::string& solver_name) {
   app.add_option("--solver", solver_name,
                  "linear solver: auto (CG; CHOLMOD below 3000 unknowns, and up to 60000 "
-                 "unknowns when some stiffness is negative, to prove stability), cholmod, cg")
-      ->check(CLI::IsMember({"auto", "cholmod", "cg"}))
+                 "unknowns when some stiffness is negative, to prove stability), cholmod, cg, petsc "
+                 "(one lattice across MPI ranks: mpirun -n P; not with --network)")
+      ->check(CLI::IsMember({"auto", "cholmod", "cg", "petsc"}))
       ->capture_default_str();
 }
 

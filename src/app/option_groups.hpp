@@ -29,7 +29,7 @@ void add_fracture_criterion_options(CLI::App& app, NumberOptions& numbers, Fract
 void add_threads_option(CLI::App& app, NumberOptions& numbers, int& threads);
 // --cg-tol: CG's relative residual tolerance, with the accuracy it promises.
 void add_cg_tol_option(CLI::App& app, NumberOptions& numbers, StaticOptions& solver);
-// --solver: auto, cholmod or cg.
+// --solver: auto, cholmod, cg or petsc.
 void add_solver_option(CLI::App& app, std::string& solver_name);
 
 }  // namespace qrl::internal

@@ -13,7 +13,9 @@
 #include <string>
 #include <thread>
 
+#include "linalg/ranks.hpp"
 #include "qrl/error.hpp"
+#include "qrl/lattice.hpp"
 
 namespace qrl::internal {
 
@@ -38,6 +40,15 @@ constexpr double kFactorEntriesPerP15 = 70, kBytesPerFactorEntry = 18, kCholmodF
 constexpr double kReferenceBondsPerParticle = 20.3;
 // Dynamic relaxation: positions, velocities, forces and the springs (52 MB at N = 20).
 constexpr double kDynamicPerParticle = 600, kDynamicPerBond = 40, kDynamicPerAngle = 110;
+// --solver petsc, per rank (issue 17): PETSc's AIJ matrix (9 entries and their column indices per
+// block, against CG's 3 doubles per bond block), its multigrid hierarchy and the transient block
+// copy of H make one rank 1.13 times the CG estimate (6066 MiB at N = 60 against 5356); on P ≥ 2
+// ranks each holds 1/P of that, times the halo (1 + 2·a_cut·P/L), times 1.23 for the entries it
+// sends to other ranks (fitted to P = 2 at N = 40 and 60 and P = 3 at N = 40: within 5 %), plus
+// 32 bytes per site of the whole lattice (the replayed sites, their owner and block row), plus
+// 40 MiB per rank for PETSc's ~100 shared libraries and its start (fitted to N = 20, where they
+// are a seventh of the peak).
+constexpr double kPetscOverCg = 1.13, kPetscShared = 1.23, kPetscPerSite = 32, kPetscFixed = 40 * kMiB;
 // Address space beyond the resident pages: OpenBLAS's buffer per thread that calls BLAS (see
 // linalg/cholmod_factor.cpp), glibc's malloc arena per worker thread (HEAP_MAX_SIZE, 64 MiB on
 // 64-bit), and room for vectors whose capacity outgrows their size.
@@ -78,6 +89,7 @@ bool factorises_fine_hessian(const MemoryCase& c) {
   switch (c.solver.solver) {
     case LinearSolver::cholmod: return true;
     case LinearSolver::cg: return false;
+    case LinearSolver::petsc: return false;
     case LinearSolver::automatic:
       return unknowns < static_cast<double>(c.solver.cg_min_unknowns) ||
              (c.negative_stiffness &&
@@ -140,6 +152,12 @@ MemoryCase lattice_memory_case(const QrlParameters& lattice, const std::string& 
   c.negative_stiffness = has_angle_springs(lattice) && lattice.c_phi0 < 0;
   c.threads = threads > 0 ? threads : hardware_threads();
   c.concurrent = method == "static" ? std::max(1, std::min(realizations, c.threads)) : 1;
+  if (method == "static" && solver.solver == LinearSolver::petsc) {
+    c.concurrent = 1;  // one realization at a time, across all ranks
+    c.ranks = rank_count();
+    c.ranks_here = std::max(1, std::min(c.ranks, ranks_on_this_machine()));
+    c.side_over_cutoff = lattice_box(lattice)[0] / lattice.a_cut;
+  }
   return c;
 }
 
@@ -163,6 +181,16 @@ MemoryEstimate estimate_memory(const MemoryCase& c) {
   if (c.method == "dynamic") {
     one = kDynamicPerParticle * c.particles + kDynamicPerBond * c.bonds + kDynamicPerAngle * c.angles;
     e.route = "dynamic relaxation";
+  } else if (c.method == "static" && c.solver.solver == LinearSolver::petsc) {
+    const double serial = kPetscOverCg * (kStaticPerParticle * c.particles + kStaticPerBond * c.bonds +
+                                          kStaticPerAngle * c.angles);
+    const double P = c.ranks;
+    const double halo = c.side_over_cutoff > 0 ? 1 + 2 * P / c.side_over_cutoff : 1;
+    const double per_rank =
+        kPetscFixed + (P == 1 ? serial : serial / P * halo * kPetscShared + kPetscPerSite * c.particles);
+    one = per_rank * c.ranks_here;  // this machine's ranks
+    e.route = "static, PETSc, " + std::to_string(c.ranks_here) + " of " + std::to_string(c.ranks) +
+              " rank(s) on this machine";
   } else {
     one = kStaticPerParticle * c.particles + kStaticPerBond * c.bonds + kStaticPerAngle * c.angles;
     e.cholmod = factorises_fine_hessian(c);

@@ -29,6 +29,10 @@ struct MemoryCase {
   bool negative_stiffness = false;              // static automatic: CHOLMOD up to a larger size
   int concurrent = 1;                           // realizations held (and solved) at once
   int threads = 1;                              // threads in all: workers and OpenMP
+  // --solver petsc (issue 17): the ranks the lattice is split over, those of them on this machine
+  // (the estimate is for this machine), and the box side over the cutoff (the halo's share).
+  int ranks = 1, ranks_here = 1;
+  double side_over_cutoff = 0;
 };
 
 // A generated lattice: particles 4N³; bonds and angle springs per particle from the continuum
@@ -52,7 +56,8 @@ struct MemoryEstimate {
 
 // Calibrated against measured peak resident memory (ru_maxrss): qrl-stiffness --threads 1 at
 // N = 4, 6, 8 with either solver, angle springs and a_cut = 3, and the rows of data/bench.csv
-// and data/bench_large.csv (N = 5 … 60, CG, CHOLMOD, dynamic); within about −5 % … +60 % of each
+// and data/bench_large.csv (N = 5 … 60, CG, CHOLMOD, dynamic), and --solver petsc on 1, 2 and 3
+// ranks at N = 20 … 60 (README, "Beyond one machine"); within about −5 % … +60 % of each
 // (tests/app/memory_estimate_test.cpp).
 MemoryEstimate estimate_memory(const MemoryCase& c);
 

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "app/gnuplot.hpp"
+#include "linalg/ranks.hpp"
 #include "qrl/fracture.hpp"
 
 namespace qrl::internal {
@@ -28,6 +29,7 @@ nlohmann::json strength_json(const StrengthStudy& s) {
                   {"cL", o.lattice.c_L},      {"d", o.lattice.d},       {"cphi0", o.lattice.c_phi0},
                   {"lmin", o.lattice.L_min},  {"seed", o.lattice.seed}};
   j["realizations"] = o.realizations;
+  j["ranks"] = rank_count();  // the MPI ranks the study was spread over (issue 17)
   j["model"] = {{"break_strain", o.fracture.break_strain},
                 {"load", to_string(o.fracture.load)},
                 {"stop_fraction", o.fracture.stop_fraction},

@@ -522,6 +522,9 @@ void stiffness_with_diagnostics(const SpringSystem& system, const internal::Unit
 // The method: the linear response (H, Ξ, B) at the stress-free reference, the relaxation solve
 // H U = Ξ·S (none where Ξ vanishes), then C = (B − ΞᵀH⁻¹Ξ)/V with its diagnostics.
 StiffnessResult static_stiffness(const Network& network, const StaticOptions& options) {
+  if (options.solver == LinearSolver::petsc)
+    throw InvalidInput("solver petsc solves a quasi-random lattice across MPI ranks (qrl-stiffness "
+                       "without --network, run_ensemble); a given network is solved with auto, cholmod or cg");
   const auto start = Clock::now();
   const auto interrupted = [&options] { internal::throw_if_interrupted(options.interrupt, "static stiffness"); };
   const NaturalSystem natural = prepare(network, options);
@@ -576,7 +579,8 @@ using internal::value_of;
 
 const std::pair<Components, const char*> kComponents[] = {{Components::all, "all"}, {Components::cubic, "cubic"}};
 const std::pair<LinearSolver, const char*> kSolvers[] = {
-    {LinearSolver::automatic, "auto"}, {LinearSolver::cholmod, "cholmod"}, {LinearSolver::cg, "cg"}};
+    {LinearSolver::automatic, "auto"}, {LinearSolver::cholmod, "cholmod"}, {LinearSolver::cg, "cg"},
+    {LinearSolver::petsc, "petsc"}};
 const std::pair<CgPreconditioner, const char*> kPreconditioners[] = {{CgPreconditioner::two_level, "two-level"},
                                                                      {CgPreconditioner::block_jacobi, "block-jacobi"},
                                                                      {CgPreconditioner::jacobi, "jacobi"}};

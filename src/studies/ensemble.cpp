@@ -8,7 +8,9 @@
 #include <mutex>
 
 #include "common/text.hpp"
+#include "stiffness/distributed_stiffness.hpp"
 #include "studies/indexed_runs.hpp"
+#include "studies/result_bytes.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl {
@@ -29,19 +31,26 @@ RealizationResult solve_one(const Network& network, const StaticOptions& options
   return r;
 }
 
+// Throws E(message), marked Shared when `original` was (linalg/ranks.hpp).
+template <class E>
+[[noreturn]] void throw_like(const E& original, const std::string& message) {
+  if (dynamic_cast<const internal::SharedAcrossRanks*>(&original)) throw internal::Shared<E>(message);
+  throw E(message);
+}
+
 // Rethrows the exception with "realization r: " in front, keeping its type.
 [[noreturn]] void rethrow_for(int realization, const std::exception_ptr& error) {
   const std::string where = "realization " + std::to_string(realization) + ": ";
   try {
     std::rethrow_exception(error);
   } catch (const InvalidInput& e) {
-    throw InvalidInput(where + e.what());
+    throw_like(e, where + e.what());
   } catch (const UnstableLattice& e) {
-    throw UnstableLattice(where + e.what());
+    throw_like(e, where + e.what());
   } catch (const SolverFailure& e) {
-    throw SolverFailure(where + e.what());
+    throw_like(e, where + e.what());
   } catch (const Interrupted& e) {
-    throw Interrupted(where + e.what());
+    throw_like(e, where + e.what());
   }
 }
 
@@ -78,6 +87,34 @@ EnsembleResult run_single(const Network& network, const StaticOptions& options) 
   return result;
 }
 
+namespace {
+
+// --solver petsc: the realizations one after another, each lattice across all the ranks.
+void run_distributed(const EnsembleOptions& options, EnsembleResult& result) {
+  limit_solver_threads(options.threads > 0 ? options.threads : internal::cores_per_rank());
+  const int cells = options.lattice.cells;
+  for (int r = 0; r < options.realizations; ++r) {
+    RealizationResult& one = result.realizations[static_cast<size_t>(r)];
+    internal::SpringCounts springs;
+    try {
+      one.stiffness = internal::distributed_static_stiffness(options.lattice, r, options.solver, &springs);
+    } catch (...) {
+      rethrow_for(r, std::current_exception());
+    }
+    one.index = r;
+    one.particles = 4 * cells * cells * cells;  // the FCC sites
+    one.bonds = springs.bonds, one.angles = springs.angles;
+    one.moduli = analyze(one.stiffness);
+    if (options.progress)
+      options.progress("realization " + std::to_string(r) + " done (" + std::to_string(r + 1) + "/" +
+                       std::to_string(options.realizations) + ", across " +
+                       std::to_string(internal::rank_count()) + " ranks): eta " + std::to_string(one.moduli.eta) +
+                       ", nu " + std::to_string(one.moduli.nu));
+  }
+}
+
+}  // namespace
+
 EnsembleResult run_ensemble(const EnsembleOptions& options) {
   const auto start = Clock::now();
   validate(options.lattice);
@@ -86,9 +123,17 @@ EnsembleResult run_ensemble(const EnsembleOptions& options) {
                        " is out of range: allowed is an integer >= 1");
   EnsembleResult result;
   result.realizations.resize(static_cast<size_t>(options.realizations));
+  if (options.solver.solver == LinearSolver::petsc) {
+    run_distributed(options, result);
+    summarize(result);
+    result.wall_seconds = seconds_since(start);
+    return result;
+  }
   std::mutex progress_mutex;
   int done = 0;
-  const auto errors = internal::run_indexed(options.realizations, options.threads, [&](int r) {
+  auto pack = [&](int r, internal::ByteWriter& out) { internal::put(out, result.realizations[static_cast<size_t>(r)]); };
+  auto unpack = [&](int r, internal::ByteReader& in) { internal::get(in, result.realizations[static_cast<size_t>(r)]); };
+  const auto errors = internal::run_indexed_over_ranks(options.realizations, options.threads, [&](int r) {
     auto t = Clock::now();
     const auto sites = quasi_random_sites(options.lattice, r);
     const double generate = seconds_since(t);
@@ -108,7 +153,7 @@ EnsembleResult run_ensemble(const EnsembleOptions& options) {
                        std::to_string(options.realizations) + "): eta " + std::to_string(m.eta) +
                        ", nu " + std::to_string(m.nu));
     }
-  });
+  }, pack, unpack);
   for (int r = 0; r < options.realizations; ++r)
     if (errors[static_cast<size_t>(r)]) rethrow_for(r, errors[static_cast<size_t>(r)]);
 

@@ -8,6 +8,7 @@
 
 #include "common/text.hpp"
 #include "studies/indexed_runs.hpp"
+#include "studies/result_bytes.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -62,7 +63,9 @@ StrengthStudy run_strength_study(const StrengthOptions& options) {
   study.runs.resize(static_cast<size_t>(D * R));
   std::mutex progress_mutex;
   int done = 0;
-  const auto errors = run_indexed(D * R, options.threads, [&](int k) {
+  auto pack = [&](int k, ByteWriter& out) { put(out, study.runs[static_cast<size_t>(k)]); };
+  auto unpack = [&](int k, ByteReader& in) { get(in, study.runs[static_cast<size_t>(k)]); };
+  const auto errors = run_indexed_over_ranks(D * R, options.threads, [&](int k) {
     const int d = k / R, r = k % R;
     FractureOptions o = options.fracture;
     o.direction = study.directions[static_cast<size_t>(d)].m;
@@ -81,7 +84,7 @@ StrengthStudy run_strength_study(const StrengthOptions& options) {
                        std::to_string(run.breaks_to_peak) + " breaks (" + std::to_string(done) + "/" +
                        std::to_string(D * R) + ")");
     }
-  });
+  }, pack, unpack);
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
 

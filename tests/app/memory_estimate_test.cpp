@@ -105,6 +105,29 @@ TEST(MemoryEstimate, MatchesQrlStiffnessPeaks) {
     expect_calibrated(case_of(r.particles, r.bonds, r.angles, r.method), r.kb * 1024, r.what);
 }
 
+// --solver petsc, one thread per rank, peak resident memory of the largest rank (README, "Beyond
+// one machine"; /usr/bin/time of mpirun -n P qrl-stiffness --cells N --realizations 1 --solver
+// petsc --threads 1). Here, in one process, the rank count is set by hand.
+TEST(MemoryEstimate, MatchesPetscPeaksPerRank) {
+  struct Measured {
+    int cells, ranks;
+    double kb;
+  };
+  const Measured runs[] = {{20, 1, 289060}, {20, 2, 210440}, {40, 1, 1950688}, {40, 2, 1274492},
+                           {40, 3, 880176}, {60, 1, 6212100}, {60, 2, 4159568}};
+  for (const auto& r : runs) {
+    qrl::QrlParameters p;
+    p.cells = r.cells;
+    qrl::StaticOptions petsc;
+    petsc.solver = qrl::LinearSolver::petsc;
+    MemoryCase c = qrl::internal::lattice_memory_case(p, "static", petsc, 1, 1);
+    EXPECT_EQ(c.ranks, 1);  // no MPI in this process
+    c.ranks = r.ranks;      // the estimate of one of them
+    expect_calibrated(c, r.kb * 1024,
+                      "N = " + std::to_string(r.cells) + " on " + std::to_string(r.ranks) + " ranks");
+  }
+}
+
 TEST(MemoryEstimate, LatticeCountsFollowTheMeasuredOnes) {
   qrl::QrlParameters p;
   p.cells = 20;

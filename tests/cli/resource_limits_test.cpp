@@ -44,12 +44,16 @@ TEST(Resources, RunTooLargeForTheMachineIsRefusedWithTheEstimate) {
   EXPECT_TRUE(o.out.empty()) << o.out;
 }
 
-// Every address-space limit from what the dynamic loader needs to what the run needs: each run
-// ends within seconds, either done or with a non-zero exit and a message about memory.
+// Every address-space limit from what the dynamic loader and the libraries' initialisers need to
+// what the run needs: each run ends within seconds, either done or with a non-zero exit and a
+// message about memory. The lowest limit is 80 MiB: with MPI linked (issue 17) the tool maps
+// ~60 MB before main(), and at 64 MiB libgfortran's initialiser (OpenBLAS's dependency) fails its
+// first calloc and recurses in its own error handler until the stack overflows (5 of 30 starts
+// measured), before any code of qrl runs; from 80 MiB on, 60 of 60 starts were refused cleanly.
 TEST(Resources, UnderAnAddressSpaceLimitEveryRunEndsWithAMessage) {
   if (kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space";
   int refused = 0, done = 0;
-  for (rlim_t mb = 64; mb <= 448; mb += 32) {
+  for (rlim_t mb = 80; mb <= 464; mb += 32) {
     Environment env;
     env.address_space_limit = mb << 20;
     const auto start = Clock::now();

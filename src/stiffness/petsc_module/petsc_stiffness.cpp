@@ -1,0 +1,573 @@
+// The PETSc side of the distributed static solver (issue 17), built as a module of its own
+// (qrl_petsc.so) that stiffness/distributed_stiffness.cpp loads on the first --solver petsc: PETSc
+// and its libraries (~100 shared objects, ~80 ms and 25 MB at every start) are thus loaded only by
+// the runs that use them. H and Ξ assembled by the ranks from the springs they own, CG with
+// algebraic multigrid in PETSc, C in the energy form summed over the ranks.
+#include <mpi.h>
+#include <petscksp.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/text.hpp"
+#include "linalg/ranks.hpp"
+#include "mechanics/linear_response.hpp"
+#include "mechanics/spring_system.hpp"
+#include "qrl/error.hpp"
+#include "stiffness/distributed_stiffness.hpp"
+#include "stiffness/lattice_partition.hpp"
+#include "stiffness/stiffness_bytes.hpp"
+
+namespace qrl::internal {
+
+namespace {
+
+std::string general(double v) { return significant(v); }
+
+// PETSc reports errors by code; each call's code becomes an exception naming the call. (Not marked
+// Shared: a call may fail on one rank only. Every refusal below that rests on values reduced over
+// the ranks is raised by all of them together and is thrown as Shared<E>, linalg/ranks.hpp.)
+void check(PetscErrorCode code, const char* call) {
+  if (code == 0) return;
+  const char* text = nullptr;
+  PetscErrorMessage(code, &text, nullptr);
+  throw SolverFailure(std::string("PETSc: ") + call + " failed: " + (text ? text : "unknown error"));
+}
+#define QRL_PETSC(call) check((call), #call)
+
+// A PETSc object destroyed with its owner.
+template <class T, PetscErrorCode (*destroy)(T*)>
+class Owned {
+ public:
+  Owned() = default;
+  Owned(const Owned&) = delete;
+  Owned& operator=(const Owned&) = delete;
+  ~Owned() {
+    if (object_) destroy(&object_);
+  }
+  T* out() { return &object_; }
+  operator T() const { return object_; }
+
+ private:
+  T object_ = nullptr;
+};
+using OwnedMat = Owned<Mat, MatDestroy>;
+using OwnedVec = Owned<Vec, VecDestroy>;
+using OwnedKsp = Owned<KSP, KSPDestroy>;
+using OwnedIs = Owned<IS, ISDestroy>;
+using OwnedScatter = Owned<VecScatter, VecScatterDestroy>;
+
+// PETSc started on first use: with MPI_COMM_WORLD (starting MPI too where no launcher did), without
+// its signal handlers (the tools' own handle SIGINT and SIGTERM), its errors returned, not printed.
+void start_petsc() {
+  PetscBool started = PETSC_FALSE, finished = PETSC_FALSE;
+  QRL_PETSC(PetscInitialized(&started));
+  QRL_PETSC(PetscFinalized(&finished));
+  if (finished)
+    throw Shared<SolverFailure>(
+        "--solver petsc: PETSc was already finalised in this process and cannot be restarted");
+  if (started) return;
+  QRL_PETSC(PetscOptionsSetValue(nullptr, "-no_signal_handler", nullptr));
+  QRL_PETSC(PetscInitializeNoArguments());
+  QRL_PETSC(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
+}
+
+double max_over_ranks(double value) {
+  double out = value;
+  MPI_Allreduce(&value, &out, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  return out;
+}
+double min_over_ranks(double value) { return -max_over_ranks(-value); }
+
+double power_of_two(double x) {
+  return (std::isfinite(x) && x != 0.0) ? std::ldexp(1.0, std::ilogb(x)) : 1.0;
+}
+
+// natural_units of the whole network from the ranks' owned springs: the mean bond length and the
+// largest stiffness, as powers of two (so that C is the serial one scaled exactly).
+UnitScale global_natural_units(const SpringSystem& owned) {
+  double sums[2] = {0.0, static_cast<double>(owned.bonds.size())};
+  for (const PeriodicBond& b : owned.bonds) sums[0] += b.rest_length;
+  sum_over_ranks(sums, 2);
+  UnitScale unit;
+  unit.length = power_of_two(sums[0] / sums[1]);
+  double largest = 0.0;
+  for (const PeriodicBond& b : owned.bonds) largest = std::max(largest, std::abs(b.stiffness));
+  for (const PeriodicAngle& a : owned.angles)
+    largest = std::max(largest, std::abs(a.stiffness) / (unit.length * unit.length));
+  unit.stiffness = power_of_two(max_over_ranks(largest));
+  return unit;
+}
+
+// An upper bound of stiffness_contrast of the whole network: the largest |k| over the smallest of
+// the ranks' median |k| (at least half of every rank's springs, so of all, are ≥ that median).
+double global_contrast_bound(const SpringSystem& owned) {
+  double largest = 0.0;
+  for (const PeriodicBond& b : owned.bonds) largest = std::max(largest, std::abs(b.stiffness));
+  for (const PeriodicAngle& a : owned.angles) largest = std::max(largest, std::abs(a.stiffness));
+  const double local_contrast = stiffness_contrast(owned);
+  const bool any = !owned.bonds.empty() || !owned.angles.empty();
+  const double median = any ? largest / local_contrast : std::numeric_limits<double>::infinity();
+  const double smallest_median = min_over_ranks(median);
+  const double global_largest = max_over_ranks(largest);
+  return smallest_median > 0 ? global_largest / smallest_median : std::numeric_limits<double>::infinity();
+}
+
+// The rows of H, Ξ and U: particle 0 fixed (its rows removed, as the serial path: the three
+// translations go with it, and H is positive definite on the rest), the other particles numbered
+// by owning rank, ascending within each, so that each rank's rows are one contiguous range.
+struct Numbering {
+  std::vector<int> block_of;  // site → block row, −1 for the fixed particle 0
+  int first = 0, owned = 0;   // this rank's block rows [first, first + owned)
+};
+
+Numbering numbering(const RankRegion& region) {
+  std::vector<int> per_rank(size_t(region.ranks), 0);
+  for (long s = 1; s < region.sites; ++s) ++per_rank[size_t(region.owner[size_t(s)])];
+  std::vector<int> next(size_t(region.ranks), 0);
+  for (int r = 1; r < region.ranks; ++r) next[size_t(r)] = next[size_t(r) - 1] + per_rank[size_t(r) - 1];
+  Numbering out;
+  out.first = next[size_t(region.rank)];
+  out.owned = per_rank[size_t(region.rank)];
+  out.block_of.assign(size_t(region.sites), -1);
+  for (long s = 1; s < region.sites; ++s) out.block_of[size_t(s)] = next[size_t(region.owner[size_t(s)])]++;
+  return out;
+}
+
+// H from the owned springs (their k·g⊗g, mechanics' assembly on the region), added into a
+// preallocated parallel AIJ matrix of block size 3; blocks of other ranks' rows travel in the
+// assembly.
+void assemble_hessian(const RankRegion& region, const SpringSystem& owned, const Numbering& rows, Mat H) {
+  std::vector<PetscInt> here, elsewhere;
+  for (std::size_t p = 0, o = 0; p < region.global_of.size(); ++p) {
+    const int site = region.global_of[p];
+    if (region.owner[size_t(site)] != region.rank) continue;
+    if (site != 0) {
+      // Particle 0's column is not in the matrix; 1 slot too many is harmless.
+      here.push_back(region.coupled_here[o]);
+      elsewhere.push_back(region.coupled_elsewhere[o]);
+    }
+    ++o;
+  }
+  QRL_PETSC(MatSetSizes(H, 3 * rows.owned, 3 * rows.owned, PETSC_DETERMINE, PETSC_DETERMINE));
+  QRL_PETSC(MatSetType(H, MATAIJ));
+  QRL_PETSC(MatSetBlockSize(H, 3));
+  QRL_PETSC(MatXAIJSetPreallocation(H, 3, here.data(), elsewhere.data(), nullptr, nullptr));
+  {
+    const BlockSparse3 blocks = assemble_hessian_blocks(owned, -1);
+    std::vector<PetscInt> columns;
+    std::vector<Eigen::Matrix3d> row_blocks;
+    // One block row at a time, as PETSc takes it: the 3 × 3·columns values row by row.
+    Eigen::Matrix<PetscScalar, 3, Eigen::Dynamic, Eigen::RowMajor> values;
+    for (int b = 0; b < owned.particles; ++b) {
+      const PetscInt row = rows.block_of[size_t(region.global_of[size_t(b)])];
+      if (row < 0) continue;
+      columns.clear();
+      row_blocks.clear();
+      blocks.for_each_block(b, [&](int column, const Eigen::Matrix3d& block) {
+        const int global_column = rows.block_of[size_t(region.global_of[size_t(column)])];
+        if (global_column < 0) return;
+        columns.push_back(global_column);
+        row_blocks.push_back(block);
+      });
+      values.resize(3, 3 * static_cast<Eigen::Index>(row_blocks.size()));
+      for (std::size_t k = 0; k < row_blocks.size(); ++k)
+        values.middleCols<3>(3 * Eigen::Index(k)) = row_blocks[k];
+      QRL_PETSC(MatSetValuesBlocked(H, 1, &row, static_cast<PetscInt>(columns.size()), columns.data(),
+                                    values.data(), ADD_VALUES));
+    }
+  }
+  QRL_PETSC(MatAssemblyBegin(H, MAT_FINAL_ASSEMBLY));
+  QRL_PETSC(MatAssemblyEnd(H, MAT_FINAL_ASSEMBLY));
+}
+
+// A fixed pseudo-random vector over the rows in site order (the serial path's probe, the same for
+// any rank count), entries in [−½, ½), scaled by `scale`.
+void fill_probe(const RankRegion& region, const Numbering& rows, double scale, Vec probe) {
+  PetscScalar* v = nullptr;
+  QRL_PETSC(VecGetArray(probe, &v));
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;  // xorshift64
+  for (long s = 1; s < region.sites; ++s)
+    for (int c = 0; c < 3; ++c) {
+      state ^= state << 13;
+      state ^= state >> 7;
+      state ^= state << 17;
+      if (region.owner[size_t(s)] == region.rank)
+        v[3 * (rows.block_of[size_t(s)] - rows.first) + c] =
+            (static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5) * scale;
+    }
+  QRL_PETSC(VecRestoreArray(probe, &v));
+}
+
+// U at every particle of the region (halo included) as mechanics' relaxed_stiffness takes it: rows
+// in local order, without the fixed particle's.
+class HaloGather {
+ public:
+  HaloGather(const RankRegion& region, const Numbering& rows, Vec global) {
+    std::vector<PetscInt> from;
+    fixed_ = -1;
+    for (std::size_t p = 0; p < region.global_of.size(); ++p) {
+      const int row = rows.block_of[size_t(region.global_of[p])];
+      if (row < 0) {
+        fixed_ = static_cast<int>(p);
+        continue;
+      }
+      for (int c = 0; c < 3; ++c) from.push_back(3 * row + c);
+    }
+    const PetscInt n = static_cast<PetscInt>(from.size());
+    OwnedIs source;
+    QRL_PETSC(ISCreateGeneral(PETSC_COMM_SELF, n, from.data(), PETSC_COPY_VALUES, source.out()));
+    QRL_PETSC(VecCreateSeq(PETSC_COMM_SELF, n, local_.out()));
+    QRL_PETSC(VecScatterCreate(global, source, local_, nullptr, scatter_.out()));
+  }
+  int fixed() const { return fixed_; }
+  // Column c of U gathered into the region's rows.
+  void gather(Vec global, MultiVector& U, int c) {
+    QRL_PETSC(VecScatterBegin(scatter_, global, local_, INSERT_VALUES, SCATTER_FORWARD));
+    QRL_PETSC(VecScatterEnd(scatter_, global, local_, INSERT_VALUES, SCATTER_FORWARD));
+    const PetscScalar* v = nullptr;
+    PetscInt n = 0;
+    QRL_PETSC(VecGetLocalSize(local_, &n));
+    QRL_PETSC(VecGetArrayRead(local_, &v));
+    if (U.rows() != n) U.setZero(n, 6);
+    for (PetscInt i = 0; i < n; ++i) U(i, c) = v[i];
+    QRL_PETSC(VecRestoreArrayRead(local_, &v));
+  }
+
+ private:
+  int fixed_ = -1;
+  OwnedVec local_;
+  OwnedScatter scatter_;
+};
+
+// The energy form of V·C, summed over the ranks' owned springs in rank order.
+RelaxedStiffness distributed_relaxed_stiffness(const SpringSystem& owned, HaloGather& halo, Vec* U_columns) {
+  MultiVector U;
+  for (int c = 0; c < 6; ++c) halo.gather(U_columns[c], U, c);
+  RelaxedStiffness r = relaxed_stiffness(owned, Matrix6d::Identity(), U, halo.fixed());
+  // The serial round-off model takes ε·√M·Σ|k|δ² for a sum of M springs; a rank's estimate has √M_r
+  // of its own M_r. Scaled by √(M/M_r) its energy part is the serial one's share (and the rest,
+  // 4ε·Σ|k|·|δ|·size, only larger): the estimate is never below the serial path's.
+  const double mine = static_cast<double>(owned.bonds.size() + owned.angles.size());
+  double all = mine;
+  sum_over_ranks(&all, 1);
+  if (mine > 0) r.rounding *= std::sqrt(all / mine);
+  // solved, mixed and rounding, one reduction.
+  std::vector<double> sums(36 + 36 + 6);
+  Eigen::Map<Matrix6d>(sums.data()) = r.solved;
+  Eigen::Map<Matrix6d>(sums.data() + 36) = r.mixed;
+  Eigen::Map<Eigen::Matrix<double, 6, 1>>(sums.data() + 72) = r.rounding;
+  sum_over_ranks(sums.data(), static_cast<int>(sums.size()));
+  r.solved = Eigen::Map<Matrix6d>(sums.data());
+  r.mixed = Eigen::Map<Matrix6d>(sums.data() + 36);
+  r.rounding = Eigen::Map<Eigen::Matrix<double, 6, 1>>(sums.data() + 72);
+  return r;
+}
+
+// Below this relative size of the non-affine forces the lattice needs no relaxation (the serial
+// path's threshold: an inversion-symmetric lattice has Ξ = round-off).
+constexpr double kNoRelaxation = 1e-10;
+// Round-off in C beyond this relative size is refused, as in the serial path.
+constexpr double kMaxRounding = 1e-8;
+
+// The solve of H U = Ξ (six columns) by CG with GAMG, in up to three rounds of tolerances ten times
+// tighter while the estimated error of C exceeds the promise, as the serial CG; returns the
+// relaxed stiffness and sets the diagnostics and per-column ‖e_c‖²_H estimates.
+struct Solve {
+  RelaxedStiffness relaxed;
+  Eigen::Matrix<double, 6, 1> solver_error = Eigen::Matrix<double, 6, 1>::Zero();
+  double achievable = 0;  // the promise, raised to 10× C's round-off where double gives no more
+};
+
+Solve solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const Numbering& rows, Mat H, Vec* xi,
+                     double scale, bool negative, const StaticOptions& options, StiffnessDiagnostics& diag,
+                     StiffnessTimings& time) {
+  auto t = Clock::now();
+  OwnedKsp ksp;
+  QRL_PETSC(KSPCreate(PETSC_COMM_WORLD, ksp.out()));
+  QRL_PETSC(KSPSetOperators(ksp, H, H));
+  QRL_PETSC(KSPSetType(ksp, KSPCG));
+  PC pc = nullptr;
+  QRL_PETSC(KSPGetPC(ksp, &pc));
+  // Smoothed aggregation with its default near-null space for block size 3: the three translations.
+  // Measured on QRLs (k_dev 0.67, bonds, one rank): the six rigid-body modes of the coordinates
+  // (MatNullSpaceCreateRigidBody) save iterations (N = 20: 60 against 69 over the six columns; N = 40:
+  // 60 against 71) but double the setup (N = 20: 1.9 s against 0.8 s; N = 40: 18.6 s against 8.6 s)
+  // and cost more per cycle, 5.4 s against 4.2 s and 55 s against 46 s in all; in a periodic box
+  // the rotations are not even modes of the lattice. Point-block Jacobi alone takes 1192
+  // iterations (N = 20, 7.7 s), block Jacobi with incomplete Cholesky per rank 459 (8.9 s).
+  QRL_PETSC(PCSetType(pc, PCGAMG));
+  // ‖HU − Ξ‖ itself, as the serial CG measures it, not the preconditioned residual.
+  QRL_PETSC(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED));
+  // Lanczos's extreme Ritz values of M⁻¹H, for the bound of the error below.
+  QRL_PETSC(KSPSetComputeSingularValues(ksp, PETSC_TRUE));
+  // PETSC_OPTIONS may tune the solver (-pc_gamg_*, -mg_levels_*); the error evidence checks whatever runs.
+  QRL_PETSC(KSPSetFromOptions(ksp));
+  QRL_PETSC(KSPSetUp(ksp));
+  time.analyse = seconds_since(t);
+
+  t = Clock::now();
+  OwnedVec columns[6], residual, z, probe, probe_solution;
+  Vec U[6];
+  for (int c = 0; c < 6; ++c) {
+    QRL_PETSC(VecDuplicate(xi[c], columns[c].out()));
+    QRL_PETSC(VecSet(columns[c], 0.0));
+    U[c] = columns[c];
+  }
+  QRL_PETSC(VecDuplicate(xi[0], residual.out()));
+  QRL_PETSC(VecDuplicate(xi[0], z.out()));
+  HaloGather halo(region, rows, U[0]);
+
+  // The smallest eigenvalue of M⁻¹H, from every run's Lanczos (an upper estimate of it, which a
+  // pseudo-random right-hand side makes reliable: the strain columns' Krylov spaces can miss an
+  // isolated small eigenvalue, as in the serial path).
+  double lambda_min = std::numeric_limits<double>::infinity();
+  const double floor = std::numeric_limits<double>::epsilon() * scale;
+  const auto run = [&](Vec rhs, Vec solution, double tolerance, bool from_guess) {
+    QRL_PETSC(KSPSetTolerances(ksp, tolerance, floor, PETSC_DEFAULT, options.cg_max_iterations));
+    QRL_PETSC(KSPSetInitialGuessNonzero(ksp, from_guess ? PETSC_TRUE : PETSC_FALSE));
+    QRL_PETSC(KSPSolve(ksp, rhs, solution));
+    KSPConvergedReason reason;
+    QRL_PETSC(KSPGetConvergedReason(ksp, &reason));
+    PetscInt iterations = 0;
+    QRL_PETSC(KSPGetIterationNumber(ksp, &iterations));
+    if (reason == KSP_DIVERGED_INDEFINITE_MAT || reason == KSP_DIVERGED_INDEFINITE_PC)
+      throw Shared<UnstableLattice>(
+          std::string("conjugate gradients met a direction of non-positive curvature of H (") +
+          KSPConvergedReasons[reason] + "): the lattice is mechanically unstable");
+    if (reason < 0)
+      throw Shared<SolverFailure>("--solver petsc: conjugate gradients did not reach the tolerance " +
+                                  general(tolerance) + " (" + KSPConvergedReasons[reason] + " after " +
+                                  std::to_string(iterations) + " iterations; --cg-max-iterations is " +
+                                  std::to_string(options.cg_max_iterations) + ", allowed is >= 1)");
+    if (iterations > 0) {
+      PetscReal largest = 0, smallest = 0;
+      QRL_PETSC(KSPComputeExtremeSingularValues(ksp, &largest, &smallest));
+      if (smallest > 0) lambda_min = std::min(lambda_min, static_cast<double>(smallest));
+    }
+    return static_cast<int>(iterations);
+  };
+
+  const double xi_squared = diag.xi_norm * diag.xi_norm;
+  QRL_PETSC(VecDuplicate(xi[0], probe.out()));
+  QRL_PETSC(VecDuplicate(xi[0], probe_solution.out()));
+  fill_probe(region, rows, std::sqrt(xi_squared / 6.0), probe);
+  run(probe, probe_solution, options.cg_tolerance, false);
+
+  Solve s;
+  const double promise = promised_relative_error(options);
+  double tolerance = options.cg_tolerance;
+  constexpr int kRounds = 3;
+  for (int round = 0; round < kRounds; ++round) {
+    double residual_squared = 0;
+    for (int c = 0; c < 6; ++c) {
+      diag.iterations += run(xi[c], U[c], tolerance, round > 0);
+      // ‖e‖²_H = rᵀH⁻¹r ≤ rᵀM⁻¹r / λ_min(M⁻¹H) for the true residual r = Ξ − HU (M the GAMG cycle,
+      // symmetric positive definite), the serial CG's residual bound.
+      QRL_PETSC(MatMult(H, U[c], residual));
+      QRL_PETSC(VecAYPX(residual, -1.0, xi[c]));
+      QRL_PETSC(PCApply(pc, residual, z));
+      PetscScalar rz = 0;
+      PetscReal norm = 0;
+      QRL_PETSC(VecDot(residual, z, &rz));
+      QRL_PETSC(VecNorm(residual, NORM_2, &norm));
+      residual_squared += norm * norm;
+      s.solver_error(c) =
+          std::isfinite(lambda_min) ? std::abs(rz) / lambda_min : std::numeric_limits<double>::infinity();
+    }
+    diag.residual = std::sqrt(residual_squared / xi_squared);
+    s.relaxed = distributed_relaxed_stiffness(owned, halo, U);
+    const double c_scale = s.relaxed.solved.diagonal().cwiseAbs().maxCoeff();
+    const double estimate =
+        c_scale > 0 ? s.solver_error.maxCoeff() / c_scale : std::numeric_limits<double>::infinity();
+    s.achievable = std::max(promise, c_scale > 0 ? 10.0 * s.relaxed.rounding.maxCoeff() / c_scale : 0.0);
+    if (estimate <= s.achievable) break;
+    if (round + 1 == kRounds)
+      throw Shared<SolverFailure>(
+          "--solver petsc: the estimated relative error of C from conjugate gradients, " + general(estimate) +
+          ", is above the promised " + general(s.achievable) + " (--cg-tol " + general(options.cg_tolerance) +
+          ", allowed is 0 < cg-tol < 1)");
+    tolerance *= 0.1;
+  }
+  diag.rcond = std::numeric_limits<double>::quiet_NaN();
+  diag.stability = negative ? "cg-curvature" : "construction";
+  time.solve = seconds_since(t);
+  return s;
+}
+
+StiffnessResult solve_across_ranks(const QrlParameters& lattice, int realization,
+                                   const StaticOptions& options, SpringCounts* springs) {
+  const auto start = Clock::now();
+  std::string invalid;
+  if (!options.is_valid(&invalid)) throw Shared<InvalidInput>("static_stiffness: " + invalid);
+  if (options.components != Components::all)
+    throw Shared<InvalidInput>(std::string("--components ") + to_string(options.components) +
+                               " is not supported with --solver petsc: allowed is --components all");
+  try {
+    validate(lattice);
+  } catch (const InvalidInput& e) {
+    throw Shared<InvalidInput>(e.what());
+  }
+  start_petsc();
+  StiffnessResult result;
+  StiffnessDiagnostics& diag = result.diagnostics;
+  StiffnessTimings& time = result.timings;
+
+  // The region's springs; their connection counts as assembly here (the serial path has the whole
+  // network before it starts).
+  auto t = Clock::now();
+  RankRegion region = rank_region(lattice, realization);
+  if (min_over_ranks(region.fewest_springs) < 3)
+    throw Shared<UnstableLattice>(
+        "some particles are held by fewer than 3 springs, so the lattice is floppy: each can move "
+        "normal to its springs at no energy cost. Raise the cutoff a_cut or lower k_dev.");
+  if (springs != nullptr) {
+    double counts[2] = {double(region.network.bonds().size()), double(region.network.angles().size())};
+    sum_over_ranks(counts, 2);  // exact: counts far below 2^53
+    springs->bonds = static_cast<long>(counts[0]), springs->angles = static_cast<long>(counts[1]);
+  }
+  // A generated lattice is at rest and connected by construction (its sites lie within the cutoff
+  // of many others), which the serial path checks for networks of any origin.
+  SpringSystem owned = make_spring_system(region.network);
+  region.network = Network();  // the springs live on in `owned` (N = 60, one rank: 450 MB less)
+  const UnitScale unit = global_natural_units(owned);
+  rescale(owned, unit);
+  const Numbering rows = numbering(region);
+  OwnedMat H;
+  QRL_PETSC(MatCreate(PETSC_COMM_WORLD, H.out()));
+  assemble_hessian(region, owned, rows, H);
+  MatInfo info;
+  QRL_PETSC(MatGetInfo(H, MAT_GLOBAL_SUM, &info));
+  diag.hessian_nonzeros = static_cast<long>(info.nz_used);
+  time.assemble = seconds_since(t);
+
+  // Ξ into six parallel vectors (rows of other ranks travel in the assembly), B summed over ranks.
+  t = Clock::now();
+  OwnedVec xi_columns[6];
+  Vec xi[6];
+  Matrix6d born;
+  {
+    StrainResponse strain = assemble_strain_response(owned);
+    born = strain.born;
+    for (int c = 0; c < 6; ++c) {
+      QRL_PETSC(MatCreateVecs(H, nullptr, xi_columns[c].out()));
+      xi[c] = xi_columns[c];
+      QRL_PETSC(VecSet(xi[c], 0.0));
+      for (int p = 0; p < owned.particles; ++p) {
+        const int row = rows.block_of[size_t(region.global_of[size_t(p)])];
+        if (row < 0) continue;
+        const PetscInt index[3] = {3 * row, 3 * row + 1, 3 * row + 2};
+        const PetscScalar value[3] = {strain.xi(3 * p, c), strain.xi(3 * p + 1, c), strain.xi(3 * p + 2, c)};
+        QRL_PETSC(VecSetValues(xi[c], 3, index, value, ADD_VALUES));
+      }
+      QRL_PETSC(VecAssemblyBegin(xi[c]));
+      QRL_PETSC(VecAssemblyEnd(xi[c]));
+    }
+  }
+  sum_over_ranks(born.data(), 36);
+  double xi_squared = 0;
+  for (int c = 0; c < 6; ++c) {
+    PetscReal norm = 0;
+    QRL_PETSC(VecNorm(xi[c], NORM_2, &norm));
+    xi_squared += norm * norm;
+  }
+  diag.xi_norm = std::sqrt(xi_squared);
+  double trace = hessian_trace(owned);
+  sum_over_ranks(&trace, 1);
+  const double scale = std::sqrt(trace) * std::sqrt(std::max(born.trace(), 0.0));
+  const bool negative = max_over_ranks(has_negative_stiffness(owned) ? 1.0 : 0.0) > 0;
+  time.born = seconds_since(t);
+
+  Solve s;
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  if (scale > 0 && diag.xi_norm > kNoRelaxation * scale) {
+    diag.solver = "petsc";
+    s = solve_by_petsc(region, owned, rows, H, xi, scale, negative, options, diag, time);
+  } else {
+    if (negative)
+      throw Shared<InvalidInput>(
+          "--solver petsc cannot prove a lattice with negative stiffnesses stable without a "
+          "relaxation to solve: use --solver cholmod");
+    diag.relaxed = false;
+    diag.solver = "none";
+    diag.stability = "construction";
+    s.relaxed.solved = born;
+    s.relaxed.mixed = born;
+    s.relaxed.rounding = 4.0 * eps * born.diagonal().cwiseAbs();
+    s.achievable = promised_relative_error(options);
+  }
+
+  // The error estimate, as the serial path's: the solve's ‖e‖²_H per column and the rounding of H's
+  // assembly under contrast, (4ε·contrast)² relative (C is stationary in U), and the spring sum's
+  // round-off.
+  const double c_scale = s.relaxed.solved.diagonal().cwiseAbs().maxCoeff();
+  diag.solver_error = c_scale > 0 ? s.solver_error.maxCoeff() / c_scale : 0.0;
+  if (diag.relaxed) {
+    const double contrast = global_contrast_bound(owned);
+    const double assembly = 4.0 * eps * contrast;
+    diag.solver_error += assembly * assembly;
+    if (!(diag.solver_error <= s.achievable))
+      throw Shared<SolverFailure>(
+          "the stiffness contrast of the springs (largest/median at most " + general(contrast) +
+          ") limits C in double precision to a relative accuracy of about " + general(diag.solver_error) +
+          ", above the promised " + general(s.achievable));
+  }
+  diag.rounding_error = c_scale > 0 ? s.relaxed.rounding.maxCoeff() / c_scale : 0.0;
+  diag.error_estimate = diag.solver_error + diag.rounding_error;
+  if (!(diag.rounding_error <= kMaxRounding))
+    throw Shared<SolverFailure>("round-off limits C to a relative accuracy of " +
+                                general(diag.rounding_error) + " (above " + general(kMaxRounding) +
+                                "): the springs' contributions cancel");
+
+  // Back to the network's units (powers of two: exact), symmetrised, positive definite.
+  const double to_user = unit.stiffness / unit.length / owned.box.prod();
+  const Matrix6d C = s.relaxed.solved * to_user;
+  diag.xi_norm *= unit.stiffness * unit.length;
+  if (!C.allFinite())
+    throw Shared<InvalidInput>(
+        "the stiffness C overflows double precision in the network's units (stiffness scale " +
+        general(unit.stiffness) + ", length scale " + general(unit.length) + "): choose units nearer 1");
+  diag.asymmetry = (C - C.transpose()).cwiseAbs().maxCoeff();
+  result.C = 0.5 * (C + C.transpose());
+  result.complete = true;
+  result.paper = paper_constants(result.C);
+  diag.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<Matrix6d>(result.C).eigenvalues()(0);
+  if (!(diag.min_eigenvalue_C > 0))
+    throw Shared<UnstableLattice>("the stiffness C is not positive definite (smallest eigenvalue " +
+                                  general(diag.min_eigenvalue_C) + "): the lattice is mechanically unstable");
+  time.total = seconds_since(start);
+
+  // Rank 0's result on every rank (the reductions already agree; the timings differ).
+  ByteWriter out;
+  put(out, result);
+  const std::string shared = broadcast_from_root(out.bytes());
+  ByteReader in(shared);
+  get(in, result);
+  return result;
+}
+
+}  // namespace
+
+}  // namespace qrl::internal
+
+// The module's entry points, found by name (dlsym) by stiffness/distributed_stiffness.cpp, built
+// from the same sources: the C++ types and exceptions pass between the two as within one program.
+extern "C" __attribute__((visibility("default"))) void qrl_petsc_static_stiffness(
+    const qrl::QrlParameters* lattice, int realization, const qrl::StaticOptions* options,
+    qrl::internal::SpringCounts* springs, qrl::StiffnessResult* result) {
+  *result = qrl::internal::solve_across_ranks(*lattice, realization, *options, springs);
+}
+
+// Ends PETSc (PetscFinalize, which ends MPI too where PETSc started it) if it was started.
+extern "C" __attribute__((visibility("default"))) void qrl_petsc_finalize() {
+  PetscBool started = PETSC_FALSE, finished = PETSC_FALSE;
+  PetscInitialized(&started);
+  PetscFinalized(&finished);
+  if (started && !finished) PetscFinalize();
+}
