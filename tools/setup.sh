@@ -9,8 +9,9 @@ if [ -z "${QRL_SKIP_APT:-}" ]; then
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -qq
   # openmpi and PETSc are optional (issue 17: studies over MPI ranks, --solver petsc); installed
-  # here so that CI builds and tests them. libopenblas-dev matters: CHOLMOD's supernodal factorisation runs its dense kernels through BLAS,
-  # and Debian's default libblas is the slow reference implementation.
+  # here so that CI builds and tests them. libopenblas-dev matters: CHOLMOD's supernodal
+  # factorisation runs its dense kernels through BLAS, and Debian's default libblas is the slow
+  # reference implementation.
   $SUDO apt-get install -y -qq --no-install-recommends \
     build-essential cmake libeigen3-dev libsuitesparse-dev libceres-dev libfmt-dev libgtest-dev \
     libcli11-dev nlohmann-json3-dev libopenblas-dev gnuplot-nox \

@@ -5,11 +5,11 @@
 
 #include <cstdio>
 #include <cstring>
-#include <initializer_list>
-#include <string>
 #include <exception>
+#include <initializer_list>
 #include <iostream>
 #include <new>
+#include <string>
 
 #include "app/atomic_file.hpp"
 #include "app/resources.hpp"

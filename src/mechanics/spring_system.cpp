@@ -50,15 +50,10 @@ SpringSystem make_spring_system(const Network& network) {
   return system;
 }
 
-namespace {
-
-// The power of two at or below |x| (1 for 0 or non-finite x).
 double power_of_two(double x) {
   if (!(std::isfinite(x) && x != 0.0)) return 1.0;
   return std::ldexp(1.0, std::ilogb(x));
 }
-
-}  // namespace
 
 UnitScale natural_units(const SpringSystem& system) {
   UnitScale unit;

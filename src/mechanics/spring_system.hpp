@@ -61,6 +61,9 @@ struct UnitScale {
   double stiffness = 1.0;  // energy per length², as a bond's k
 };
 UnitScale natural_units(const SpringSystem& system);
+// The power of two at or below |x| (1 for 0 or non-finite x): the units' rounding, which keeps the
+// change of units exact.
+double power_of_two(double x);
 // Expresses the system in `unit`: lengths / unit.length, bond k / unit.stiffness, angle k /
 // (unit.stiffness·unit.length²).
 void rescale(SpringSystem& system, const UnitScale& unit);

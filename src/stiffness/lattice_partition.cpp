@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -12,7 +13,6 @@
 namespace qrl::internal {
 
 namespace {
-
 
 // The slab of the site at x along the first axis: [r·L/P, (r + 1)·L/P).
 int slab_of(double x, double side, int ranks) {

@@ -1,12 +1,10 @@
 // C = (B − ΞᵀH⁻¹Ξ)/V at the stress-free reference (conventions §4), with the stages timed separately
 // and everything a case does not need left out.
-#include <Eigen/Eigenvalues>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <functional>
 #include <chrono>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -25,6 +23,7 @@
 #include "qrl/stiffness.hpp"
 #include "linalg/block_cg.hpp"
 #include "linalg/cholmod_factor.hpp"
+#include "stiffness/static_evidence.hpp"
 
 namespace qrl {
 
@@ -37,11 +36,7 @@ using internal::SpringSystem;
 // %g: a tiny value stays visible (std::to_string would print -0.000000).
 std::string general(double v) { return internal::significant(v); }
 
-
-// Below this relative size of the non-affine forces the lattice needs no relaxation: on a lattice
-// whose every site is an inversion centre Ξ is exactly zero and only round-off (~1e-16 of the
-// scale) remains; the relaxation term is then O(ρ²) of the Born term, far below double precision.
-constexpr double kNoRelaxation = 1e-10;
+using internal::kNoRelaxation;
 
 // A spring is strong when its Hessian weight exceeds this many times the median. Below it plain
 // two-level CG converges to the promise (measured: every 10th bond ×100, N = 8: 443 iterations,
@@ -90,10 +85,6 @@ std::unique_ptr<internal::Preconditioner> make_preconditioner(const Network& net
 
 using StrainDirections = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
-// Round-off in C beyond this relative size (springs whose contributions cancel) is refused: C would
-// have fewer than eight good digits.
-constexpr double kMaxRounding = 1e-8;
-
 StrainDirections strain_directions(Components components) {
   if (components == Components::all) return Matrix6d::Identity();
   StrainDirections S = StrainDirections::Zero(6, 3);
@@ -103,32 +94,11 @@ StrainDirections strain_directions(Components components) {
   return S;
 }
 
-// V·C from the products of the solved strains; for cubic only C_11 = s_0ᵀC s_0 and C_66 = s_2ᵀC s_2
-// are entries of it (the others NaN: not measured).
-Matrix6d stiffness_from_directions(Components components, const internal::RelaxedStiffness& r) {
-  if (components == Components::all) return r.solved;
-  Matrix6d C = Matrix6d::Constant(std::numeric_limits<double>::quiet_NaN());
-  C(0, 0) = r.solved(0, 0);
-  C(5, 5) = r.solved(2, 2);
-  return C;
-}
-
-// V·(C11, C12, C44) of the paper; for cubic solved(0, 1) = s_0ᵀC s_1 = C_21 + C_31.
-PaperConstants paper_from_directions(Components components, const internal::RelaxedStiffness& r) {
-  if (components == Components::all) return paper_constants(0.5 * (r.solved + r.solved.transpose()));
-  return {r.solved(0, 0), 0.5 * r.solved(0, 1), r.solved(2, 2)};
-}
-
-// A fixed pseudo-random vector (the same on every run and thread count), entries in [−½, ½).
+// The probe column (internal::ProbeSequence: the same on every run, thread and rank count).
 internal::MultiVector pseudo_random_column(Eigen::Index rows) {
   internal::MultiVector v(rows, 1);
-  std::uint64_t state = 0x9E3779B97F4A7C15ull;  // xorshift64
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    state ^= state << 13;
-    state ^= state >> 7;
-    state ^= state << 17;
-    v(i, 0) = static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5;
-  }
+  internal::ProbeSequence sequence;
+  for (Eigen::Index i = 0; i < rows; ++i) v(i, 0) = sequence.next();
   return v;
 }
 
@@ -194,27 +164,10 @@ LinearResponse linear_response(const SpringSystem& system, Components components
 }
 
 // The solve's state, carried from step to step; without relaxation only `relaxed` is set.
-struct Relaxation {
-  Relaxation(Eigen::Index m, double promise)
-      : solver_error(Eigen::VectorXd::Zero(m)), promise(promise), promise_met(promise) {}
-
-  internal::RelaxedStiffness relaxed;
-  Eigen::VectorXd solver_error;  // estimated ‖e_c‖²_H per column
-  double promise;
-  double promise_met;            // the promise, raised to what double precision allows
-  internal::MultiVector U, HU;   // the relaxed displacements and H·U
-  std::string shortfall;         // why CG's answer was not good enough, when `auto` falls back
-
-  double relative_error() const {
-    const double c_scale = relaxed.solved.diagonal().cwiseAbs().maxCoeff();
-    return c_scale > 0 ? solver_error.maxCoeff() / c_scale : std::numeric_limits<double>::infinity();
-  }
-  // The promise, or ten times the round-off of C itself where a tolerance asks for more than
-  // double precision can give.
-  double achievable() const {
-    const double c_scale = relaxed.solved.diagonal().cwiseAbs().maxCoeff();
-    return std::max(promise, c_scale > 0 ? 10.0 * relaxed.rounding.maxCoeff() / c_scale : 0.0);
-  }
+struct Relaxation : internal::RelaxationEvidence {
+  using RelaxationEvidence::RelaxationEvidence;
+  internal::MultiVector U, HU;  // the relaxed displacements and H·U
+  std::string shortfall;        // why CG's answer was not good enough, when `auto` falls back
 };
 
 // No relaxation needed: C is the Born term.
@@ -448,75 +401,6 @@ void solve_by_cholmod(const Problem& p, StiffnessDiagnostics& diag, StiffnessTim
                         ")");
 }
 
-// The relative error estimate of C (solver, assembly under contrast, round-off); refused where
-// the springs' contrast leaves less than the promise.
-void estimate_error(const SpringSystem& system, const Relaxation& s, double c_scale,
-                    StiffnessDiagnostics& diag) {
-  diag.solver_error = c_scale > 0 ? s.solver_error.maxCoeff() / c_scale : 0.0;
-  if (diag.relaxed) {
-    // The rounding of H's assembly under contrast, ≈ ε·contrast of the soft springs beside a stiff
-    // one; the energy form of C turns it into a relative error ≈ (ε·contrast)² (C is stationary in U).
-    const double assembly = 4.0 * std::numeric_limits<double>::epsilon() * internal::stiffness_contrast(system);
-    diag.solver_error += assembly * assembly;
-    if (!(diag.solver_error <= s.promise_met))
-      throw SolverFailure("the stiffness contrast of the springs (largest/median " +
-                          general(internal::stiffness_contrast(system)) + ") limits C in double precision to a relative "
-                          "accuracy of about " + general(diag.solver_error) + ", above the promised " +
-                          general(s.promise_met));
-  }
-  diag.rounding_error = c_scale > 0 ? s.relaxed.rounding.maxCoeff() / c_scale : 0.0;
-  diag.error_estimate = diag.solver_error + diag.rounding_error;
-}
-
-// The symmetrised C (when complete) and the smallest eigenvalue that shows it positive definite:
-// of C itself when complete; else of SᵀCS on the solved strains, which a positive definite C
-// implies (a necessary condition only).
-double symmetrise(const Matrix6d& C, const internal::RelaxedStiffness& relaxed, double to_user,
-                  StiffnessResult& result) {
-  StiffnessDiagnostics& diag = result.diagnostics;
-  if (result.complete) {
-    diag.asymmetry = (C - C.transpose()).cwiseAbs().maxCoeff();
-    result.C = 0.5 * (C + C.transpose());
-    return diag.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<Matrix6d>(result.C).eigenvalues()(0);
-  }
-  diag.asymmetry = (relaxed.solved - relaxed.solved.transpose()).cwiseAbs().maxCoeff() * to_user;
-  result.C = C;
-  diag.min_eigenvalue_C = std::numeric_limits<double>::quiet_NaN();
-  const Eigen::MatrixXd solved = 0.5 * (relaxed.solved + relaxed.solved.transpose()) * to_user;
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(solved).eigenvalues()(0);
-}
-
-// C in the network's units with its diagnostics: the error estimate, the refusals of what double
-// precision cannot give, the paper's constants and positive definiteness.
-void stiffness_with_diagnostics(const SpringSystem& system, const internal::UnitScale& unit,
-                                Components components, const Relaxation& s, StiffnessResult& result) {
-  StiffnessDiagnostics& diag = result.diagnostics;
-  const auto t = Clock::now();
-  // Back to the network's units: C scales as stiffness/length (powers of two: exact).
-  const double volume = system.box.prod();
-  const double to_user = unit.stiffness / unit.length / volume;
-  const internal::RelaxedStiffness& relaxed = s.relaxed;
-  const Matrix6d C = stiffness_from_directions(components, relaxed) * to_user;
-  estimate_error(system, s, relaxed.solved.diagonal().cwiseAbs().maxCoeff(), diag);
-  diag.xi_norm *= unit.stiffness * unit.length;
-  if (!(relaxed.solved * to_user).allFinite())
-    throw InvalidInput("the stiffness C overflows double precision in the network's units (stiffness "
-                       "scale " + general(unit.stiffness) + ", length scale " + general(unit.length) +
-                       "): choose units nearer 1");
-  if (!(diag.rounding_error <= kMaxRounding))
-    throw SolverFailure("round-off limits C to a relative accuracy of " + general(diag.rounding_error) +
-                        " (above " + general(kMaxRounding) + "): the springs' contributions cancel");
-  result.complete = components == Components::all;
-  const PaperConstants paper = paper_from_directions(components, relaxed);
-  result.paper = {paper.C11 * to_user, paper.C12 * to_user, paper.C44 * to_user};
-  const double min_eigenvalue = symmetrise(C, relaxed, to_user, result);
-  result.timings.born += seconds_since(t);
-  if (!(min_eigenvalue > 0))
-    throw UnstableLattice(std::string("the stiffness C is not positive definite (smallest eigenvalue ") +
-                          (result.complete ? "" : "on the solved strains e11, e22+e33, e12 ") +
-                          general(min_eigenvalue) + "): the lattice is mechanically unstable");
-}
-
 }  // namespace
 
 // The method: the linear response (H, Ξ, B) at the stress-free reference, the relaxation solve
@@ -563,7 +447,9 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
     diag.residual = (relaxation.HU - response.xi).norm() / diag.xi_norm;
     relaxation.promise_met = relaxation.achievable();
   }
-  stiffness_with_diagnostics(system, natural.unit, options.components, relaxation, result);
+  const internal::StiffnessContrast contrast{diag.relaxed ? internal::stiffness_contrast(system) : 0.0};
+  internal::stiffness_with_diagnostics(contrast, natural.unit, system.box.prod(), options.components, relaxation,
+                                       result);
   time.total = seconds_since(start);
   return result;
 }

@@ -20,7 +20,6 @@ namespace {
 using internal::Clock;
 using internal::seconds_since;
 
-
 RealizationResult solve_one(const Network& network, const StaticOptions& options) {
   RealizationResult r;
   r.particles = network.particle_count();
@@ -89,8 +88,16 @@ EnsembleResult run_single(const Network& network, const StaticOptions& options) 
 
 namespace {
 
+// The progress line of a realization done (`done` of `total`, counted in the order they end).
+std::string realization_done(int r, int done, const EnsembleOptions& options, const Moduli& m,
+                             const std::string& where) {
+  return "realization " + std::to_string(r) + " done (" + std::to_string(done) + "/" +
+         std::to_string(options.realizations) + where + "): eta " + std::to_string(m.eta) + ", nu " +
+         std::to_string(m.nu);
+}
+
 // --solver petsc: the realizations one after another, each lattice across all the ranks.
-void run_distributed(const EnsembleOptions& options, EnsembleResult& result) {
+void run_across_ranks(const EnsembleOptions& options, EnsembleResult& result) {
   limit_solver_threads(options.threads > 0 ? options.threads : internal::cores_per_rank());
   const int cells = options.lattice.cells;
   for (int r = 0; r < options.realizations; ++r) {
@@ -106,29 +113,14 @@ void run_distributed(const EnsembleOptions& options, EnsembleResult& result) {
     one.bonds = springs.bonds, one.angles = springs.angles;
     one.moduli = analyze(one.stiffness);
     if (options.progress)
-      options.progress("realization " + std::to_string(r) + " done (" + std::to_string(r + 1) + "/" +
-                       std::to_string(options.realizations) + ", across " +
-                       std::to_string(internal::rank_count()) + " ranks): eta " + std::to_string(one.moduli.eta) +
-                       ", nu " + std::to_string(one.moduli.nu));
+      options.progress(realization_done(r, r + 1, options, one.moduli,
+                                        ", across " + std::to_string(internal::rank_count()) + " ranks"));
   }
 }
 
-}  // namespace
-
-EnsembleResult run_ensemble(const EnsembleOptions& options) {
-  const auto start = Clock::now();
-  validate(options.lattice);
-  if (options.realizations < 1)
-    throw InvalidInput("realizations = " + std::to_string(options.realizations) +
-                       " is out of range: allowed is an integer >= 1");
-  EnsembleResult result;
-  result.realizations.resize(static_cast<size_t>(options.realizations));
-  if (options.solver.solver == LinearSolver::petsc) {
-    run_distributed(options, result);
-    summarize(result);
-    result.wall_seconds = seconds_since(start);
-    return result;
-  }
+// Every other solver: each realization whole on one worker thread, the realizations spread over
+// the threads and the MPI ranks.
+void run_spread(const EnsembleOptions& options, EnsembleResult& result) {
   std::mutex progress_mutex;
   int done = 0;
   auto pack = [&](int r, internal::ByteWriter& out) { internal::put(out, result.realizations[static_cast<size_t>(r)]); };
@@ -148,15 +140,27 @@ EnsembleResult run_ensemble(const EnsembleOptions& options) {
     if (options.progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
       ++done;
-      const auto& m = result.realizations[static_cast<size_t>(r)].moduli;
-      options.progress("realization " + std::to_string(r) + " done (" + std::to_string(done) + "/" +
-                       std::to_string(options.realizations) + "): eta " + std::to_string(m.eta) +
-                       ", nu " + std::to_string(m.nu));
+      options.progress(realization_done(r, done, options, result.realizations[static_cast<size_t>(r)].moduli, ""));
     }
   }, pack, unpack);
   for (int r = 0; r < options.realizations; ++r)
     if (errors[static_cast<size_t>(r)]) rethrow_for(r, errors[static_cast<size_t>(r)]);
+}
 
+}  // namespace
+
+EnsembleResult run_ensemble(const EnsembleOptions& options) {
+  const auto start = Clock::now();
+  validate(options.lattice);
+  if (options.realizations < 1)
+    throw InvalidInput("realizations = " + std::to_string(options.realizations) +
+                       " is out of range: allowed is an integer >= 1");
+  EnsembleResult result;
+  result.realizations.resize(static_cast<size_t>(options.realizations));
+  if (options.solver.solver == LinearSolver::petsc)
+    run_across_ranks(options, result);
+  else
+    run_spread(options, result);
   summarize(result);
   result.wall_seconds = seconds_since(start);
   return result;

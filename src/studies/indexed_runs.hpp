@@ -51,38 +51,44 @@ std::vector<std::exception_ptr> run_indexed(int count, int threads, Work work) {
 
 // An index's failure as bytes (its kind and message) and back, as the same kind of qrl error marked
 // Shared (linalg/ranks.hpp): after the gather every rank holds it and throws it alike.
+enum class FailureKind : int { invalid_input = 1, unstable_lattice, solver_failure, interrupted, out_of_memory, other };
+
 inline void put_failure(ByteWriter& out, const std::exception_ptr& error) {
-  enum Kind : int { invalid = 1, unstable, solver, interrupted, memory, other };
+  const auto put = [&out](FailureKind kind, const char* message) {
+    out.put(kind);
+    out.put(std::string(message));
+  };
   try {
     std::rethrow_exception(error);
   } catch (const InvalidInput& e) {
-    out.put(int{invalid}), out.put(std::string(e.what()));
+    put(FailureKind::invalid_input, e.what());
   } catch (const UnstableLattice& e) {
-    out.put(int{unstable}), out.put(std::string(e.what()));
+    put(FailureKind::unstable_lattice, e.what());
   } catch (const SolverFailure& e) {
-    out.put(int{solver}), out.put(std::string(e.what()));
+    put(FailureKind::solver_failure, e.what());
   } catch (const Interrupted& e) {
-    out.put(int{interrupted}), out.put(std::string(e.what()));
+    put(FailureKind::interrupted, e.what());
   } catch (const std::bad_alloc& e) {
-    out.put(int{memory}), out.put(std::string(e.what()));
+    put(FailureKind::out_of_memory, e.what());
   } catch (const std::exception& e) {
-    out.put(int{other}), out.put(std::string(e.what()));
+    put(FailureKind::other, e.what());
   }
 }
 
 inline std::exception_ptr get_failure(ByteReader& in) {
-  int kind = 0;
+  FailureKind kind = FailureKind::other;
   std::string message;
   in.get(kind);
   in.get(message);
   switch (kind) {
-    case 1: return std::make_exception_ptr(Shared<InvalidInput>(message));
-    case 2: return std::make_exception_ptr(Shared<UnstableLattice>(message));
-    case 3: return std::make_exception_ptr(Shared<SolverFailure>(message));
-    case 4: return std::make_exception_ptr(Shared<Interrupted>(message));
-    case 5: return std::make_exception_ptr(Shared<OutOfMemory>(message));
-    default: return std::make_exception_ptr(Shared<Error>(message));
+    case FailureKind::invalid_input: return std::make_exception_ptr(Shared<InvalidInput>(message));
+    case FailureKind::unstable_lattice: return std::make_exception_ptr(Shared<UnstableLattice>(message));
+    case FailureKind::solver_failure: return std::make_exception_ptr(Shared<SolverFailure>(message));
+    case FailureKind::interrupted: return std::make_exception_ptr(Shared<Interrupted>(message));
+    case FailureKind::out_of_memory: return std::make_exception_ptr(Shared<OutOfMemory>(message));
+    case FailureKind::other: break;
   }
+  return std::make_exception_ptr(Shared<Error>(message));
 }
 
 // run_indexed spread over the MPI ranks (linalg/ranks.hpp): rank r runs the indices k with

@@ -1,7 +1,8 @@
 #pragma once
 // The results that studies gather from MPI ranks (run_indexed_over_ranks), to bytes and back with
-// every bit kept (a StiffnessResult: stiffness/stiffness_bytes.hpp). A field added to one of these structs must be added here too: the tests that
-// compare a study's outputs on 1, 2 and 3 ranks (tests/studies/ranks_test.sh) catch one left out.
+// every bit kept (a StiffnessResult: stiffness/stiffness_bytes.hpp). A field added to one of these
+// structs must be added here too: tests/studies/result_bytes_test.cpp and the comparison of a
+// study's outputs on 1, 2 and 3 ranks (tests/studies/ranks_identical_test.py) catch one left out.
 #include "common/bytes.hpp"
 #include "stiffness/stiffness_bytes.hpp"
 #include "qrl/ensemble.hpp"

@@ -106,8 +106,8 @@ with tempfile.TemporaryDirectory() as top:
                 continue
             compare(name, serial, d, ranks, files)
 
-    # A study that fails: k_dev 0 with a cutoff below the nearest neighbours leaves every particle
-    # without springs (floppy): exit 3, on every rank, with the serial run's message.
+    # A study that fails: the cutoff 0.3 d, below the nearest neighbours even at k_dev 0.9, leaves
+    # the particles without springs (floppy): exit 3, on every rank, with the serial run's message.
     failing = [os.path.join(BUILD, "qrl-stiffness"), "--cells", "3", "--realizations", "4",
                "--kdev", "0.9", "--acut", "0.3", "--json", "out.json"]
     serial = os.path.join(top, "fail-serial")

@@ -6,10 +6,8 @@
 #include <mpi.h>
 #include <petscksp.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <limits>
 #include <string>
 #include <utility>
@@ -22,13 +20,12 @@
 #include "qrl/error.hpp"
 #include "stiffness/distributed_stiffness.hpp"
 #include "stiffness/lattice_partition.hpp"
+#include "stiffness/static_evidence.hpp"
 #include "stiffness/stiffness_bytes.hpp"
 
 namespace qrl::internal {
 
 namespace {
-
-std::string general(double v) { return significant(v); }
 
 // PETSc reports errors by code; each call's code becomes an exception naming the call. (Not marked
 // Shared: a call may fail on one rank only. Every refusal below that rests on values reduced over
@@ -40,6 +37,21 @@ void check(PetscErrorCode code, const char* call) {
   throw SolverFailure(std::string("PETSc: ") + call + " failed: " + (text ? text : "unknown error"));
 }
 #define QRL_PETSC(call) check((call), #call)
+
+// Runs f, whose refusals every rank reaches together (they rest on the same input or on values
+// reduced over the ranks; no PETSc call inside), and throws them marked Shared.
+template <class F>
+void on_every_rank(F&& f) {
+  try {
+    f();
+  } catch (const InvalidInput& e) {
+    throw Shared<InvalidInput>(e.what());
+  } catch (const UnstableLattice& e) {
+    throw Shared<UnstableLattice>(e.what());
+  } catch (const SolverFailure& e) {
+    throw Shared<SolverFailure>(e.what());
+  }
+}
 
 // A PETSc object destroyed with its owner.
 template <class T, PetscErrorCode (*destroy)(T*)>
@@ -84,10 +96,6 @@ double max_over_ranks(double value) {
   return out;
 }
 double min_over_ranks(double value) { return -max_over_ranks(-value); }
-
-double power_of_two(double x) {
-  return (std::isfinite(x) && x != 0.0) ? std::ldexp(1.0, std::ilogb(x)) : 1.0;
-}
 
 // natural_units of the whole network from the ranks' owned springs: the mean bond length and the
 // largest stiffness, as powers of two (so that C is the serial one scaled exactly).
@@ -192,15 +200,11 @@ void assemble_hessian(const RankRegion& region, const SpringSystem& owned, const
 void fill_probe(const RankRegion& region, const Numbering& rows, double scale, Vec probe) {
   PetscScalar* v = nullptr;
   QRL_PETSC(VecGetArray(probe, &v));
-  std::uint64_t state = 0x9E3779B97F4A7C15ull;  // xorshift64
+  ProbeSequence sequence;
   for (long s = 1; s < region.sites; ++s)
     for (int c = 0; c < 3; ++c) {
-      state ^= state << 13;
-      state ^= state >> 7;
-      state ^= state << 17;
-      if (region.owner[size_t(s)] == region.rank)
-        v[3 * (rows.block_of[size_t(s)] - rows.first) + c] =
-            (static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5) * scale;
+      const double value = sequence.next();
+      if (region.owner[size_t(s)] == region.rank) v[3 * (rows.block_of[size_t(s)] - rows.first) + c] = value * scale;
     }
   QRL_PETSC(VecRestoreArray(probe, &v));
 }
@@ -270,24 +274,12 @@ RelaxedStiffness distributed_relaxed_stiffness(const SpringSystem& owned, HaloGa
   return r;
 }
 
-// Below this relative size of the non-affine forces the lattice needs no relaxation (the serial
-// path's threshold: an inversion-symmetric lattice has Ξ = round-off).
-constexpr double kNoRelaxation = 1e-10;
-// Round-off in C beyond this relative size is refused, as in the serial path.
-constexpr double kMaxRounding = 1e-8;
-
 // The solve of H U = Ξ (six columns) by CG with GAMG, in up to three rounds of tolerances ten times
-// tighter while the estimated error of C exceeds the promise, as the serial CG; returns the
-// relaxed stiffness and sets the diagnostics and per-column ‖e_c‖²_H estimates.
-struct Solve {
-  RelaxedStiffness relaxed;
-  Eigen::Matrix<double, 6, 1> solver_error = Eigen::Matrix<double, 6, 1>::Zero();
-  double achievable = 0;  // the promise, raised to 10× C's round-off where double gives no more
-};
-
-Solve solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const Numbering& rows, Mat H, Vec* xi,
-                     double scale, bool negative, const StaticOptions& options, StiffnessDiagnostics& diag,
-                     StiffnessTimings& time) {
+// tighter while the estimated error of C exceeds the promise, as the serial CG; sets s.relaxed, the
+// per-column ‖e_c‖²_H estimates and the promise met, and the diagnostics.
+void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const Numbering& rows, Mat H, Vec* xi,
+                    double scale, bool negative, const StaticOptions& options, StiffnessDiagnostics& diag,
+                    StiffnessTimings& time, RelaxationEvidence& s) {
   auto t = Clock::now();
   OwnedKsp ksp;
   QRL_PETSC(KSPCreate(PETSC_COMM_WORLD, ksp.out()));
@@ -343,7 +335,7 @@ Solve solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const 
           KSPConvergedReasons[reason] + "): the lattice is mechanically unstable");
     if (reason < 0)
       throw Shared<SolverFailure>("--solver petsc: conjugate gradients did not reach the tolerance " +
-                                  general(tolerance) + " (" + KSPConvergedReasons[reason] + " after " +
+                                  significant(tolerance) + " (" + KSPConvergedReasons[reason] + " after " +
                                   std::to_string(iterations) + " iterations; --cg-max-iterations is " +
                                   std::to_string(options.cg_max_iterations) + ", allowed is >= 1)");
     if (iterations > 0) {
@@ -360,8 +352,6 @@ Solve solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const 
   fill_probe(region, rows, std::sqrt(xi_squared / 6.0), probe);
   run(probe, probe_solution, options.cg_tolerance, false);
 
-  Solve s;
-  const double promise = promised_relative_error(options);
   double tolerance = options.cg_tolerance;
   constexpr int kRounds = 3;
   for (int round = 0; round < kRounds; ++round) {
@@ -383,22 +373,19 @@ Solve solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const 
     }
     diag.residual = std::sqrt(residual_squared / xi_squared);
     s.relaxed = distributed_relaxed_stiffness(owned, halo, U);
-    const double c_scale = s.relaxed.solved.diagonal().cwiseAbs().maxCoeff();
-    const double estimate =
-        c_scale > 0 ? s.solver_error.maxCoeff() / c_scale : std::numeric_limits<double>::infinity();
-    s.achievable = std::max(promise, c_scale > 0 ? 10.0 * s.relaxed.rounding.maxCoeff() / c_scale : 0.0);
-    if (estimate <= s.achievable) break;
+    const double estimate = s.relative_error();
+    s.promise_met = s.achievable();
+    if (estimate <= s.promise_met) break;
     if (round + 1 == kRounds)
       throw Shared<SolverFailure>(
-          "--solver petsc: the estimated relative error of C from conjugate gradients, " + general(estimate) +
-          ", is above the promised " + general(s.achievable) + " (--cg-tol " + general(options.cg_tolerance) +
+          "--solver petsc: the estimated relative error of C from conjugate gradients, " + significant(estimate) +
+          ", is above the promised " + significant(s.promise_met) + " (--cg-tol " + significant(options.cg_tolerance) +
           ", allowed is 0 < cg-tol < 1)");
     tolerance *= 0.1;
   }
   diag.rcond = std::numeric_limits<double>::quiet_NaN();
   diag.stability = negative ? "cg-curvature" : "construction";
   time.solve = seconds_since(t);
-  return s;
 }
 
 StiffnessResult solve_across_ranks(const QrlParameters& lattice, int realization,
@@ -409,11 +396,7 @@ StiffnessResult solve_across_ranks(const QrlParameters& lattice, int realization
   if (options.components != Components::all)
     throw Shared<InvalidInput>(std::string("--components ") + to_string(options.components) +
                                " is not supported with --solver petsc: allowed is --components all");
-  try {
-    validate(lattice);
-  } catch (const InvalidInput& e) {
-    throw Shared<InvalidInput>(e.what());
-  }
+  on_every_rank([&] { validate(lattice); });
   start_petsc();
   StiffnessResult result;
   StiffnessDiagnostics& diag = result.diagnostics;
@@ -484,11 +467,10 @@ StiffnessResult solve_across_ranks(const QrlParameters& lattice, int realization
   const bool negative = max_over_ranks(has_negative_stiffness(owned) ? 1.0 : 0.0) > 0;
   time.born = seconds_since(t);
 
-  Solve s;
-  constexpr double eps = std::numeric_limits<double>::epsilon();
+  RelaxationEvidence s(6, promised_relative_error(options));
   if (scale > 0 && diag.xi_norm > kNoRelaxation * scale) {
     diag.solver = "petsc";
-    s = solve_by_petsc(region, owned, rows, H, xi, scale, negative, options, diag, time);
+    solve_by_petsc(region, owned, rows, H, xi, scale, negative, options, diag, time, s);
   } else {
     if (negative)
       throw Shared<InvalidInput>(
@@ -499,48 +481,14 @@ StiffnessResult solve_across_ranks(const QrlParameters& lattice, int realization
     diag.stability = "construction";
     s.relaxed.solved = born;
     s.relaxed.mixed = born;
-    s.relaxed.rounding = 4.0 * eps * born.diagonal().cwiseAbs();
-    s.achievable = promised_relative_error(options);
+    s.relaxed.rounding = 4.0 * std::numeric_limits<double>::epsilon() * born.diagonal().cwiseAbs();
   }
-
-  // The error estimate, as the serial path's: the solve's ‖e‖²_H per column and the rounding of H's
-  // assembly under contrast, (4ε·contrast)² relative (C is stationary in U), and the spring sum's
-  // round-off.
-  const double c_scale = s.relaxed.solved.diagonal().cwiseAbs().maxCoeff();
-  diag.solver_error = c_scale > 0 ? s.solver_error.maxCoeff() / c_scale : 0.0;
-  if (diag.relaxed) {
-    const double contrast = global_contrast_bound(owned);
-    const double assembly = 4.0 * eps * contrast;
-    diag.solver_error += assembly * assembly;
-    if (!(diag.solver_error <= s.achievable))
-      throw Shared<SolverFailure>(
-          "the stiffness contrast of the springs (largest/median at most " + general(contrast) +
-          ") limits C in double precision to a relative accuracy of about " + general(diag.solver_error) +
-          ", above the promised " + general(s.achievable));
-  }
-  diag.rounding_error = c_scale > 0 ? s.relaxed.rounding.maxCoeff() / c_scale : 0.0;
-  diag.error_estimate = diag.solver_error + diag.rounding_error;
-  if (!(diag.rounding_error <= kMaxRounding))
-    throw Shared<SolverFailure>("round-off limits C to a relative accuracy of " +
-                                general(diag.rounding_error) + " (above " + general(kMaxRounding) +
-                                "): the springs' contributions cancel");
-
-  // Back to the network's units (powers of two: exact), symmetrised, positive definite.
-  const double to_user = unit.stiffness / unit.length / owned.box.prod();
-  const Matrix6d C = s.relaxed.solved * to_user;
-  diag.xi_norm *= unit.stiffness * unit.length;
-  if (!C.allFinite())
-    throw Shared<InvalidInput>(
-        "the stiffness C overflows double precision in the network's units (stiffness scale " +
-        general(unit.stiffness) + ", length scale " + general(unit.length) + "): choose units nearer 1");
-  diag.asymmetry = (C - C.transpose()).cwiseAbs().maxCoeff();
-  result.C = 0.5 * (C + C.transpose());
-  result.complete = true;
-  result.paper = paper_constants(result.C);
-  diag.min_eigenvalue_C = Eigen::SelfAdjointEigenSolver<Matrix6d>(result.C).eigenvalues()(0);
-  if (!(diag.min_eigenvalue_C > 0))
-    throw Shared<UnstableLattice>("the stiffness C is not positive definite (smallest eigenvalue " +
-                                  general(diag.min_eigenvalue_C) + "): the lattice is mechanically unstable");
+  // The error estimate, C in the network's units and its refusals, as the serial path's, with an
+  // upper bound of the contrast (no rank has every spring's stiffness).
+  const StiffnessContrast contrast{diag.relaxed ? global_contrast_bound(owned) : 0.0, true};
+  on_every_rank([&] {
+    stiffness_with_diagnostics(contrast, unit, owned.box.prod(), Components::all, s, result);
+  });
   time.total = seconds_since(start);
 
   // Rank 0's result on every rank (the reductions already agree; the timings differ).
