@@ -48,14 +48,15 @@ std::vector<std::string> split_csv(const std::string& line) {
 }
 
 // One data row of write_convergence_csv (the reference column is not read: the setting says
-// which row is the reference).
-ConvergenceRow parse_row(const std::string& line) {
+// which row is the reference). Its texts are kept escaped: they are shown (messages, the plot).
+ConvergenceRow parse_row(const std::string& line, const std::string& where) {
   const std::vector<std::string> f = split_csv(line);
-  if (f.size() != 13) throw InvalidInput("--from-csv: expected 13 fields, not " + std::to_string(f.size()) + ": " + line);
+  if (f.size() != 13)
+    throw InvalidInput(where + ": expected 13 fields, not " + std::to_string(f.size()) + ": " + quoted_text(line));
   auto num = [](const std::string& t) { return t == "nan" ? kNaN : std::strtod(t.c_str(), nullptr); };
   ConvergenceRow r;
-  r.method = f[0];
-  r.setting = f[1];
+  r.method = escaped(f[0]);
+  r.setting = escaped(f[1]);
   r.wall = num(f[2]);
   r.err11 = num(f[3]);
   r.err12 = num(f[4]);
@@ -64,7 +65,7 @@ ConvergenceRow parse_row(const std::string& line) {
   r.cpu = num(f[7]);
   r.C = {num(f[8]), num(f[9]), num(f[10])};
   r.is_reference = r.setting.find("reference") != std::string::npos;
-  r.detail = f[12];
+  r.detail = escaped(f[12]);
   return r;
 }
 
@@ -166,15 +167,15 @@ ConvergenceTable read_convergence_csv(const std::string& path) {
   ConvergenceTable table;
   std::string line;
   bool header = false;
-  while (std::getline(in, line)) {
+  for (int line_number = 1; std::getline(in, line); ++line_number) {
     if (line.rfind("# qrl-convergence: ", 0) == 0 && table.title.empty()) {
-      table.title = line.substr(19);
+      table.title = escaped(line.substr(19));
     } else if (line.empty() || line[0] == '#') {
       continue;
     } else if (!header) {
       header = true;  // the column names
     } else {
-      table.rows.push_back(parse_row(line));
+      table.rows.push_back(parse_row(line, "--from-csv " + path + " line " + std::to_string(line_number)));
     }
   }
   if (table.rows.empty()) throw InvalidInput("--from-csv: no rows in " + path);

@@ -15,6 +15,7 @@
 
 #include "app/atomic_file.hpp"
 #include "app/child_process.hpp"
+#include "common/text.hpp"
 #include "linalg/ranks.hpp"
 #include "qrl/error.hpp"
 
@@ -133,7 +134,7 @@ void GnuplotFolder::render_png(const std::string& script, const std::string& out
   if (rc == 127) throw Error("cannot run gnuplot (is it installed and on PATH?)");
   std::error_code error;
   if (rc != 0 || !std::filesystem::exists(image, error) || std::filesystem::file_size(image, error) == 0)
-    throw Error("gnuplot failed (exit " + std::to_string(rc) + "): " + file_contents(log));
+    throw Error("gnuplot failed (exit " + std::to_string(rc) + "): " + escaped_lines(file_contents(log)));
   const std::string bytes = file_contents(image);
   write_file_atomically(output, [&](std::ostream& out) {
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));

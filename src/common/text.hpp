@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 namespace qrl::internal {
 
@@ -71,6 +72,47 @@ inline std::string csv_field(const std::string& s) {
   std::string out = "\"";
   for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
   return out + "\"";
+}
+
+// The text with every byte outside printable ASCII as \xNN, so that a message or a table never
+// sends raw bytes of a file (terminal controls such as ESC and BEL, invalid UTF-8) to the terminal:
+// every text read from a file passes here before it is shown.
+inline std::string escaped(std::string_view text) {
+  static const char* const hex = "0123456789abcdef";
+  std::string out;
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c < 0x7f) {
+      out.push_back(ch);
+    } else {
+      out += "\\x";
+      out.push_back(hex[c >> 4]);
+      out.push_back(hex[c & 0xf]);
+    }
+  }
+  return out;
+}
+
+// Text of a file as a message quotes it: escaped, in single quotes, shortened to its first
+// kMaxQuotedText bytes (and "...") so that a binary file or one enormous line does not flood the
+// terminal.
+constexpr std::size_t kMaxQuotedText = 40;
+inline std::string quoted_text(std::string_view text) {
+  if (text.size() <= kMaxQuotedText) return "'" + escaped(text) + "'";
+  return "'" + escaped(text.substr(0, kMaxQuotedText)) + "...'";
+}
+
+// A log of several lines (a child's stderr) as a message shows it: each line escaped, the line
+// breaks kept.
+inline std::string escaped_lines(std::string_view text) {
+  std::string out;
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    out += escaped(text.substr(start, end - start));
+    if (end < text.size()) out += '\n';
+    start = end + 1;
+  }
+  return out;
 }
 
 // The tail of every options struct's is_valid(why): true when `problem` is empty, else false with

@@ -75,7 +75,7 @@ double read_number(const std::string& text, const std::string& column, int line_
   const double v = std::strtod(text.c_str(), &end);
   if (end != text.c_str() + text.size())
     throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": column " + column +
-                       " = '" + text + "' is not a number");
+                       " = " + quoted_text(text) + " is not a number");
   return v;
 }
 
@@ -172,11 +172,12 @@ SweepResult read_sweep_csv(std::istream& in) {
     else if (status == "failed")
       p.status = PointStatus::failed;
     else
-      throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": status '" + status +
-                         "' is not stable, unstable or failed");
-    p.solver = text("solver");
-    p.stability = text("stability");
-    p.message = text("message");
+      throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": status " + quoted_text(status) +
+                         " is not stable, unstable or failed");
+    // Texts kept escaped: the summary prints them.
+    p.solver = escaped(text("solver"));
+    p.stability = escaped(text("stability"));
+    p.message = escaped(text("message"));
     auto stat = [&](Statistic& s, const std::string& name) {
       s.mean = num(name + "_mean");
       s.sem = num(name + "_sem");

@@ -29,8 +29,10 @@ void write_sweep_csv(std::ostream& out, const SweepResult& result);
 //   parameter,value,realization,particles,bonds,angles,C11,C12,C44,eta,nu,E,A_U,solver,stability
 void write_sweep_realizations_csv(std::ostream& out, const SweepResult& result);
 
-// Reads write_sweep_csv's output back (the per-realization data are not in it). Throws
-// qrl::InvalidInput naming the line for anything else.
+// Reads write_sweep_csv's output back (the per-realization data are not in it); solver,
+// stability and message come back escaped (common/text.hpp: the bytes outside printable ASCII
+// as \xNN), as every text of the file a message quotes. Throws qrl::InvalidInput naming the line
+// for anything else.
 SweepResult read_sweep_csv(std::istream& in);
 
 }  // namespace qrl::internal

@@ -35,6 +35,7 @@
 #include <system_error>
 #include <vector>
 
+#include "common/text.hpp"
 #include "network/network_source.hpp"
 #include "qrl/error.hpp"
 
@@ -49,8 +50,6 @@ constexpr long long kMaxCount = 1'000'000'000;
 constexpr double kPi = 3.14159265358979323846;
 // As in validate(): angles this close to 0 or π have a singular gradient.
 constexpr double kAngleMargin = 1e-6;
-// Longer tokens are shortened in messages so that a binary file does not flood the terminal.
-constexpr std::size_t kMaxQuotedToken = 40;
 // A record is ~80 characters at full precision; comments get fifty times that.
 constexpr std::size_t kMaxLineLength = 4096;
 
@@ -59,28 +58,8 @@ bool is_control(unsigned char c) {
   return (c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\v' && c != '\f') || c == 0x7f;
 }
 
-// The text with every byte outside printable ASCII as \xNN, so that a message never sends raw
-// bytes of a file (terminal controls, invalid UTF-8) to the terminal.
-std::string escaped(std::string_view text) {
-  static const char* const hex = "0123456789abcdef";
-  std::string out;
-  for (const char ch : text) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c >= 0x20 && c < 0x7f) {
-      out.push_back(ch);
-    } else {
-      out += "\\x";
-      out.push_back(hex[c >> 4]);
-      out.push_back(hex[c & 0xf]);
-    }
-  }
-  return out;
-}
-
-std::string quoted(std::string_view token) {
-  if (token.size() <= kMaxQuotedToken) return "'" + escaped(token) + "'";
-  return "'" + escaped(token.substr(0, kMaxQuotedToken)) + "...'";
-}
+using internal::escaped;
+using internal::quoted_text;
 
 // Shortest text that reads back to the same double, independent of the locale.
 std::string number(double value) {
@@ -168,7 +147,7 @@ class RecordReader {
     if (too_long || text.size() > kMaxLineLength) {
       ++line_number_;
       fail("expected a line of at most " + std::to_string(kMaxLineLength) + " characters",
-           "a longer one starting " + quoted(text));
+           "a longer one starting " + quoted_text(text));
     }
     line_.assign(text);
     return !in_.bad();
@@ -183,7 +162,7 @@ class RecordReader {
     if (words.empty() || words.front() != kFormatName) return;
     if (words.size() != 2 || words[1] != kFormatVersion) {
       fail("expected the header '# qrl-network v1' (the only version this reader knows)",
-           quoted(std::string_view(line_)));
+           quoted_text(std::string_view(line_)));
     }
   }
 
@@ -234,7 +213,7 @@ class NetworkParser {
     read_angles();
     if (reader_.next()) {
       reader_.fail("expected the end of the file after the angles section",
-                   quoted(reader_.tokens().front()));
+                   quoted_text(reader_.tokens().front()));
     }
     return std::move(network_);
   }
@@ -244,7 +223,7 @@ class NetworkParser {
   void expect_section(const char* keyword, const std::string& form) {
     if (!reader_.next()) reader_.fail("expected '" + form + "'", "the end of the file");
     const auto& tokens = reader_.tokens();
-    if (tokens.front() != keyword) reader_.fail("expected '" + form + "'", quoted(tokens.front()));
+    if (tokens.front() != keyword) reader_.fail("expected '" + form + "'", quoted_text(tokens.front()));
   }
 
   long long read_count(const char* keyword) {
@@ -258,7 +237,7 @@ class NetworkParser {
     if (!parse_integer(tokens[1], count) || count < 0 || count > kMaxCount) {
       reader_.fail("expected an integer count 0 <= count <= " + std::to_string(kMaxCount) +
                        " after '" + keyword + "'",
-                   quoted(tokens[1]));
+                   quoted_text(tokens[1]));
     }
     section_line_ = reader_.line_number();
     return count;
@@ -275,7 +254,7 @@ class NetworkParser {
     };
     if (!reader_.next()) too_few("the end of the file");
     const auto& tokens = reader_.tokens();
-    if (is_section_keyword(tokens.front())) too_few(quoted(tokens.front()));
+    if (is_section_keyword(tokens.front())) too_few(quoted_text(tokens.front()));
     if (tokens.size() != fields) {
       reader_.fail("expected " + std::to_string(fields) + " fields '" + form + "' for " + kind +
                        " " + std::to_string(index),
@@ -288,18 +267,18 @@ class NetworkParser {
     double value = 0.0;
     const auto result = std::from_chars(digits.data(), digits.data() + digits.size(), value);
     if (result.ec == std::errc::invalid_argument || result.ptr != digits.data() + digits.size()) {
-      reader_.fail("expected a number for " + field.text(), quoted(token));
+      reader_.fail("expected a number for " + field.text(), quoted_text(token));
     }
     if (result.ec != std::errc() || !std::isfinite(value)) {
       reader_.fail("expected a finite number within the range of double for " + field.text(),
-                   quoted(token));
+                   quoted_text(token));
     }
     return value;
   }
 
   double positive_number(std::string_view token, const Field& field) const {
     const double value = finite_number(token, field);
-    if (!(value > 0.0)) reader_.fail("expected " + field.text() + " > 0", quoted(token));
+    if (!(value > 0.0)) reader_.fail("expected " + field.text() + " > 0", quoted_text(token));
     return value;
   }
 
@@ -308,7 +287,7 @@ class NetworkParser {
     if (!parse_integer(token, index) || index < 0 || index >= network_.particle_count()) {
       reader_.fail("expected particle index " + field.text() + " to be an integer 0 <= " +
                        field.name + " < " + std::to_string(network_.particle_count()),
-                   quoted(token));
+                   quoted_text(token));
     }
     return static_cast<int>(index);
   }
@@ -394,7 +373,7 @@ class NetworkParser {
         reader_.fail("expected rest angle theta0 of angle " + std::to_string(a) +
                          " in radians with 1e-6 < theta0 < pi - 1e-6 (the gradient is singular "
                          "at 0 and pi)",
-                     quoted(tokens[3]));
+                     quoted_text(tokens[3]));
       }
       const double stiffness = finite_number(tokens[4], {"stiffness kphi", "angle", a});
       check_within_half_box(current_length(vertex, arm1), {"length of arm j", "angle", a});

@@ -51,6 +51,36 @@ TEST(ConvergenceTable, CsvReadsBackWhatItWrote) {
   EXPECT_EQ(table.rows[1].detail, failed.detail);
 }
 
+// Text of the file is never shown raw (issue 25, item 11): a line with ESC and BEL bytes is quoted
+// escaped (and shortened) in the refusal, and the texts kept for the plot are escaped.
+TEST(ConvergenceTable, FileTextIsEscaped) {
+  const std::string path = testing::TempDir() + "convergence_table_escape_" + std::to_string(getpid()) + ".csv";
+  const std::string header = "# qrl-convergence: N = 3\x1b[2J\n"
+                             "method,setting,wall_time_s,rel_err_C11,rel_err_C12,rel_err_C44,max_rel_err,"
+                             "cpu_time_s,C11,C12,C44,reference,detail\n";
+  const std::string row = "static-cg-\x1b]0;x\x07,reference,0.1,0,0,0,0,0.1,1,1,1,cg,done\x07\n";
+  auto read = [&](const std::string& text) {
+    {
+      std::ofstream out(path, std::ios::binary);
+      out << text;
+    }
+    return qrl::internal::read_convergence_csv(path);
+  };
+  const auto table = read(header + row);
+  EXPECT_EQ(table.title, "N = 3\\x1b[2J");
+  ASSERT_EQ(table.rows.size(), 1u);
+  EXPECT_EQ(table.rows[0].method, "static-cg-\\x1b]0;x\\x07");
+  EXPECT_EQ(table.rows[0].detail, "done\\x07");
+  std::string message;
+  try {
+    read(header + "\x1b[31mred\x07,1,2\n");
+  } catch (const qrl::InvalidInput& e) {
+    message = e.what();
+  }
+  std::remove(path.c_str());
+  EXPECT_EQ(message, "--from-csv " + path + " line 3: expected 13 fields, not 3: '\\x1b[31mred\\x07,1,2'");
+}
+
 TEST(ConvergenceTable, AMissingFileIsRefusedByName) {
   EXPECT_THROW(qrl::internal::read_convergence_csv("/nonexistent/convergence.csv"), qrl::InvalidInput);
 }

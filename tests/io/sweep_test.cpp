@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -123,6 +124,44 @@ TEST(Sweep, CsvColumnsCountsAndMonotoneOrder) {
     EXPECT_NEAR(back.points[i].eta.mean, result.points[i].eta.mean, 1e-9);
     EXPECT_NEAR(back.points[i].nu.sem, result.points[i].nu.sem, 1e-9 * (1 + result.points[i].nu.sem));
   }
+}
+
+// Text of the file is never shown raw (issue 25, item 11): the texts --replot prints come back
+// escaped, and a refusal quotes the field escaped. The first point of the paper's Fig. 3 sweep,
+// with ESC and BEL written into its fields.
+TEST(Sweep, TextReadBackIsEscaped) {
+  std::ifstream in(QRL_SOURCE_DIR "/data/fig3_eta_vs_kdev.csv");
+  std::string header, row;
+  ASSERT_TRUE(std::getline(in, header) && std::getline(in, row));
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string changed = row;
+    const size_t at = changed.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return header + "\n" + changed.replace(at, from.size(), to) + "\n";
+  };
+  auto read = [](const std::string& csv) {
+    std::istringstream text(csv);
+    return qrl::internal::read_sweep_csv(text);
+  };
+  auto refusal = [&](const std::string& csv) {
+    try {
+      read(csv);
+    } catch (const qrl::InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("no refusal");
+  };
+  const auto back = read(with(",none,construction,", ",none\x1b[2J,construction\x07,"));
+  ASSERT_EQ(back.points.size(), 1u);
+  EXPECT_EQ(back.points[0].solver, "none\\x1b[2J");
+  EXPECT_EQ(back.points[0].stability, "construction\\x07");
+  EXPECT_EQ(read(with(",\"\"", ",\"why\x1b]0;t\x07\"")).points[0].message, "why\\x1b]0;t\\x07");
+  EXPECT_EQ(refusal(with("kdev,0,20,0,", "kdev,0,20,0\x1b[5m,")),
+            "sweep CSV line 2: column kdev = '0\\x1b[5m' is not a number");
+  EXPECT_EQ(refusal(with(",stable,", ",\x07stable,")),
+            "sweep CSV line 2: status '\\x07stable' is not stable, unstable or failed");
+  EXPECT_EQ(refusal(with("kdev,0,20,", "\x1b[2Jkdev,0,20,")),
+            "parameter '\\x1b[2Jkdev' cannot be swept: allowed are kdev, cphi0, lmin, acut");
 }
 
 TEST(Sweep, DescendingLminWithAngleSprings) {
