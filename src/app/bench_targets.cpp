@@ -8,10 +8,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -34,21 +38,95 @@ std::vector<std::string> child_environment() {
   return env;
 }
 
-// What the JSON of the run says: the error estimate (qrl-stiffness) or the answer (qrl-calibrate).
-void read_json(const std::string& text, BenchTargetRow& row) {
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded()) {
-    row.failure = "its JSON output could not be read";
-    return;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A problem of a tool's JSON output, naming the file and the key: the row fails with it.
+struct JsonProblem : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A tool's JSON output as the rows read it. An earlier build's may lack a key or hold null there
+// (milestone 1 wrote no error estimate): such a value is missing, NaN, and the table shows "–";
+// anything else that is not what the row expects is a JsonProblem naming the file and the key.
+class ToolJson {
+ public:
+  ToolJson(const std::string& text, std::string file)
+      : root_(nlohmann::json::parse(text, nullptr, false)), file_(std::move(file)) {
+    if (root_.is_discarded()) throw JsonProblem(file_ + ": not valid JSON");
   }
-  if (j.contains("realizations") && j["realizations"].is_array())
-    for (const auto& r : j["realizations"])
-      row.error_estimate = std::max(row.error_estimate, r["diagnostics"]["error_estimate"].get<double>());
-  if (j.contains("calibration")) {
-    const auto& c = j["calibration"];
-    row.answer = "lmin " + shortest_text(j["lmin"].get<double>()) + ", cphi0 " +
-                 shortest_text(j["cphi0"].get<double>()) + ", nu " +
-                 fixed(c["achieved"]["nu"]["mean"].get<double>(), 5);
+
+  // The value at `pointer` (RFC 6901, as "/realizations/0/diagnostics/error_estimate"); nullptr
+  // when a key on the way is missing or its value null.
+  const nlohmann::json* find(const std::string& pointer) const {
+    const nlohmann::json* at = &root_;
+    for (std::size_t start = 1; start <= pointer.size();) {
+      const std::size_t end = std::min(pointer.find('/', start), pointer.size());
+      const std::string key = pointer.substr(start, end - start);
+      if (at->is_object()) {
+        const auto it = at->find(key);
+        if (it == at->end()) return nullptr;
+        at = &*it;
+      } else if (at->is_array() && !key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
+        const std::size_t index = std::stoul(key);
+        if (index >= at->size()) return nullptr;
+        at = &(*at)[index];
+      } else {
+        refuse(pointer.substr(0, start - 1), *at, "an object with the key " + key);
+      }
+      if (at->is_null()) return nullptr;
+      start = end + 1;
+    }
+    return at;
+  }
+
+  double number(const std::string& pointer) const {
+    const nlohmann::json* value = find(pointer);
+    if (value == nullptr) return kNaN;
+    if (!value->is_number()) refuse(pointer, *value, "a number");
+    return value->get<double>();
+  }
+
+  // The length of the array at `pointer`; 0 when it is missing or null.
+  std::size_t array_size(const std::string& pointer) const {
+    const nlohmann::json* value = find(pointer);
+    if (value == nullptr) return 0;
+    if (!value->is_array()) refuse(pointer, *value, "an array");
+    return value->size();
+  }
+
+ private:
+  [[noreturn]] void refuse(const std::string& pointer, const nlohmann::json& value, const std::string& expected) const {
+    throw JsonProblem(file_ + ": the key " + (pointer.empty() ? "/" : pointer) + " holds " + value.type_name() +
+                      ", expected " + expected);
+  }
+
+  nlohmann::json root_;
+  std::string file_;
+};
+
+// `text` (v's), or "–" when v is missing (NaN).
+std::string or_dash(double v, const std::string& text) { return std::isnan(v) ? std::string("–") : text; }
+
+// What the JSON of the run says: the error estimate (qrl-stiffness: the largest of the
+// realizations', missing when one of them lacks it) or the answer (qrl-calibrate).
+void read_json(const std::string& text, const std::string& file, BenchTargetRow& row) {
+  try {
+    const ToolJson j(text, file);
+    if (row.target.tool == "qrl-calibrate") {
+      const double lmin = j.number("/lmin"), cphi0 = j.number("/cphi0"), nu = j.number("/calibration/achieved/nu/mean");
+      row.answer = "lmin " + or_dash(lmin, shortest_text(lmin)) + ", cphi0 " + or_dash(cphi0, shortest_text(cphi0)) +
+                   ", nu " + or_dash(nu, fixed(nu, 5));
+      return;
+    }
+    const std::size_t realizations = j.array_size("/realizations");
+    double largest = realizations == 0 ? kNaN : 0.0;
+    for (std::size_t r = 0; r < realizations; ++r) {
+      const double estimate = j.number("/realizations/" + std::to_string(r) + "/diagnostics/error_estimate");
+      largest = std::isnan(largest) || std::isnan(estimate) ? kNaN : std::max(largest, estimate);
+    }
+    row.error_estimate = largest;
+  } catch (const JsonProblem& e) {
+    row.failure = e.what();
   }
 }
 
@@ -115,9 +193,10 @@ BenchTargetRow run_once(const BenchTarget& target, const std::string& tool_dir, 
     if (tail.size() > 300) tail = "..." + tail.substr(tail.size() - 300);
     row.failure = (WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status))
                                      : "signal " + std::to_string(WTERMSIG(status))) +
-                  (WIFEXITED(status) && WEXITSTATUS(status) == 127 ? " (cannot run " + program + ")" : "") + ": " + tail;
+                  (WIFEXITED(status) && WEXITSTATUS(status) == 127 ? " (cannot run " + program + ")" : "") + ": " +
+                  escaped_lines(tail);
   } else {
-    read_json(file_contents(json), row);
+    read_json(file_contents(json), program + " --json " + json, row);
   }
   std::error_code ignored;
   std::filesystem::remove_all(folder, ignored);
@@ -149,7 +228,7 @@ void print_bench_target_row(std::ostream& out, const BenchTargetRow& r) {
   }
   const std::string target_s = t.target_seconds > 0 ? fmt::format("{:.2f}", t.target_seconds) : "-";
   const std::string target_mb = t.target_mb > 0 ? fmt::format("{:.0f}", t.target_mb) : "-";
-  const std::string what = r.answer.empty() ? fmt::format("{:.1e}", r.error_estimate) : r.answer;
+  const std::string what = r.answer.empty() ? or_dash(r.error_estimate, fmt::format("{:.1e}", r.error_estimate)) : r.answer;
   out << fmt::format("{:<50} {:<9} {:>9.2f} {:>9} {:>10.0f} {:>10}  {}\n", t.name, r.build, r.wall_seconds, target_s,
                      r.peak_mb, target_mb, what);
 }

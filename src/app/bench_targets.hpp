@@ -28,9 +28,13 @@ struct BenchTargetRow {
   double wall_seconds = 0;
   double peak_mb = 0;         // MiB, the child's ru_maxrss (as qrl-bench's other rows)
   double error_estimate = 0;  // the largest relative error estimate of C over the realizations
-                              // (qrl-stiffness) or over the final evaluation's (qrl-calibrate: 0)
+                              // (qrl-stiffness) or over the final evaluation's (qrl-calibrate: 0);
+                              // NaN when the JSON lacks one (an earlier build's: "–" in the table)
   std::string answer;         // qrl-calibrate: the calibrated L_min / c_phi0 and the achieved nu
-  std::string failure;        // "" when the command exited 0; else its exit status and stderr's tail
+                              // ("–" for what its JSON lacks)
+  std::string failure;        // "" when the command exited 0 and its JSON was read; else its exit
+                              // status and stderr's tail (escaped, common/text.hpp), or what in its
+                              // JSON was not readable, naming the file and the key
 };
 
 // Runs the target's command with the tools in tool_dir (the environment passed on without the
