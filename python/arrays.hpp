@@ -10,9 +10,7 @@
 #include <pybind11/pybind11.h>
 
 #include <cstdint>
-#include <fstream>
 #include <utility>
-#include <ostream>
 #include <string>
 #include <vector>
 
@@ -58,16 +56,6 @@ Enum choice_from(const std::string& text, const char* option,
     allowed += (allowed.empty() ? "'" : ", '") + std::string(name) + "'";
   }
   throw InvalidInput(std::string(option) + " = '" + text + "', expected one of " + allowed);
-}
-
-// Writes a file through `writer(std::ostream&)`; InvalidInput when it cannot be opened or written.
-template <class Writer>
-void write_file(const std::string& path, Writer writer) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InvalidInput("cannot open '" + path + "' for writing");
-  writer(out);
-  out.flush();
-  if (!out) throw InvalidInput("error writing '" + path + "'");
 }
 
 // A Statistic as {"mean": .., "std": .., "sem": ..}.

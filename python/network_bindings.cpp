@@ -11,6 +11,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "file_paths.hpp"
 #include "qrl/export.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/network.hpp"
@@ -244,32 +245,34 @@ lattice as `qrl-stiffness --cells ... --seed S` builds for realization r.
 realization        >= 0; default 0
 )doc") + kLatticeArgsDoc).c_str());
 
-  m.def("read_network", &read_network_file, py::arg("path"),
-        "Read a qrl-network v1 file (validated); qrl.InvalidInput with file:line on any error.");
+  m.def("read_network", [](const py::object& path) { return read_network_at(file_path(path)); },
+        py::arg("path"),
+        "Read a qrl-network v1 file (validated); qrl.InvalidInput with file:line for its content, "
+        "OSError (FileNotFoundError, ...) when it cannot be read. path: str, bytes or os.PathLike.");
   m.def(
       "write_network",
-      [](const Network& n, const std::string& path) {
+      [](const Network& n, const py::object& path) {
         validate(n);
-        write_file(path, [&](std::ostream& out) { write_network(out, n); });
+        write_file(file_path(path), [&](std::ostream& out) { write_network(out, n); });
       },
       py::arg("network"), py::arg("path"), "Write a network as qrl-network v1 (round-trip precision).");
   m.def(
       "write_lammps_data",
-      [](const Network& n, const std::string& path, double mass) {
-        write_file(path, [&](std::ostream& out) { write_lammps_data(out, n, mass); });
+      [](const Network& n, const py::object& path, double mass) {
+        write_file(file_path(path), [&](std::ostream& out) { write_lammps_data(out, n, mass); });
       },
       py::arg("network"), py::arg("path"), py::arg("mass") = 1.0,
       "Write a LAMMPS data file (read_data; bond/angle_style harmonic, K = k/2); see qrl/export.hpp.");
   m.def(
       "write_vtk",
-      [](const Network& n, const std::string& path) {
-        write_file(path, [&](std::ostream& out) { write_vtk(out, n); });
+      [](const Network& n, const py::object& path) {
+        write_file(file_path(path), [&](std::ostream& out) { write_vtk(out, n); });
       },
       py::arg("network"), py::arg("path"), "Write legacy VTK POLYDATA (a line per bond); see qrl/export.hpp.");
   m.def(
       "write_extended_xyz",
-      [](const Network& n, const std::string& path, bool coordination) {
-        write_file(path, [&](std::ostream& out) { write_extended_xyz(out, n, coordination); });
+      [](const Network& n, const py::object& path, bool coordination) {
+        write_file(file_path(path), [&](std::ostream& out) { write_extended_xyz(out, n, coordination); });
       },
       py::arg("network"), py::arg("path"), py::arg("coordination") = true,
       "Write the particles as extended XYZ (OVITO, ASE); see qrl/export.hpp.");

@@ -3,7 +3,9 @@
 Run by ctest (python_basic) with PYTHONPATH=<build>/python and QRL_BINARY_DIR=<build>; by hand:
     PYTHONPATH=build/python QRL_BINARY_DIR=build /usr/bin/python3 -m pytest tests/python
 """
+import errno
 import json
+import os
 import subprocess
 
 import numpy as np
@@ -187,6 +189,52 @@ def test_analyze_refuses_indefinite_C():
         qrl.analyze(-np.eye(6))
 
 
-def test_read_network_of_a_missing_file_raises(tmp_path):
-    with pytest.raises(qrl.InvalidInput):
+# Every function of the module that takes a path, with its other arguments (issue 25, item 10).
+WRITERS = [qrl.write_network, qrl.write_lammps_data, qrl.write_vtk, qrl.write_extended_xyz]
+
+
+@pytest.mark.parametrize("writer", WRITERS, ids=lambda w: w.__name__)
+def test_paths_are_taken_as_open_takes_them(tmp_path, network, writer):
+    # os.PathLike, str and bytes name the same file.
+    for path in (tmp_path / "a", str(tmp_path / "b"), os.fsencode(tmp_path / "c")):
+        writer(network, path)
+    contents = {(tmp_path / name).read_bytes() for name in "abc"}
+    assert len(contents) == 1 and len(contents.pop()) > 0
+    # A NUL byte would end the C path early: ValueError, as open() raises, and nothing written.
+    for path in (str(tmp_path / "z.net") + "\x00.evil", os.fsencode(tmp_path / "z.net") + b"\x00.evil"):
+        with pytest.raises(ValueError, match="null byte") as refused:
+            writer(network, path)
+        assert not isinstance(refused.value, qrl.InvalidInput)
+    assert sorted(os.listdir(tmp_path)) == ["a", "b", "c"]
+    with pytest.raises(TypeError):
+        writer(network, 3)
+
+
+@pytest.mark.parametrize("writer", WRITERS, ids=lambda w: w.__name__)
+def test_a_failed_write_is_an_os_error(tmp_path, network, writer):
+    with pytest.raises(FileNotFoundError) as missing:
+        writer(network, tmp_path / "no-folder" / "net")
+    assert missing.value.filename == str(tmp_path / "no-folder" / "net")
+    with pytest.raises(IsADirectoryError):
+        writer(network, tmp_path)
+    if os.path.exists("/dev/full"):  # every write fails there with ENOSPC
+        with pytest.raises(OSError) as full:
+            writer(network, "/dev/full")
+        assert full.value.errno == errno.ENOSPC
+
+
+def test_read_network_takes_paths_and_raises_os_errors(tmp_path, network):
+    qrl.write_network(network, tmp_path / "net.qrl")
+    assert qrl.read_network(tmp_path / "net.qrl") == network
+    assert qrl.read_network(os.fsencode(tmp_path / "net.qrl")) == network
+    with pytest.raises(FileNotFoundError) as missing:
         qrl.read_network(str(tmp_path / "missing.qrl"))
+    assert missing.value.filename == str(tmp_path / "missing.qrl")
+    with pytest.raises(IsADirectoryError):
+        qrl.read_network(tmp_path)
+    with pytest.raises(ValueError, match="null byte"):
+        qrl.read_network(str(tmp_path / "net.qrl") + "\x00.evil")
+    # What the file holds stays qrl.InvalidInput, naming file and line.
+    (tmp_path / "bad.qrl").write_text("box 1 1 1\nparticles x\n")
+    with pytest.raises(qrl.InvalidInput, match="bad.qrl:2"):
+        qrl.read_network(tmp_path / "bad.qrl")
