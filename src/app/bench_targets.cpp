@@ -95,7 +95,8 @@ class ToolJson {
   }
 
  private:
-  [[noreturn]] void refuse(const std::string& pointer, const nlohmann::json& value, const std::string& expected) const {
+  [[noreturn]] void refuse(const std::string& pointer, const nlohmann::json& value,
+                           const std::string& expected) const {
     throw JsonProblem(file_ + ": the key " + (pointer.empty() ? "/" : pointer) + " holds " + value.type_name() +
                       ", expected " + expected);
   }
@@ -113,7 +114,8 @@ void read_json(const std::string& text, const std::string& file, BenchTargetRow&
   try {
     const ToolJson j(text, file);
     if (row.target.tool == "qrl-calibrate") {
-      const double lmin = j.number("/lmin"), cphi0 = j.number("/cphi0"), nu = j.number("/calibration/achieved/nu/mean");
+      const double lmin = j.number("/lmin"), cphi0 = j.number("/cphi0");
+      const double nu = j.number("/calibration/achieved/nu/mean");
       row.answer = "lmin " + or_dash(lmin, shortest_text(lmin)) + ", cphi0 " + or_dash(cphi0, shortest_text(cphi0)) +
                    ", nu " + or_dash(nu, fixed(nu, 5));
       return;
@@ -228,7 +230,8 @@ void print_bench_target_row(std::ostream& out, const BenchTargetRow& r) {
   }
   const std::string target_s = t.target_seconds > 0 ? fmt::format("{:.2f}", t.target_seconds) : "-";
   const std::string target_mb = t.target_mb > 0 ? fmt::format("{:.0f}", t.target_mb) : "-";
-  const std::string what = r.answer.empty() ? or_dash(r.error_estimate, fmt::format("{:.1e}", r.error_estimate)) : r.answer;
+  const std::string what =
+      r.answer.empty() ? or_dash(r.error_estimate, fmt::format("{:.1e}", r.error_estimate)) : r.answer;
   out << fmt::format("{:<50} {:<9} {:>9.2f} {:>9} {:>10.0f} {:>10}  {}\n", t.name, r.build, r.wall_seconds, target_s,
                      r.peak_mb, target_mb, what);
 }

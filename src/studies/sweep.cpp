@@ -69,7 +69,8 @@ const char* sweep_parameter_name(SweepParameter parameter) {
 SweepParameter parse_sweep_parameter(const std::string& name) {
   for (auto p : {SweepParameter::kdev, SweepParameter::cphi0, SweepParameter::lmin, SweepParameter::acut})
     if (name == sweep_parameter_name(p)) return p;
-  throw InvalidInput("parameter " + internal::quoted_text(name) + " cannot be swept: allowed are kdev, cphi0, lmin, acut");
+  throw InvalidInput("parameter " + internal::quoted_text(name) +
+                     " cannot be swept: allowed are kdev, cphi0, lmin, acut");
 }
 
 const char* point_status_name(PointStatus status) {
