@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -47,23 +48,38 @@ std::vector<std::string> split_csv(const std::string& line) {
   return f;
 }
 
+// The CSV's columns, as its header names them.
+constexpr std::array<const char*, 13> kColumns = {
+    "method", "setting", "wall_time_s", "rel_err_C11", "rel_err_C12", "rel_err_C44", "max_rel_err",
+    "cpu_time_s", "C11", "C12", "C44", "reference", "detail"};
+
 // One data row of write_convergence_csv (the reference column is not read: the setting says
 // which row is the reference). Its texts are kept escaped: they are shown (messages, the plot).
+// A number field is a whole number or "nan", never a prefix read as one.
 ConvergenceRow parse_row(const std::string& line, const std::string& where) {
   const std::vector<std::string> f = split_csv(line);
-  if (f.size() != 13)
-    throw InvalidInput(where + ": expected 13 fields, not " + std::to_string(f.size()) + ": " + quoted_text(line));
-  auto num = [](const std::string& t) { return t == "nan" ? kNaN : std::strtod(t.c_str(), nullptr); };
+  if (f.size() != kColumns.size())
+    throw InvalidInput(where + ": expected " + std::to_string(kColumns.size()) + " fields, not " +
+                       std::to_string(f.size()) + ": " + quoted_text(line));
+  auto num = [&](std::size_t column) {
+    const std::string& t = f[column];
+    if (t == "nan") return kNaN;
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size())
+      throw InvalidInput(where + ": " + kColumns[column] + " = " + quoted_text(t) + " is not a number (or nan)");
+    return v;
+  };
   ConvergenceRow r;
   r.method = escaped(f[0]);
   r.setting = escaped(f[1]);
-  r.wall = num(f[2]);
-  r.err11 = num(f[3]);
-  r.err12 = num(f[4]);
-  r.err44 = num(f[5]);
-  r.max_err = num(f[6]);
-  r.cpu = num(f[7]);
-  r.C = {num(f[8]), num(f[9]), num(f[10])};
+  r.wall = num(2);
+  r.err11 = num(3);
+  r.err12 = num(4);
+  r.err44 = num(5);
+  r.max_err = num(6);
+  r.cpu = num(7);
+  r.C = {num(8), num(9), num(10)};
   r.is_reference = r.setting.find("reference") != std::string::npos;
   r.detail = escaped(f[12]);
   return r;
@@ -151,8 +167,8 @@ void write_convergence_csv(std::ostream& out, const ConvergenceStudy& study,
          "previous run of the same call ended\n";
   std::istringstream summary(summary_text);
   for (std::string line; std::getline(summary, line);) out << "# " << line << "\n";
-  out << "method,setting,wall_time_s,rel_err_C11,rel_err_C12,rel_err_C44,max_rel_err,"
-         "cpu_time_s,C11,C12,C44,reference,detail\n";
+  for (std::size_t c = 0; c < kColumns.size(); ++c) out << (c ? "," : "") << kColumns[c];
+  out << "\n";
   const char* reference = cholmod_reference(o) ? "cholmod" : "cg";
   for (const auto& r : study.rows)
     out << fmt::format("{},{},{:.6f},{:.6e},{:.6e},{:.6e},{:.6e},{:.6f},{:.15g},{:.15g},{:.15g},{},{}\n",

@@ -32,8 +32,8 @@ void write_convergence_csv(std::ostream& out, const ConvergenceStudy& study,
 // What --from-csv reads back from such a CSV: the title (after "# qrl-convergence: ") and the
 // rows (a row is the reference when its setting says so), every text escaped (common/text.hpp:
 // the bytes outside printable ASCII as \xNN). Throws qrl::InvalidInput, naming --from-csv, when
-// the file cannot be read, a row has not 13 fields (naming its line, quoted escaped), or there is
-// no row.
+// the file cannot be read, a row has not 13 fields or a number field holds no number (naming its
+// line, the text quoted escaped), or there is no row.
 struct ConvergenceTable {
   std::string title;
   std::vector<ConvergenceRow> rows;

@@ -81,6 +81,35 @@ TEST(ConvergenceTable, FileTextIsEscaped) {
   EXPECT_EQ(message, "--from-csv " + path + " line 3: expected 13 fields, not 3: '\\x1b[31mred\\x07,1,2'");
 }
 
+// A number field is read whole, never as its prefix (strtod read "0.5s" as 0.5 and "fast" as 0: a
+// point drawn where no measurement put it).
+TEST(ConvergenceTable, ANumberFieldIsANumberOrNan) {
+  const std::string path = testing::TempDir() + "convergence_table_number_" + std::to_string(getpid()) + ".csv";
+  const std::string header = "# qrl-convergence: N = 3\n"
+                             "method,setting,wall_time_s,rel_err_C11,rel_err_C12,rel_err_C44,max_rel_err,"
+                             "cpu_time_s,C11,C12,C44,reference,detail\n";
+  auto refusal = [&](const std::string& row) {
+    {
+      std::ofstream out(path, std::ios::binary);
+      out << header << row << "\n";
+    }
+    try {
+      qrl::internal::read_convergence_csv(path);
+    } catch (const qrl::InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("no refusal");
+  };
+  EXPECT_EQ(refusal("static-cholmod,reference,nan,0,0,0,0,0.1,1,1,1,cholmod,"), "no refusal");
+  EXPECT_EQ(refusal("static-cholmod,reference,0.5s,0,0,0,0,0.1,1,1,1,cholmod,"),
+            "--from-csv " + path + " line 3: wall_time_s = '0.5s' is not a number (or nan)");
+  EXPECT_EQ(refusal("static-cholmod,reference,0.5,0,0,0,0,0.1,1,fast,1,cholmod,"),
+            "--from-csv " + path + " line 3: C12 = 'fast' is not a number (or nan)");
+  EXPECT_EQ(refusal("static-cholmod,reference,0.5,0,0,0,,0.1,1,1,1,cholmod,"),
+            "--from-csv " + path + " line 3: max_rel_err = '' is not a number (or nan)");
+  std::remove(path.c_str());
+}
+
 TEST(ConvergenceTable, AMissingFileIsRefusedByName) {
   EXPECT_THROW(qrl::internal::read_convergence_csv("/nonexistent/convergence.csv"), qrl::InvalidInput);
 }
