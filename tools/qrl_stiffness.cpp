@@ -130,7 +130,7 @@ int run(int argc, char** argv) {
 
   if (cli.method != "static")
     std::cout << fmt::format("Method: {}{}; {} {} (realization 0); diagnostics 'residual' here is the largest "
-                             "final {}\n",
+                             "final {}{}\n",
                              check.description,
                              cli.method == "dynamic" ? fmt::format(", dt {:.6g}, friction {:.6g}",
                                                                check.time_step, check.friction)
@@ -138,7 +138,10 @@ int run(int argc, char** argv) {
                              r0.stiffness.diagnostics.iterations,
                              cli.method == "dynamic" ? "steps" : "iterations",
                              cli.method == "dynamic" ? "relative stress change over the last window"
-                                                 : "residual force relative to the initial one");
+                                                 : "residual force relative to the initial one",
+                             cli.method == "dynamic" ? "; no error estimate (error_estimate, solver_error and "
+                                                       "rounding_error are null)"
+                                                 : "");
   if (!cli.history_file.empty())
     qrl::internal::write_file_atomically(cli.history_file, [&](std::ostream& out) { qrl::internal::write_dynamic_history_csv(out, check); });
   if (!cli.json_file.empty()) {

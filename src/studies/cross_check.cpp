@@ -41,6 +41,9 @@ RealizationResult cross_check_one(const Network& network, int index, CrossCheck&
     d.iterations = static_cast<int>(std::min<long>(dyn.total_steps, INT_MAX));
     for (const auto& run : dyn.runs) d.residual = std::max(d.residual, run.relative_change);
     d.asymmetry = dyn.asymmetry;
+    // Dynamic relaxation has no estimate of its error (its stopping rule, the stress's change
+    // over a window, says nothing about the distance to the relaxed state): NaN, null in JSON.
+    d.error_estimate = d.solver_error = d.rounding_error = std::numeric_limits<double>::quiet_NaN();
     for (const auto& c : dyn.history) {
       check.history.push_back(c);
       check.history_realization.push_back(index);
