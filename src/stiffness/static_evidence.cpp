@@ -35,21 +35,29 @@ PaperConstants paper_from_directions(Components components, const RelaxedStiffne
   return {r.solved(0, 0), 0.5 * r.solved(0, 1), r.solved(2, 2)};
 }
 
+// The rounding of H's assembly under contrast, ≈ ε·contrast of the soft springs beside a stiff
+// one; the energy form of C turns it into a relative error ≈ (ε·contrast)² (C is stationary in U).
+double assembly_error(const StiffnessContrast& contrast) {
+  const double assembly = 4.0 * std::numeric_limits<double>::epsilon() * contrast.value;
+  return assembly * assembly;
+}
+
+[[noreturn]] void refuse_contrast(const StiffnessContrast& contrast, double accuracy, double promise) {
+  throw SolverFailure("the stiffness contrast of the springs (largest/median " +
+                      std::string(contrast.upper_bound ? "at most " : "") + significant(contrast.value) +
+                      ") limits C in double precision to a relative accuracy of about " + significant(accuracy) +
+                      ", above the promised " + significant(promise) +
+                      ": H is too ill-conditioned for double precision");
+}
+
 // The relative error estimate of C (solver, assembly under contrast, round-off); refused where
 // the springs' contrast leaves less than the promise.
 void estimate_error(const StiffnessContrast& contrast, const RelaxationEvidence& s, double c_scale,
                     StiffnessDiagnostics& diag) {
   diag.solver_error = c_scale > 0 ? s.solver_error.maxCoeff() / c_scale : 0.0;
   if (diag.relaxed) {
-    // The rounding of H's assembly under contrast, ≈ ε·contrast of the soft springs beside a stiff
-    // one; the energy form of C turns it into a relative error ≈ (ε·contrast)² (C is stationary in U).
-    const double assembly = 4.0 * std::numeric_limits<double>::epsilon() * contrast.value;
-    diag.solver_error += assembly * assembly;
-    if (!(diag.solver_error <= s.promise_met))
-      throw SolverFailure("the stiffness contrast of the springs (largest/median " +
-                          std::string(contrast.upper_bound ? "at most " : "") + significant(contrast.value) +
-                          ") limits C in double precision to a relative accuracy of about " +
-                          significant(diag.solver_error) + ", above the promised " + significant(s.promise_met));
+    diag.solver_error += assembly_error(contrast);
+    if (!(diag.solver_error <= s.promise_met)) refuse_contrast(contrast, diag.solver_error, s.promise_met);
   }
   diag.rounding_error = c_scale > 0 ? s.relaxed.rounding.maxCoeff() / c_scale : 0.0;
   diag.error_estimate = diag.solver_error + diag.rounding_error;
@@ -73,6 +81,11 @@ double symmetrise(const Matrix6d& C, const RelaxedStiffness& relaxed, double to_
 }
 
 }  // namespace
+
+void require_conditioning_within(const StiffnessContrast& contrast, double promise) {
+  const double assembly = assembly_error(contrast);
+  if (!(assembly <= promise)) refuse_contrast(contrast, assembly, promise);
+}
 
 double RelaxationEvidence::relative_error() const {
   const double c_scale = c_scale_of(relaxed);

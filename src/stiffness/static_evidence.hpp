@@ -57,6 +57,12 @@ struct StiffnessContrast {
   bool upper_bound = false;
 };
 
+// Throws qrl::SolverFailure (H too ill-conditioned for double precision, naming the contrast)
+// where rounding H's assembly alone, (4ε·contrast)² of C, exceeds `promise`. A Hessian positive
+// semi-definite by construction that a solver finds not positive definite is floppy only when
+// this passes: beyond it the breakdown is double precision's, not the lattice's.
+void require_conditioning_within(const StiffnessContrast& contrast, double promise);
+
 // C in the network's units from the evidence, with its diagnostics: the error estimate (solver,
 // assembly under `contrast` when relaxed, round-off), the paper's constants, the symmetrised C and
 // its positive definiteness. `unit` is the system's natural_units, `volume` its box volume in them.

@@ -278,6 +278,32 @@ internal::MultiVector with_probe(const internal::MultiVector& rhs) {
   return rhs_with_probe;
 }
 
+// H's entries are rounded at ~ε of its largest eigenvalue (each a sum of up to ~100 spring terms):
+// an eigenvalue of M⁻¹H below this share of the largest is zero in double precision.
+constexpr double kSingularRatio = 1e3 * std::numeric_limits<double>::epsilon();
+// Lanczos finds an isolated extreme eigenvalue, such as a floppy mode's zero, in a few dozen steps
+// (measured: two lattices joined by one bond, N = 3: ratio −2e-17 after 50 steps, where a positive
+// definite H under contrast 1e8 stays at 1.5e-8 after 1600).
+constexpr int kFloppyProbeIterations = 200;
+
+// With every stiffness ≥ 0 H is positive semi-definite by construction, and CG that fell short may
+// have met a floppy mode: the strain columns are orthogonal to floppy modes (no spring changes
+// length along one), so CG on them converges slowly rather than failing. A pseudo-random probe
+// solved alone shows one: its smallest Ritz value is an upper estimate of λ_min(M⁻¹H), so a ratio
+// below kSingularRatio proves H singular to double precision, as a Cholesky breakdown does.
+void refuse_if_singular(const Problem& p, const internal::Preconditioner& M) {
+  internal::BlockCgOptions probe;
+  probe.tolerance = std::numeric_limits<double>::epsilon();
+  probe.max_iterations = kFloppyProbeIterations;
+  probe.interrupt = p.options.interrupt;
+  internal::BlockCgReport report;
+  internal::block_cg(p.blocks, M, pseudo_random_column(p.blocks.rows()), probe, &report);
+  if (report.ritz_max > 0 && !(report.ritz_min > kSingularRatio * report.ritz_max))
+    throw UnstableLattice("the Hessian is singular to double precision (smallest/largest eigenvalue of the "
+                          "preconditioned Hessian at most " + general(report.ritz_min / report.ritz_max) +
+                          "): the lattice is mechanically unstable or floppy");
+}
+
 // Preconditioned block CG in up to three rounds; sets s.shortfall where its answer falls short.
 void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings& time, Relaxation& s) {
   const Eigen::Index m = p.response.S.cols();
@@ -334,6 +360,7 @@ void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings&
       s.shortfall = "the estimated relative error of C from conjugate gradients, " + general(estimate) +
                     ", is above the promised " + general(s.achievable());
   }
+  if (!s.shortfall.empty() && !p.response.negative) refuse_if_singular(p, *M);
   time.solve = seconds_since(t);
 }
 
@@ -401,6 +428,46 @@ void solve_by_cholmod(const Problem& p, StiffnessDiagnostics& diag, StiffnessTim
                         ")");
 }
 
+// The relaxation H U = Ξ·S by the chosen solver (CG, falling back to CHOLMOD where `auto` allows).
+// Where a solver fails and the springs' contrast leaves H too ill-conditioned for double
+// precision, the refusal names the conditioning (exit 4): a stalled CG or a Cholesky breakdown is
+// then double precision's limit, not the lattice's. Every stiffness ≥ 0 makes H positive
+// semi-definite by construction, so a breakdown under a contrast double can take is a floppy mode.
+void relax(const Network& network, const StaticOptions& options, const SpringSystem& system,
+           const LinearResponse& response, StiffnessDiagnostics& diag, StiffnessTimings& time, Relaxation& relaxation) {
+  const auto t = Clock::now();
+  // Particle 0 fixed: removes the three translations.
+  const internal::BlockSparse3 blocks = internal::assemble_hessian_blocks(system, 0);
+  time.assemble = seconds_since(t);
+  internal::throw_if_interrupted(options.interrupt, "static stiffness");
+  diag.hessian_nonzeros = 9 * blocks.blocks();
+  const long unknowns = static_cast<long>(blocks.rows());
+  LinearSolver solver = choose_solver(options, unknowns, response.negative);
+  const Problem problem{network, options, system, response, blocks, unknowns, born_on_strains(response)};
+  try {
+    if (solver == LinearSolver::cg) {
+      solve_by_cg(problem, diag, time, relaxation);
+      if (!relaxation.shortfall.empty()) {
+        fall_back_or_refuse(options, unknowns, relaxation.shortfall, diag);
+        solver = LinearSolver::cholmod;
+      }
+    }
+    if (solver == LinearSolver::cholmod) {
+      internal::throw_if_interrupted(options.interrupt, "static stiffness");
+      solve_by_cholmod(problem, diag, time, relaxation);
+    }
+  } catch (const UnstableLattice&) {
+    if (!response.negative)
+      internal::require_conditioning_within({internal::stiffness_contrast(system)}, relaxation.promise);
+    throw;
+  } catch (const SolverFailure&) {
+    internal::require_conditioning_within({internal::stiffness_contrast(system)}, relaxation.promise);
+    throw;
+  }
+  diag.residual = (relaxation.HU - response.xi).norm() / diag.xi_norm;
+  relaxation.promise_met = relaxation.achievable();
+}
+
 }  // namespace
 
 // The method: the linear response (H, Ξ, B) at the stress-free reference, the relaxation solve
@@ -424,28 +491,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   if (!response.needs_relaxation) {
     relaxation.relaxed = born_term(system, response, options.ordering, diag, time);
   } else {
-    const auto t = Clock::now();
-    // Particle 0 fixed: removes the three translations.
-    const internal::BlockSparse3 blocks = internal::assemble_hessian_blocks(system, 0);
-    time.assemble = seconds_since(t);
-    interrupted();
-    diag.hessian_nonzeros = 9 * blocks.blocks();
-    const long unknowns = static_cast<long>(blocks.rows());
-    LinearSolver solver = choose_solver(options, unknowns, response.negative);
-    const Problem problem{network, options, system, response, blocks, unknowns, born_on_strains(response)};
-    if (solver == LinearSolver::cg) {
-      solve_by_cg(problem, diag, time, relaxation);
-      if (!relaxation.shortfall.empty()) {
-        fall_back_or_refuse(options, unknowns, relaxation.shortfall, diag);
-        solver = LinearSolver::cholmod;
-      }
-    }
-    if (solver == LinearSolver::cholmod) {
-      interrupted();
-      solve_by_cholmod(problem, diag, time, relaxation);
-    }
-    diag.residual = (relaxation.HU - response.xi).norm() / diag.xi_norm;
-    relaxation.promise_met = relaxation.achievable();
+    relax(network, options, system, response, diag, time, relaxation);
   }
   const internal::StiffnessContrast contrast{diag.relaxed ? internal::stiffness_contrast(system) : 0.0};
   internal::stiffness_with_diagnostics(contrast, natural.unit, system.box.prod(), options.components, relaxation,

@@ -133,6 +133,9 @@ INSTANTIATE_TEST_SUITE_P(
                       ContrastCase{"tenth_1e6", 1e6, Stiffened::every_tenth_bond},
                       ContrastCase{"tenth_1e8", 1e8, Stiffened::every_tenth_bond},
                       ContrastCase{"tenth_1e12", 1e12, Stiffened::every_tenth_bond},
+                      // Issue 25: H positive definite but beyond double precision (CHOLMOD broke
+                      // down and said "unstable or floppy", exit 3): refused as a solver limit.
+                      ContrastCase{"tenth_1e16", 1e16, Stiffened::every_tenth_bond},
                       ContrastCase{"fortieth_1e4", 1e4, Stiffened::every_fortieth_bond},
                       ContrastCase{"fortieth_1e8", 1e8, Stiffened::every_fortieth_bond},
                       ContrastCase{"inclusion_1e4", 1e4, Stiffened::inclusion},
@@ -226,26 +229,68 @@ TEST(Units, ModuliAndStatisticsNeitherOverflowNorUnderflow) {
   }
 }
 
-// Two interpenetrating copies of a lattice with no spring between them: each can translate
-// against the other at no energy cost. CHOLMOD used to say "unstable" and CG to return the sum of
-// both (2× C) with exit 0; now both refuse, naming the parts.
-TEST(Disconnected, RefusedAlikeByEverySolver) {
-  const qrl::Network one = quasi_random(3);
+// Two interpenetrating copies of a lattice with no spring between them, `shift` apart.
+qrl::Network two_copies(const qrl::Network& one, const Eigen::Vector3d& shift) {
   qrl::Network two(one.box());
   const int n = one.particle_count();
-  const Eigen::Vector3d shift(0.31, 0.17, 0.23);
   for (const auto& x : one.positions()) two.add_particle(x);
   for (const auto& x : one.positions()) two.add_particle(x + shift);
   for (const auto& b : one.bonds()) {
     two.add_bond(b.i, b.j, b.rest_length, b.stiffness);
     two.add_bond(b.i + n, b.j + n, b.rest_length, b.stiffness);
   }
+  return two;
+}
+
+const Eigen::Vector3d kShift(0.31, 0.17, 0.23);
+
+// Each copy can translate against the other at no energy cost. CHOLMOD used to say "unstable" and
+// CG to return the sum of both (2× C) with exit 0; now both refuse, naming the parts.
+TEST(Disconnected, RefusedAlikeByEverySolver) {
+  const qrl::Network two = two_copies(quasi_random(3), kShift);
   for (auto solver : {qrl::LinearSolver::cholmod, qrl::LinearSolver::cg, qrl::LinearSolver::automatic}) {
     try {
       qrl::static_stiffness(two, with_solver(solver));
       ADD_FAILURE() << "accepted a network of two unconnected parts";
     } catch (const qrl::UnstableLattice& e) {
       EXPECT_NE(std::string(e.what()).find("falls apart into 2 parts"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Joined by one bond (unstressed), the two copies are one connected network that is still floppy:
+// two relative translations cost no energy. CHOLMOD broke down (exit 3) but CG stalled on its probe
+// and refused as unconverged (exit 4); a floppy lattice is unstable whatever the solver.
+TEST(Floppy, OneBondBetweenTwoLatticesIsRefusedAsFloppyByEverySolver) {
+  const qrl::Network one = quasi_random(3);
+  qrl::Network joined = two_copies(one, kShift);
+  joined.add_bond(0, one.particle_count(), kShift.norm(), 1.0);
+  for (auto solver : {qrl::LinearSolver::cholmod, qrl::LinearSolver::cg, qrl::LinearSolver::automatic}) {
+    SCOPED_TRACE(static_cast<int>(solver));
+    EXPECT_THROW(qrl::static_stiffness(joined, with_solver(solver)), qrl::UnstableLattice);
+  }
+}
+
+// Bond stiffnesses log-uniform over 1e±100: every stiffness positive, so H is positive definite
+// (the lattice is the rigid quasi-random one), but far beyond double precision. Refused as the
+// solver's limit (exit 4), naming the conditioning, never as unstable (exit 3).
+TEST(IllConditioned, LogUniformStiffnessesAreASolverLimitNotAnInstability) {
+  const qrl::Network base = quasi_random(3);
+  qrl::Network net(base.box());
+  for (const auto& x : base.positions()) net.add_particle(x);
+  unsigned state = 12345;  // a fixed linear congruential sequence: the same network on every run
+  for (const auto& b : base.bonds()) {
+    state = state * 1103515245u + 12345u;
+    const double exponent = -100.0 + 200.0 * static_cast<double>(state >> 8) / static_cast<double>(1u << 24);
+    net.add_bond(b.i, b.j, b.rest_length, std::pow(10.0, exponent));
+  }
+  for (auto solver : {qrl::LinearSolver::cholmod, qrl::LinearSolver::cg, qrl::LinearSolver::automatic}) {
+    SCOPED_TRACE(static_cast<int>(solver));
+    try {
+      qrl::static_stiffness(net, with_solver(solver));
+      ADD_FAILURE() << "accepted stiffnesses over 200 decades";
+    } catch (const qrl::SolverFailure& e) {
+      EXPECT_NE(std::string(e.what()).find("ill-conditioned"), std::string::npos) << e.what();
     }
   }
 }
