@@ -167,7 +167,8 @@ max_iterations      per minimisation; default 200000
 lbfgs_rank          LBFGS memory; default 20
 
 Returns a dict: C (6x6; NaN outside the measured columns with 'paper'), measured, paper,
-formulation, error_estimate, solver_error, truncation_error (relative to max|C|), asymmetry,
+formulation, error_estimate, solver_error, truncation_error (relative to max|C|; estimates, not
+bounds: solver_error is a scale of the residual force's effect, truncation_error a model), asymmetry,
 wall_seconds, solves (voigt, strain, iterations, termination, relative_force, seconds, stress).
 )doc");
 }

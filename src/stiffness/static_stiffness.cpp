@@ -242,7 +242,9 @@ void estimate_cg_error(const internal::MultiVector& rhs, const internal::MultiVe
                        double lambda_min, Eigen::VectorXd& solver_error) {
   // ‖e‖²_H = rᵀH⁻¹r ≤ rᵀM⁻¹r / λ_min(M⁻¹H) for the true residual r = Ξ − HU; λ_min is taken
   // as Lanczos's smallest Ritz value (an upper estimate of it, close once CG has run a few
-  // dozen steps). Taken with CG's own tail estimate, which sees only the recurrence.
+  // dozen steps). Taken with CG's own tail estimate, which sees only the recurrence. An estimate,
+  // not a bound (docs/conventions.md §6): a bound needs a lower bound of λ_min, which only a
+  // factorisation gives.
   const internal::MultiVector residual = rhs - HU;
   internal::MultiVector z;
   M.apply(residual, z);

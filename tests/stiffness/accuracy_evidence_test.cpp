@@ -167,8 +167,10 @@ TEST(Preconditioner, IterationsOnStrongIslandsDoNotGrowWithContrast) {
   }
 }
 
-// CG's estimate is an upper estimate of its actual error at every tolerance, and the error is
-// inside the promise (the tolerance is tightened when the first answer misses it).
+// CG's estimate is an upper estimate of its actual error at these tolerances, and the error is
+// inside the promise (the tolerance is tightened when the first answer misses it). Not at every
+// tolerance: after a few CG steps (cg_tolerance 0.5) the smallest Ritz value is far above λ_min
+// and the estimate falls below the error (docs/conventions.md §6).
 TEST(ErrorEstimate, BoundsTheActualErrorOfCg) {
   const qrl::Network net = quasi_random(5);
   const qrl::Matrix6d exact = qrl::static_stiffness(net, with_solver(qrl::LinearSolver::cholmod)).C;
