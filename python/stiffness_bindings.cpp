@@ -59,7 +59,7 @@ void bind_stiffness(py::module_& m) {
       .def_readonly("xi_norm", &StiffnessDiagnostics::xi_norm, "||Xi||_F")
       .def_readonly("error_estimate", &StiffnessDiagnostics::error_estimate,
                     "estimated max|dC_ij| / max|C_ij| (solver_error + rounding_error); an estimate, "
-                    "not a bound: after few CG steps (loose cg_tolerance) it can be below the error")
+                    "not a bound (CG's lambda_min is a Ritz value, an upper estimate of it)")
       .def_readonly("solver_error", &StiffnessDiagnostics::solver_error,
                     "estimated relative error of C from the linear solve (CHOLMOD: refinement's r^T H^-1 r; "
                     "CG: r^T M^-1 r over Lanczos's smallest Ritz value, an upper estimate of lambda_min)")

@@ -109,9 +109,9 @@ struct StiffnessDiagnostics {
   // Evidence of accuracy, each relative to max|C_ij|: `solver_error` estimates the error of the
   // linear solve (CG: max of its energy-tail estimate and rᵀM⁻¹r over the smallest Ritz value;
   // CHOLMOD: rᵀH⁻¹r from one refinement step), `rounding_error` the round-off of the spring sum;
-  // `error_estimate` is their sum. Estimates, not bounds: the smallest Ritz value lies above
-  // λ_min(M⁻¹H), so after few CG steps (loose cg_tolerance) CG's can be below the actual error
-  // (docs/conventions.md §6). NaN where a method has none (the dynamic cross-check). A returned result has solver_error ≤ max(promised_relative_error(),
+  // `error_estimate` is their sum. Estimates, not bounds: the smallest Ritz value estimates
+  // λ_min(M⁻¹H) from above (docs/conventions.md §6). NaN where a method has none (the dynamic
+  // cross-check). A returned result has solver_error ≤ max(promised_relative_error(),
   // 10·rounding_error) (a tolerance cannot buy more than double precision gives) and
   // rounding_error ≤ 1e-8 (beyond that the springs' contributions cancel too much).
   double error_estimate = 0, solver_error = 0, rounding_error = 0;

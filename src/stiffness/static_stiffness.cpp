@@ -280,6 +280,11 @@ internal::MultiVector with_probe(const internal::MultiVector& rhs) {
   return rhs_with_probe;
 }
 
+// The probe (static_evidence.hpp) solved alone to `tolerance`, for at most kFloppyProbeIterations
+// steps: its report's Ritz values are Lanczos's on M⁻¹H from a start with a component along every
+// eigenvector.
+internal::BlockCgReport probe_alone(const Problem& p, const internal::Preconditioner& M, double tolerance);
+
 // H's entries are rounded at ~ε of its largest eigenvalue (each a sum of up to ~100 spring terms):
 // an eigenvalue of M⁻¹H below this share of the largest is zero in double precision.
 constexpr double kSingularRatio = 1e3 * std::numeric_limits<double>::epsilon();
@@ -287,6 +292,9 @@ constexpr double kSingularRatio = 1e3 * std::numeric_limits<double>::epsilon();
 // (measured: two lattices joined by one bond, N = 3: ratio −2e-17 after 50 steps, where a positive
 // definite H under contrast 1e8 stays at 1.5e-8 after 1600).
 constexpr int kFloppyProbeIterations = 200;
+// The probe's residual by which its smallest Ritz value estimates λ_min(M⁻¹H) in the residual
+// bound of estimate_cg_error.
+constexpr double kProbeTolerance = 1e-4;
 
 // With every stiffness ≥ 0 H is positive semi-definite by construction, and CG that fell short may
 // have met a floppy mode: the strain columns are orthogonal to floppy modes (no spring changes
@@ -294,16 +302,21 @@ constexpr int kFloppyProbeIterations = 200;
 // solved alone shows one: its smallest Ritz value is an upper estimate of λ_min(M⁻¹H), so a ratio
 // below kSingularRatio proves H singular to double precision, as a Cholesky breakdown does.
 void refuse_if_singular(const Problem& p, const internal::Preconditioner& M) {
-  internal::BlockCgOptions probe;
-  probe.tolerance = std::numeric_limits<double>::epsilon();
-  probe.max_iterations = kFloppyProbeIterations;
-  probe.interrupt = p.options.interrupt;
-  internal::BlockCgReport report;
-  internal::block_cg(p.blocks, M, pseudo_random_column(p.blocks.rows()), probe, &report);
+  const internal::BlockCgReport report = probe_alone(p, M, std::numeric_limits<double>::epsilon());
   if (report.ritz_max > 0 && !(report.ritz_min > kSingularRatio * report.ritz_max))
     throw UnstableLattice("the Hessian is singular to double precision (smallest/largest eigenvalue of the "
                           "preconditioned Hessian at most " + general(report.ritz_min / report.ritz_max) +
                           "): the lattice is mechanically unstable or floppy");
+}
+
+internal::BlockCgReport probe_alone(const Problem& p, const internal::Preconditioner& M, double tolerance) {
+  internal::BlockCgOptions probe;
+  probe.tolerance = tolerance;
+  probe.max_iterations = kFloppyProbeIterations;
+  probe.interrupt = p.options.interrupt;
+  internal::BlockCgReport report;
+  internal::block_cg(p.blocks, M, pseudo_random_column(p.blocks.rows()), probe, &report);
+  return report;
 }
 
 // Preconditioned block CG in up to three rounds; sets s.shortfall where its answer falls short.
@@ -330,6 +343,13 @@ void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings&
       const internal::MultiVector both = internal::block_cg(p.blocks, *M, with_probe(rhs), cg, &report);
       s.U = both.leftCols(m);
       lambda_min = report.ritz_min;
+      // Where the strain columns stopped after a few steps (a loose tolerance) the probe riding
+      // along has too few Lanczos steps for its smallest Ritz value to approach λ_min: it is then
+      // solved alone further (measured, --cg-tol 0.5, N = 6: 2 steps per strain, and an error
+      // estimate of 1.3e-3 for an actual 2.05e-3). Both Ritz values lie above λ_min: the smaller is
+      // the better estimate.
+      if (report.residuals[size_t(m)] > kProbeTolerance)
+        lambda_min = std::min(lambda_min, probe_alone(p, *M, kProbeTolerance).ritz_min);
       cg.lanczos_column = 0;
       cg.required_columns = -1;
     } else {

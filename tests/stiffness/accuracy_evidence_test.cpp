@@ -9,6 +9,7 @@
 // R ≤ 1e8 (ε_LD = 5.4e-20); the comparisons allow promise + 10·ε_LD·R to be safe.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ostream>
 #include <string>
@@ -167,23 +168,39 @@ TEST(Preconditioner, IterationsOnStrongIslandsDoNotGrowWithContrast) {
   }
 }
 
-// CG's estimate is an upper estimate of its actual error at these tolerances, and the error is
-// inside the promise (the tolerance is tightened when the first answer misses it). Not at every
-// tolerance: after a few CG steps (cg_tolerance 0.5) the smallest Ritz value is far above λ_min
-// and the estimate falls below the error (docs/conventions.md §6).
-TEST(ErrorEstimate, BoundsTheActualErrorOfCg) {
-  const qrl::Network net = quasi_random(5);
-  const qrl::Matrix6d exact = qrl::static_stiffness(net, with_solver(qrl::LinearSolver::cholmod)).C;
-  for (double tol : {1e-3, 1e-4, 1e-5, 1e-6}) {
-    SCOPED_TRACE(tol);
-    qrl::StaticOptions o = with_solver(qrl::LinearSolver::cg);
-    o.cg_tolerance = tol;
-    const auto r = qrl::static_stiffness(net, o);
-    const double error = relative_difference(r.C, exact);
-    // CHOLMOD's own error is ~1e-15 here (its estimate says so); it is the floor of `error`.
-    EXPECT_LE(error, r.diagnostics.error_estimate + 1e-14);
-    EXPECT_LE(r.diagnostics.solver_error, qrl::promised_relative_error(o));
-    EXPECT_GT(r.diagnostics.error_estimate, 0.0);
+// The largest |C_ij − exact_ij| over the entries C measured (cubic: C_11 and C_66; the others
+// NaN), relative to max|exact_ij|: the measure of error_estimate.
+double measured_error(const qrl::Matrix6d& C, const qrl::Matrix6d& exact) {
+  double error = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      if (!std::isnan(C(i, j))) error = std::max(error, std::abs(C(i, j) - exact(i, j)));
+  return error / exact.cwiseAbs().maxCoeff();
+}
+
+// The error estimate is above the actual error over a grid of tolerances (from 0.5, where CG
+// stops after one or two steps per strain, to 1e-6), sizes, components and solvers, and the error
+// is inside the promise (the tolerance is tightened when the first answer misses it). Before the
+// probe was solved on alone at loose tolerances, its few Lanczos steps put the smallest Ritz value
+// far above λ_min and the estimate below the error (N = 4, cg_tolerance 0.5: 1.7e-3 against 2.4e-3).
+// Reference: long double (its error ≤ 10·ε_LD, file header), the only allowance.
+TEST(ErrorEstimate, IsAboveTheActualErrorOverAGrid) {
+  for (int cells : {3, 4}) {
+    const qrl::Network net = quasi_random(cells);
+    const qrl::Matrix6d exact = qrl::internal::extended_precision_stiffness(net).C_spring_sum;
+    for (auto solver : {qrl::LinearSolver::cg, qrl::LinearSolver::cholmod})
+      for (auto components : {qrl::Components::all, qrl::Components::cubic})
+        for (double tol : {0.5, 0.1, 1e-2, 1e-3, 1e-4, 1e-6}) {
+          SCOPED_TRACE(::testing::Message() << "N = " << cells << ", " << qrl::to_string(solver) << ", "
+                                            << qrl::to_string(components) << ", tol " << tol);
+          qrl::StaticOptions o = with_solver(solver);
+          o.components = components;
+          o.cg_tolerance = tol;
+          const auto r = qrl::static_stiffness(net, o);
+          EXPECT_LE(measured_error(r.C, exact), r.diagnostics.error_estimate + 10 * kLongDoubleEpsilon);
+          EXPECT_LE(r.diagnostics.solver_error, qrl::promised_relative_error(o));
+          EXPECT_GT(r.diagnostics.error_estimate, 0.0);
+        }
   }
 }
 
