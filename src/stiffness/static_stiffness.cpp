@@ -280,21 +280,30 @@ internal::MultiVector with_probe(const internal::MultiVector& rhs) {
   return rhs_with_probe;
 }
 
-// The probe (static_evidence.hpp) solved alone to `tolerance`, for at most kFloppyProbeIterations
-// steps: its report's Ritz values are Lanczos's on M⁻¹H from a start with a component along every
-// eigenvector.
-internal::BlockCgReport probe_alone(const Problem& p, const internal::Preconditioner& M, double tolerance);
-
 // H's entries are rounded at ~ε of its largest eigenvalue (each a sum of up to ~100 spring terms):
 // an eigenvalue of M⁻¹H below this share of the largest is zero in double precision.
 constexpr double kSingularRatio = 1e3 * std::numeric_limits<double>::epsilon();
-// Lanczos finds an isolated extreme eigenvalue, such as a floppy mode's zero, in a few dozen steps
-// (measured: two lattices joined by one bond, N = 3: ratio −2e-17 after 50 steps, where a positive
-// definite H under contrast 1e8 stays at 1.5e-8 after 1600).
-constexpr int kFloppyProbeIterations = 200;
+// The most steps of the probe solved alone. Lanczos finds an isolated extreme eigenvalue, such as
+// a floppy mode's zero, in a few dozen steps (measured: two lattices joined by one bond, N = 3:
+// ratio −2e-17 after 50 steps, where a positive definite H under contrast 1e8 stays at 1.5e-8
+// after 1600).
+constexpr int kProbeAloneIterations = 200;
 // The probe's residual by which its smallest Ritz value estimates λ_min(M⁻¹H) in the residual
 // bound of estimate_cg_error.
 constexpr double kProbeTolerance = 1e-4;
+
+// The probe (static_evidence.hpp) solved alone to `tolerance`, for at most kProbeAloneIterations
+// steps: its report's Ritz values are Lanczos's on M⁻¹H from a start with a component along every
+// eigenvector.
+internal::BlockCgReport probe_alone(const Problem& p, const internal::Preconditioner& M, double tolerance) {
+  internal::BlockCgOptions probe;
+  probe.tolerance = tolerance;
+  probe.max_iterations = kProbeAloneIterations;
+  probe.interrupt = p.options.interrupt;
+  internal::BlockCgReport report;
+  internal::block_cg(p.blocks, M, pseudo_random_column(p.blocks.rows()), probe, &report);
+  return report;
+}
 
 // With every stiffness ≥ 0 H is positive semi-definite by construction, and CG that fell short may
 // have met a floppy mode: the strain columns are orthogonal to floppy modes (no spring changes
@@ -307,16 +316,6 @@ void refuse_if_singular(const Problem& p, const internal::Preconditioner& M) {
     throw UnstableLattice("the Hessian is singular to double precision (smallest/largest eigenvalue of the "
                           "preconditioned Hessian at most " + general(report.ritz_min / report.ritz_max) +
                           "): the lattice is mechanically unstable or floppy");
-}
-
-internal::BlockCgReport probe_alone(const Problem& p, const internal::Preconditioner& M, double tolerance) {
-  internal::BlockCgOptions probe;
-  probe.tolerance = tolerance;
-  probe.max_iterations = kFloppyProbeIterations;
-  probe.interrupt = p.options.interrupt;
-  internal::BlockCgReport report;
-  internal::block_cg(p.blocks, M, pseudo_random_column(p.blocks.rows()), probe, &report);
-  return report;
 }
 
 // Preconditioned block CG in up to three rounds; sets s.shortfall where its answer falls short.
