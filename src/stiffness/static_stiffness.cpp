@@ -242,7 +242,9 @@ void estimate_cg_error(const internal::MultiVector& rhs, const internal::MultiVe
                        double lambda_min, Eigen::VectorXd& solver_error) {
   // ‖e‖²_H = rᵀH⁻¹r ≤ rᵀM⁻¹r / λ_min(M⁻¹H) for the true residual r = Ξ − HU; λ_min is taken
   // as Lanczos's smallest Ritz value (an upper estimate of it, close once CG has run a few
-  // dozen steps). Taken with CG's own tail estimate, which sees only the recurrence.
+  // dozen steps). Taken with CG's own tail estimate, which sees only the recurrence. An estimate,
+  // not a bound (docs/conventions.md §6): a bound needs a lower bound of λ_min, which only a
+  // factorisation gives.
   const internal::MultiVector residual = rhs - HU;
   internal::MultiVector z;
   M.apply(residual, z);
@@ -278,6 +280,44 @@ internal::MultiVector with_probe(const internal::MultiVector& rhs) {
   return rhs_with_probe;
 }
 
+// H's entries are rounded at ~ε of its largest eigenvalue (each a sum of up to ~100 spring terms):
+// an eigenvalue of M⁻¹H below this share of the largest is zero in double precision.
+constexpr double kSingularRatio = 1e3 * std::numeric_limits<double>::epsilon();
+// The most steps of the probe solved alone. Lanczos finds an isolated extreme eigenvalue, such as
+// a floppy mode's zero, in a few dozen steps (measured: two lattices joined by one bond, N = 3:
+// ratio −2e-17 after 50 steps, where a positive definite H under contrast 1e8 stays at 1.5e-8
+// after 1600).
+constexpr int kProbeAloneIterations = 200;
+// The probe's residual by which its smallest Ritz value estimates λ_min(M⁻¹H) in the residual
+// bound of estimate_cg_error.
+constexpr double kProbeTolerance = 1e-4;
+
+// The probe (static_evidence.hpp) solved alone to `tolerance`, for at most kProbeAloneIterations
+// steps: its report's Ritz values are Lanczos's on M⁻¹H from a start with a component along every
+// eigenvector.
+internal::BlockCgReport probe_alone(const Problem& p, const internal::Preconditioner& M, double tolerance) {
+  internal::BlockCgOptions probe;
+  probe.tolerance = tolerance;
+  probe.max_iterations = kProbeAloneIterations;
+  probe.interrupt = p.options.interrupt;
+  internal::BlockCgReport report;
+  internal::block_cg(p.blocks, M, pseudo_random_column(p.blocks.rows()), probe, &report);
+  return report;
+}
+
+// With every stiffness ≥ 0 H is positive semi-definite by construction, and CG that fell short may
+// have met a floppy mode: the strain columns are orthogonal to floppy modes (no spring changes
+// length along one), so CG on them converges slowly rather than failing. A pseudo-random probe
+// solved alone shows one: its smallest Ritz value is an upper estimate of λ_min(M⁻¹H), so a ratio
+// below kSingularRatio proves H singular to double precision, as a Cholesky breakdown does.
+void refuse_if_singular(const Problem& p, const internal::Preconditioner& M) {
+  const internal::BlockCgReport report = probe_alone(p, M, std::numeric_limits<double>::epsilon());
+  if (report.ritz_max > 0 && !(report.ritz_min > kSingularRatio * report.ritz_max))
+    throw UnstableLattice("the Hessian is singular to double precision (smallest/largest eigenvalue of the "
+                          "preconditioned Hessian at most " + general(report.ritz_min / report.ritz_max) +
+                          "): the lattice is mechanically unstable or floppy");
+}
+
 // Preconditioned block CG in up to three rounds; sets s.shortfall where its answer falls short.
 void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings& time, Relaxation& s) {
   const Eigen::Index m = p.response.S.cols();
@@ -302,6 +342,13 @@ void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings&
       const internal::MultiVector both = internal::block_cg(p.blocks, *M, with_probe(rhs), cg, &report);
       s.U = both.leftCols(m);
       lambda_min = report.ritz_min;
+      // Where the strain columns stopped after a few steps (a loose tolerance) the probe riding
+      // along has too few Lanczos steps for its smallest Ritz value to approach λ_min: it is then
+      // solved alone further (measured, --cg-tol 0.5, N = 6: 2 steps per strain, and an error
+      // estimate of 1.3e-3 for an actual 2.05e-3). Both Ritz values lie above λ_min: the smaller is
+      // the better estimate.
+      if (report.residuals[size_t(m)] > kProbeTolerance)
+        lambda_min = std::min(lambda_min, probe_alone(p, *M, kProbeTolerance).ritz_min);
       cg.lanczos_column = 0;
       cg.required_columns = -1;
     } else {
@@ -334,6 +381,7 @@ void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings&
       s.shortfall = "the estimated relative error of C from conjugate gradients, " + general(estimate) +
                     ", is above the promised " + general(s.achievable());
   }
+  if (!s.shortfall.empty() && !p.response.negative) refuse_if_singular(p, *M);
   time.solve = seconds_since(t);
 }
 
@@ -401,6 +449,46 @@ void solve_by_cholmod(const Problem& p, StiffnessDiagnostics& diag, StiffnessTim
                         ")");
 }
 
+// The relaxation H U = Ξ·S by the chosen solver (CG, falling back to CHOLMOD where `auto` allows).
+// Where a solver fails and the springs' contrast leaves H too ill-conditioned for double
+// precision, the refusal names the conditioning (exit 4): a stalled CG or a Cholesky breakdown is
+// then double precision's limit, not the lattice's. Every stiffness ≥ 0 makes H positive
+// semi-definite by construction, so a breakdown under a contrast double can take is a floppy mode.
+void relax(const Network& network, const StaticOptions& options, const SpringSystem& system,
+           const LinearResponse& response, StiffnessDiagnostics& diag, StiffnessTimings& time, Relaxation& relaxation) {
+  const auto t = Clock::now();
+  // Particle 0 fixed: removes the three translations.
+  const internal::BlockSparse3 blocks = internal::assemble_hessian_blocks(system, 0);
+  time.assemble = seconds_since(t);
+  internal::throw_if_interrupted(options.interrupt, "static stiffness");
+  diag.hessian_nonzeros = 9 * blocks.blocks();
+  const long unknowns = static_cast<long>(blocks.rows());
+  LinearSolver solver = choose_solver(options, unknowns, response.negative);
+  const Problem problem{network, options, system, response, blocks, unknowns, born_on_strains(response)};
+  try {
+    if (solver == LinearSolver::cg) {
+      solve_by_cg(problem, diag, time, relaxation);
+      if (!relaxation.shortfall.empty()) {
+        fall_back_or_refuse(options, unknowns, relaxation.shortfall, diag);
+        solver = LinearSolver::cholmod;
+      }
+    }
+    if (solver == LinearSolver::cholmod) {
+      internal::throw_if_interrupted(options.interrupt, "static stiffness");
+      solve_by_cholmod(problem, diag, time, relaxation);
+    }
+  } catch (const UnstableLattice&) {
+    if (!response.negative)
+      internal::require_conditioning_within({internal::stiffness_contrast(system)}, relaxation.promise);
+    throw;
+  } catch (const SolverFailure&) {
+    internal::require_conditioning_within({internal::stiffness_contrast(system)}, relaxation.promise);
+    throw;
+  }
+  diag.residual = (relaxation.HU - response.xi).norm() / diag.xi_norm;
+  relaxation.promise_met = relaxation.achievable();
+}
+
 }  // namespace
 
 // The method: the linear response (H, Ξ, B) at the stress-free reference, the relaxation solve
@@ -424,28 +512,7 @@ StiffnessResult static_stiffness(const Network& network, const StaticOptions& op
   if (!response.needs_relaxation) {
     relaxation.relaxed = born_term(system, response, options.ordering, diag, time);
   } else {
-    const auto t = Clock::now();
-    // Particle 0 fixed: removes the three translations.
-    const internal::BlockSparse3 blocks = internal::assemble_hessian_blocks(system, 0);
-    time.assemble = seconds_since(t);
-    interrupted();
-    diag.hessian_nonzeros = 9 * blocks.blocks();
-    const long unknowns = static_cast<long>(blocks.rows());
-    LinearSolver solver = choose_solver(options, unknowns, response.negative);
-    const Problem problem{network, options, system, response, blocks, unknowns, born_on_strains(response)};
-    if (solver == LinearSolver::cg) {
-      solve_by_cg(problem, diag, time, relaxation);
-      if (!relaxation.shortfall.empty()) {
-        fall_back_or_refuse(options, unknowns, relaxation.shortfall, diag);
-        solver = LinearSolver::cholmod;
-      }
-    }
-    if (solver == LinearSolver::cholmod) {
-      interrupted();
-      solve_by_cholmod(problem, diag, time, relaxation);
-    }
-    diag.residual = (relaxation.HU - response.xi).norm() / diag.xi_norm;
-    relaxation.promise_met = relaxation.achievable();
+    relax(network, options, system, response, diag, time, relaxation);
   }
   const internal::StiffnessContrast contrast{diag.relaxed ? internal::stiffness_contrast(system) : 0.0};
   internal::stiffness_with_diagnostics(contrast, natural.unit, system.box.prod(), options.components, relaxation,

@@ -9,6 +9,7 @@
 // R ≤ 1e8 (ε_LD = 5.4e-20); the comparisons allow promise + 10·ε_LD·R to be safe.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ostream>
 #include <string>
@@ -133,6 +134,9 @@ INSTANTIATE_TEST_SUITE_P(
                       ContrastCase{"tenth_1e6", 1e6, Stiffened::every_tenth_bond},
                       ContrastCase{"tenth_1e8", 1e8, Stiffened::every_tenth_bond},
                       ContrastCase{"tenth_1e12", 1e12, Stiffened::every_tenth_bond},
+                      // Issue 25: H positive definite but beyond double precision (CHOLMOD broke
+                      // down and said "unstable or floppy", exit 3): refused as a solver limit.
+                      ContrastCase{"tenth_1e16", 1e16, Stiffened::every_tenth_bond},
                       ContrastCase{"fortieth_1e4", 1e4, Stiffened::every_fortieth_bond},
                       ContrastCase{"fortieth_1e8", 1e8, Stiffened::every_fortieth_bond},
                       ContrastCase{"inclusion_1e4", 1e4, Stiffened::inclusion},
@@ -164,21 +168,39 @@ TEST(Preconditioner, IterationsOnStrongIslandsDoNotGrowWithContrast) {
   }
 }
 
-// CG's estimate is an upper estimate of its actual error at every tolerance, and the error is
-// inside the promise (the tolerance is tightened when the first answer misses it).
-TEST(ErrorEstimate, BoundsTheActualErrorOfCg) {
-  const qrl::Network net = quasi_random(5);
-  const qrl::Matrix6d exact = qrl::static_stiffness(net, with_solver(qrl::LinearSolver::cholmod)).C;
-  for (double tol : {1e-3, 1e-4, 1e-5, 1e-6}) {
-    SCOPED_TRACE(tol);
-    qrl::StaticOptions o = with_solver(qrl::LinearSolver::cg);
-    o.cg_tolerance = tol;
-    const auto r = qrl::static_stiffness(net, o);
-    const double error = relative_difference(r.C, exact);
-    // CHOLMOD's own error is ~1e-15 here (its estimate says so); it is the floor of `error`.
-    EXPECT_LE(error, r.diagnostics.error_estimate + 1e-14);
-    EXPECT_LE(r.diagnostics.solver_error, qrl::promised_relative_error(o));
-    EXPECT_GT(r.diagnostics.error_estimate, 0.0);
+// The largest |C_ij − exact_ij| over the entries C measured (cubic: C_11 and C_66; the others
+// NaN), relative to max|exact_ij|: the measure of error_estimate.
+double measured_error(const qrl::Matrix6d& C, const qrl::Matrix6d& exact) {
+  double error = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      if (!std::isnan(C(i, j))) error = std::max(error, std::abs(C(i, j) - exact(i, j)));
+  return error / exact.cwiseAbs().maxCoeff();
+}
+
+// The error estimate is above the actual error over a grid of tolerances (from 0.5, where CG
+// stops after one or two steps per strain, to 1e-6), sizes, components and solvers, and the error
+// is inside the promise (the tolerance is tightened when the first answer misses it). Before the
+// probe was solved on alone at loose tolerances, its few Lanczos steps put the smallest Ritz value
+// far above λ_min and the estimate below the error (N = 4, cg_tolerance 0.5: 1.7e-3 against 2.4e-3).
+// Reference: long double (its error ≤ 10·ε_LD, file header), the only allowance.
+TEST(ErrorEstimate, IsAboveTheActualErrorOverAGrid) {
+  for (int cells : {3, 4}) {
+    const qrl::Network net = quasi_random(cells);
+    const qrl::Matrix6d exact = qrl::internal::extended_precision_stiffness(net).C_spring_sum;
+    for (auto solver : {qrl::LinearSolver::cg, qrl::LinearSolver::cholmod})
+      for (auto components : {qrl::Components::all, qrl::Components::cubic})
+        for (double tol : {0.5, 0.1, 1e-2, 1e-3, 1e-4, 1e-6}) {
+          SCOPED_TRACE(::testing::Message() << "N = " << cells << ", " << qrl::to_string(solver) << ", "
+                                            << qrl::to_string(components) << ", tol " << tol);
+          qrl::StaticOptions o = with_solver(solver);
+          o.components = components;
+          o.cg_tolerance = tol;
+          const auto r = qrl::static_stiffness(net, o);
+          EXPECT_LE(measured_error(r.C, exact), r.diagnostics.error_estimate + 10 * kLongDoubleEpsilon);
+          EXPECT_LE(r.diagnostics.solver_error, qrl::promised_relative_error(o));
+          EXPECT_GT(r.diagnostics.error_estimate, 0.0);
+        }
   }
 }
 
@@ -226,26 +248,68 @@ TEST(Units, ModuliAndStatisticsNeitherOverflowNorUnderflow) {
   }
 }
 
-// Two interpenetrating copies of a lattice with no spring between them: each can translate
-// against the other at no energy cost. CHOLMOD used to say "unstable" and CG to return the sum of
-// both (2× C) with exit 0; now both refuse, naming the parts.
-TEST(Disconnected, RefusedAlikeByEverySolver) {
-  const qrl::Network one = quasi_random(3);
+// Two interpenetrating copies of a lattice with no spring between them, `shift` apart.
+qrl::Network two_copies(const qrl::Network& one, const Eigen::Vector3d& shift) {
   qrl::Network two(one.box());
   const int n = one.particle_count();
-  const Eigen::Vector3d shift(0.31, 0.17, 0.23);
   for (const auto& x : one.positions()) two.add_particle(x);
   for (const auto& x : one.positions()) two.add_particle(x + shift);
   for (const auto& b : one.bonds()) {
     two.add_bond(b.i, b.j, b.rest_length, b.stiffness);
     two.add_bond(b.i + n, b.j + n, b.rest_length, b.stiffness);
   }
+  return two;
+}
+
+const Eigen::Vector3d kShift(0.31, 0.17, 0.23);
+
+// Each copy can translate against the other at no energy cost. CHOLMOD used to say "unstable" and
+// CG to return the sum of both (2× C) with exit 0; now both refuse, naming the parts.
+TEST(Disconnected, RefusedAlikeByEverySolver) {
+  const qrl::Network two = two_copies(quasi_random(3), kShift);
   for (auto solver : {qrl::LinearSolver::cholmod, qrl::LinearSolver::cg, qrl::LinearSolver::automatic}) {
     try {
       qrl::static_stiffness(two, with_solver(solver));
       ADD_FAILURE() << "accepted a network of two unconnected parts";
     } catch (const qrl::UnstableLattice& e) {
       EXPECT_NE(std::string(e.what()).find("falls apart into 2 parts"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Joined by one bond (unstressed), the two copies are one connected network that is still floppy:
+// two relative translations cost no energy. CHOLMOD broke down (exit 3) but CG stalled on its probe
+// and refused as unconverged (exit 4); a floppy lattice is unstable whatever the solver.
+TEST(Floppy, OneBondBetweenTwoLatticesIsRefusedAsFloppyByEverySolver) {
+  const qrl::Network one = quasi_random(3);
+  qrl::Network joined = two_copies(one, kShift);
+  joined.add_bond(0, one.particle_count(), kShift.norm(), 1.0);
+  for (auto solver : {qrl::LinearSolver::cholmod, qrl::LinearSolver::cg, qrl::LinearSolver::automatic}) {
+    SCOPED_TRACE(static_cast<int>(solver));
+    EXPECT_THROW(qrl::static_stiffness(joined, with_solver(solver)), qrl::UnstableLattice);
+  }
+}
+
+// Bond stiffnesses log-uniform over 1e±100: every stiffness positive, so H is positive definite
+// (the lattice is the rigid quasi-random one), but far beyond double precision. Refused as the
+// solver's limit (exit 4), naming the conditioning, never as unstable (exit 3).
+TEST(IllConditioned, LogUniformStiffnessesAreASolverLimitNotAnInstability) {
+  const qrl::Network base = quasi_random(3);
+  qrl::Network net(base.box());
+  for (const auto& x : base.positions()) net.add_particle(x);
+  unsigned state = 12345;  // a fixed linear congruential sequence: the same network on every run
+  for (const auto& b : base.bonds()) {
+    state = state * 1103515245u + 12345u;
+    const double exponent = -100.0 + 200.0 * static_cast<double>(state >> 8) / static_cast<double>(1u << 24);
+    net.add_bond(b.i, b.j, b.rest_length, std::pow(10.0, exponent));
+  }
+  for (auto solver : {qrl::LinearSolver::cholmod, qrl::LinearSolver::cg, qrl::LinearSolver::automatic}) {
+    SCOPED_TRACE(static_cast<int>(solver));
+    try {
+      qrl::static_stiffness(net, with_solver(solver));
+      ADD_FAILURE() << "accepted stiffnesses over 200 decades";
+    } catch (const qrl::SolverFailure& e) {
+      EXPECT_NE(std::string(e.what()).find("ill-conditioned"), std::string::npos) << e.what();
     }
   }
 }
