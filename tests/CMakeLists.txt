@@ -75,4 +75,17 @@ if(TARGET qrl_petsc)
       LABELS "fast;mpi" TIMEOUT 300
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   endforeach()
+  # Issue 25: qrl-stiffness --solver petsc under valgrind's memcheck with the PETSC_OPTIONS that
+  # used to corrupt the heap, on one and two ranks (~40 s). Not in the sanitizer builds: valgrind
+  # cannot run a program built with AddressSanitizer. tools/setup.sh installs valgrind.
+  find_program(VALGRIND_EXECUTABLE valgrind)
+  if(NOT QRL_SANITIZE AND VALGRIND_EXECUTABLE AND Python3_Interpreter_FOUND)
+    add_test(NAME petsc_valgrind
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/stiffness/petsc_valgrind_test.py
+                     ${PROJECT_BINARY_DIR} ${MPIEXEC_EXECUTABLE} ${VALGRIND_EXECUTABLE}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/sanitizers/petsc_valgrind.supp)
+    set_tests_properties(petsc_valgrind PROPERTIES LABELS "fast;mpi" TIMEOUT 300)
+  elseif(NOT QRL_SANITIZE)
+    message(STATUS "qrl: valgrind not found, the test petsc_valgrind is skipped (tools/setup.sh installs it)")
+  endif()
 endif()

@@ -11,10 +11,10 @@ if [ -z "${QRL_SKIP_APT:-}" ]; then
   # openmpi and PETSc are optional (issue 17: studies over MPI ranks, --solver petsc); installed
   # here so that CI builds and tests them. libopenblas-dev matters: CHOLMOD's supernodal
   # factorisation runs its dense kernels through BLAS, and Debian's default libblas is the slow
-  # reference implementation.
+  # reference implementation. valgrind runs the PETSc path's memory check (test petsc_valgrind).
   $SUDO apt-get install -y -qq --no-install-recommends \
     build-essential cmake libeigen3-dev libsuitesparse-dev libceres-dev libfmt-dev libgtest-dev \
-    libcli11-dev nlohmann-json3-dev libopenblas-dev gnuplot-nox \
+    libcli11-dev nlohmann-json3-dev libopenblas-dev gnuplot-nox valgrind \
     pybind11-dev python3-dev python3-numpy python3-pytest python3-ase python3-matplotlib \
     openmpi-bin libopenmpi-dev libpetsc-real-dev >/dev/null
 fi

@@ -90,6 +90,26 @@ void start_petsc() {
   QRL_PETSC(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
 }
 
+// KSPSetFromOptions with the user's PETSC_OPTIONS (the same on every rank: tool_main checks that
+// every rank has the same environment): PETSc's refusal of an option, or a Krylov method other than
+// CG, whose Lanczos values give the bound of the error of C (solve_by_petsc), is invalid input.
+// (PETSc 3.18's FCG computes them with CG's routine on its own, differently laid out, data: a crash.)
+void apply_petsc_options(KSP ksp) {
+  const PetscErrorCode code = KSPSetFromOptions(ksp);
+  if (code != 0) {
+    const char* text = nullptr;
+    PetscErrorMessage(code, &text, nullptr);
+    throw Shared<InvalidInput>(std::string("PETSC_OPTIONS: PETSc refused an option (") +
+                               (text ? text : "unknown error") + "): see PETSc's manual for -ksp_* and -pc_*");
+  }
+  KSPType type = nullptr;
+  QRL_PETSC(KSPGetType(ksp, &type));
+  if (std::string(type) != KSPCG)
+    throw Shared<InvalidInput>(std::string("PETSC_OPTIONS: -ksp_type ") + type +
+                               " is not supported with --solver petsc (the error bound of C needs the "
+                               "Lanczos values of conjugate gradients): allowed is -ksp_type cg");
+}
+
 double max_over_ranks(double value) {
   double out = value;
   MPI_Allreduce(&value, &out, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
@@ -299,8 +319,13 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
   QRL_PETSC(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED));
   // Lanczos's extreme Ritz values of M⁻¹H, for the bound of the error below.
   QRL_PETSC(KSPSetComputeSingularValues(ksp, PETSC_TRUE));
+  // The iteration limit before KSPSetFromOptions and KSPSetUp: CG sizes its Lanczos arrays (for the
+  // extreme singular values) by the limit at set-up, and a limit raised afterwards overruns them.
+  // A -ksp_max_it in PETSC_OPTIONS overrides it; the solves below change only the tolerances.
+  const double floor = std::numeric_limits<double>::epsilon() * scale;
+  QRL_PETSC(KSPSetTolerances(ksp, options.cg_tolerance, floor, PETSC_DEFAULT, options.cg_max_iterations));
   // PETSC_OPTIONS may tune the solver (-pc_gamg_*, -mg_levels_*); the error evidence checks whatever runs.
-  QRL_PETSC(KSPSetFromOptions(ksp));
+  apply_petsc_options(ksp);
   QRL_PETSC(KSPSetUp(ksp));
   time.analyse = seconds_since(t);
 
@@ -320,9 +345,11 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
   // pseudo-random right-hand side makes reliable: the strain columns' Krylov spaces can miss an
   // isolated small eigenvalue, as in the serial path).
   double lambda_min = std::numeric_limits<double>::infinity();
-  const double floor = std::numeric_limits<double>::epsilon() * scale;
+  PetscReal divergence = 0;
+  PetscInt max_iterations = 0;  // --cg-max-iterations, or PETSC_OPTIONS' -ksp_max_it
+  QRL_PETSC(KSPGetTolerances(ksp, nullptr, nullptr, &divergence, &max_iterations));
   const auto run = [&](Vec rhs, Vec solution, double tolerance, bool from_guess) {
-    QRL_PETSC(KSPSetTolerances(ksp, tolerance, floor, PETSC_DEFAULT, options.cg_max_iterations));
+    QRL_PETSC(KSPSetTolerances(ksp, tolerance, floor, divergence, max_iterations));
     QRL_PETSC(KSPSetInitialGuessNonzero(ksp, from_guess ? PETSC_TRUE : PETSC_FALSE));
     QRL_PETSC(KSPSolve(ksp, rhs, solution));
     KSPConvergedReason reason;
@@ -336,8 +363,9 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
     if (reason < 0)
       throw Shared<SolverFailure>("--solver petsc: conjugate gradients did not reach the tolerance " +
                                   significant(tolerance) + " (" + KSPConvergedReasons[reason] + " after " +
-                                  std::to_string(iterations) + " iterations; --cg-max-iterations is " +
-                                  std::to_string(options.cg_max_iterations) + ", allowed is >= 1)");
+                                  std::to_string(iterations) + " iterations; the limit is " +
+                                  std::to_string(max_iterations) +
+                                  " (--cg-max-iterations, or -ksp_max_it in PETSC_OPTIONS), allowed is >= 1)");
     if (iterations > 0) {
       PetscReal largest = 0, smallest = 0;
       QRL_PETSC(KSPComputeExtremeSingularValues(ksp, &largest, &smallest));
@@ -368,8 +396,9 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
       QRL_PETSC(VecDot(residual, z, &rz));
       QRL_PETSC(VecNorm(residual, NORM_2, &norm));
       residual_squared += norm * norm;
-      s.solver_error(c) =
-          std::isfinite(lambda_min) ? std::abs(rz) / lambda_min : std::numeric_limits<double>::infinity();
+      // rᵀM⁻¹r < 0 shows a preconditioner (of PETSC_OPTIONS) that is not positive definite: no bound.
+      s.solver_error(c) = std::isfinite(lambda_min) && rz >= 0 ? rz / lambda_min
+                                                               : std::numeric_limits<double>::infinity();
     }
     diag.residual = std::sqrt(residual_squared / xi_squared);
     s.relaxed = distributed_relaxed_stiffness(owned, halo, U);
