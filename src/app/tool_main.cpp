@@ -1,15 +1,20 @@
 #include "app/tool_main.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <fstream>
 #include <initializer_list>
 #include <iostream>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "app/atomic_file.hpp"
 #include "app/resources.hpp"
@@ -49,6 +54,56 @@ void write_line(int fd, std::initializer_list<const char*> pieces) {
   (void)!::write(fd, "\n", 1);
 }
 
+// FNV-1a, 64 bits: a fingerprint to compare runs by, not a defence against forgery.
+struct Fingerprint {
+  std::uint64_t value = 14695981039346656037ull;
+  void add(const char* bytes, size_t size) {
+    for (size_t i = 0; i < size; ++i) value = (value ^ static_cast<unsigned char>(bytes[i])) * 1099511628211ull;
+  }
+  void add(const std::string& text) {
+    const std::uint64_t size = text.size();  // with its length, so that "ab","c" is not "a","bc"
+    add(reinterpret_cast<const char*>(&size), sizeof size);
+    add(text.data(), text.size());
+  }
+  void add_file(const std::string& path) {
+    struct stat status {};
+    if (::stat(path.c_str(), &status) != 0 || !S_ISREG(status.st_mode)) return;
+    std::ifstream in(path, std::ios::binary);
+    std::vector<char> piece(1 << 16);
+    while (in.read(piece.data(), static_cast<std::streamsize>(piece.size())) || in.gcount() > 0)
+      add(piece.data(), static_cast<size_t>(in.gcount()));
+  }
+};
+
+// Every rank must run the same command on the same input, or a study would mix realizations of
+// different lattices, or a rank read past what another sent (issue 25). Compared by a fingerprint
+// of the tool, its arguments, the contents of every file an argument names (--network's, a value
+// after '=' too) and PETSC_OPTIONS (the solver's settings). Collective; refuses on every rank.
+void require_same_run_on_every_rank(const char* name, int argc, char** argv) {
+  if (rank_count() == 1) return;
+  Fingerprint run;
+  run.add(name);
+  for (int i = 1; i < argc; ++i) {
+    const std::string argument = argv[i];
+    run.add(argument);
+    run.add_file(argument);
+    if (const size_t equals = argument.find('='); equals != std::string::npos) run.add_file(argument.substr(equals + 1));
+  }
+  const char* petsc_options = std::getenv("PETSC_OPTIONS");
+  run.add(petsc_options ? petsc_options : "");
+  const std::vector<std::string> all = all_gather(std::to_string(run.value));
+  for (size_t r = 1; r < all.size(); ++r)
+    if (all[r] != all[0])
+      throw Shared<InvalidInput>("rank " + std::to_string(r) +
+                                 " was started with another command line, input file or PETSC_OPTIONS than "
+                                 "rank 0: every rank must run the same command on the same input");
+}
+
+// How long a rank that failed waits for the others to fail too (every_rank_fails_within): long
+// enough for ranks refusing the same command line at slightly different times, short for a rank
+// that failed alone and must stop the others.
+constexpr double kFailureWaitSeconds = 10;
+
 }  // namespace
 
 int tool_main(const char* name, int (*run)(int, char**), int argc, char** argv) {
@@ -56,18 +111,20 @@ int tool_main(const char* name, int (*run)(int, char**), int argc, char** argv) 
   const RankSession ranks(&argc, &argv);
   const int error_fd = quiet_unless_root();
   // Says "<name>: <kind><what>" and gives the exit code. Under MPI an error that every rank raised
-  // together (Shared, linalg/ranks.hpp) is said by rank 0 only (the others' standard error is
-  // /dev/null); an error of this rank alone is said by it, and stops the other ranks, which could
-  // be waiting for it in a collective call, with the same exit code.
+  // together (Shared, linalg/ranks.hpp, or any that every rank reaches within kFailureWaitSeconds:
+  // a refusal of the command line or of the memory estimate) is said by rank 0 only (the others'
+  // standard error is /dev/null); an error of this rank alone is said by it, and stops the other
+  // ranks, which could be waiting for it in a collective call, with the same exit code.
   const auto say = [&](int code, const char* kind, const char* what, const std::exception& e) {
-    const bool shared = dynamic_cast<const SharedAcrossRanks*>(&e) != nullptr;
-    const bool alone = rank_count() > 1 && !shared;
-    write_line(alone ? error_fd : STDERR_FILENO, {name, ": ", kind, what});
-    if (alone) abort_all_ranks(code);
+    const bool together = dynamic_cast<const SharedAcrossRanks*>(&e) != nullptr ||
+                          every_rank_fails_within(kFailureWaitSeconds);
+    write_line(together ? STDERR_FILENO : error_fd, {name, ": ", kind, what});
+    if (!together) abort_all_ranks(code);
     return code;
   };
   const auto fail = [&](int code, const char* kind, const std::exception& e) { return say(code, kind, e.what(), e); };
   try {
+    require_same_run_on_every_rank(name, argc, argv);
     return run(argc, argv);
   } catch (const InvalidInput& e) {
     return fail(2, "invalid input: ", e);

@@ -1,6 +1,7 @@
 #include "linalg/ranks.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <stdexcept>
 #include <thread>
@@ -31,6 +32,9 @@ int world(int (*query)(MPI_Comm, int*), int alone) {
   if (mpi_running()) query(MPI_COMM_WORLD, &value);
   return value;
 }
+
+// every_rank_fails_within's communicator, made and freed by the RankSession that started MPI.
+MPI_Comm failure_comm = MPI_COMM_NULL;
 
 bool launched_by_mpi() {
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
@@ -105,12 +109,31 @@ void abort_all_ranks(int exit_code) {
   std::exit(exit_code);
 }
 
+bool every_rank_fails_within(double seconds) {
+  if (rank_count() == 1) return true;
+#ifdef QRL_HAVE_MPI
+  if (failure_comm == MPI_COMM_NULL) return false;
+  MPI_Request request = MPI_REQUEST_NULL;
+  if (MPI_Ibarrier(failure_comm, &request) != MPI_SUCCESS) return false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int done = 0;
+  while (MPI_Test(&request, &done, MPI_STATUS_IGNORE) == MPI_SUCCESS && !done &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return done != 0;
+#else
+  (void)seconds;
+  return false;
+#endif
+}
+
 RankSession::RankSession(int* argc, char*** argv) {
 #ifdef QRL_HAVE_MPI
   if (!launched_by_mpi() || mpi_running()) return;
   int provided = 0;
   check(MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided), "Init_thread");
   started_ = true;
+  check(MPI_Comm_dup(MPI_COMM_WORLD, &failure_comm), "Comm_dup");
 #else
   (void)argc, (void)argv;
 #endif
@@ -137,7 +160,10 @@ void finalize_ranks() {
 RankSession::~RankSession() {
   finalize_ranks();
 #ifdef QRL_HAVE_MPI
-  if (started_ && mpi_running()) MPI_Finalize();
+  if (started_ && mpi_running()) {
+    if (failure_comm != MPI_COMM_NULL) MPI_Comm_free(&failure_comm);
+    MPI_Finalize();
+  }
 #else
   (void)started_;  // never set without MPI
 #endif

@@ -39,6 +39,13 @@ class Shared : public E, public SharedAcrossRanks {
   using E::E;
 };
 
+// Whether every rank of the run calls this within `seconds`: true when all of them met a failure
+// (the same refusal of the command line, say, before any collective call), false when some rank
+// did not come (this one failed alone, and the others may be waiting for it in a collective
+// call). A barrier on a communicator of its own (RankSession's), so it matches no other call;
+// false without a RankSession that started MPI. One rank: true.
+bool every_rank_fails_within(double seconds);
+
 // Starts MPI for the lifetime of the object when the process was started by an MPI launcher
 // (mpirun / mpiexec: OMPI_COMM_WORLD_SIZE, PMI_SIZE or PMIX_RANK in the environment), and ends it
 // (MPI_Finalize) when destroyed. Elsewhere, or in a build without MPI, it does nothing, so a tool

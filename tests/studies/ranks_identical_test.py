@@ -9,6 +9,8 @@ wall-clock timings are taken out (they differ from run to run) and with "ranks" 
 run that was not spread cannot pass for one). Numbers are compared as the text the tools print
 (17 significant digits in JSON), i.e. bit for bit. Then a study that fails (every realization
 unstable) must fail on P ranks as serially: the same exit code, the same message, no output file.
+Issue 25: ranks started with different commands or inputs are refused (exit 2) before any work,
+and a refusal every rank meets is said once, by rank 0.
 """
 import json
 import os
@@ -127,6 +129,43 @@ with tempfile.TemporaryDirectory() as top:
             failures.append(f"failing study, {ranks} ranks: message {message[-1:]} instead of {expected[-1:]}")
         if os.path.exists(os.path.join(d, "out.json")):
             failures.append(f"failing study, {ranks} ranks: an output file was written")
+
+    # Issue 25: the ranks must run the same command on the same input. Two commands in one run
+    # (MPMD, `A : B`) differing in --cells or --realizations, or in an input file's contents, are
+    # refused with exit 2 before any work, said once (by rank 0), no output file written. And any
+    # refusal that every rank meets (a bad option) is said once, not once per rank.
+    stiffness = os.path.join(BUILD, "qrl-stiffness")
+    base = ["--cells", "3", "--realizations", "2", "--json", "out.json"]
+    d = os.path.join(top, "agree")
+    os.mkdir(d)
+    # The same --network path, in two folders, holding two different lattices (seeds 1 and 2).
+    for seed in ("1", "2"):
+        os.mkdir(os.path.join(d, seed))
+        made = run([stiffness, "--cells", "3", "--seed", seed, "--write-network", "net.qrl", "-q"], 0,
+                   os.path.join(d, seed))
+        if made.returncode != 0:
+            failures.append(f"writing a network: exit {made.returncode}: {made.stderr[-300:]}")
+    mismatches = {
+        "--cells": (d, base, d, ["--cells", "4"] + base[2:]),
+        "--realizations": (d, base, d, base[:2] + ["--realizations", "3"] + base[4:]),
+        "--network's contents": (os.path.join(d, "1"), ["--network", "net.qrl", "--json", "out.json"],
+                                 os.path.join(d, "2"), ["--network", "net.qrl", "--json", "out.json"]),
+    }
+    for what, (first_dir, first, second_dir, second) in mismatches.items():
+        r = subprocess.run([MPIEXEC, "-n", "1", "--oversubscribe", "-wdir", first_dir, stiffness] + first +
+                           [":", "-n", "1", "--oversubscribe", "-wdir", second_dir, stiffness] + second,
+                           cwd=d, env=ENV, capture_output=True, text=True, timeout=120)
+        said = [l for l in r.stderr.splitlines() if "every rank must run the same command" in l]
+        if r.returncode != 2 or len(said) != 1:
+            failures.append(f"ranks with different {what}: exit {r.returncode} (expected 2), the refusal "
+                            f"said {len(said)} time(s) (expected once): {r.stderr[-500:]}")
+        if any(os.path.exists(os.path.join(folder, "out.json")) for folder in (first_dir, second_dir)):
+            failures.append(f"ranks with different {what}: an output file was written")
+    refused = run([stiffness, "--cells", "2", "--json", "out.json"], 3, d)  # box below 2 a_cut
+    said = [l for l in refused.stderr.splitlines() if l.startswith("qrl-stiffness: ")]
+    if refused.returncode != 2 or len(said) != 1 or "cells = 2" not in said[0] or "MPI_ABORT" in refused.stderr:
+        failures.append(f"--cells 2 on 3 ranks: exit {refused.returncode} (expected 2), said {len(said)} "
+                        f"time(s) (expected once, naming cells, no MPI_Abort): {refused.stderr[-500:]}")
 
 for f in failures:
     print("FAIL:", f)
