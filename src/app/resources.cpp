@@ -49,6 +49,10 @@ constexpr double kDynamicPerParticle = 600, kDynamicPerBond = 40, kDynamicPerAng
 // 40 MiB per rank for PETSc's ~100 shared libraries and its start (fitted to N = 20, where they
 // are a seventh of the peak).
 constexpr double kPetscOverCg = 1.13, kPetscShared = 1.23, kPetscPerSite = 32, kPetscFixed = 40 * kMiB;
+// The address space that loading qrl_petsc.so and PetscInitialize (MPI's start included where no
+// launcher started it) add to a tool's: measured 226 MiB (peak VmSize of qrl-stiffness --cells 3
+// --solver petsc, 472 MiB, less that of the estimate's other terms).
+constexpr double kPetscMapped = 240 * kMiB;
 // Address space beyond the resident pages: OpenBLAS's buffer per thread that calls BLAS (see
 // linalg/cholmod_factor.cpp), glibc's malloc arena per worker thread (HEAP_MAX_SIZE, 64 MiB on
 // 64-bit), and room for vectors whose capacity outgrows their size.
@@ -177,18 +181,21 @@ MemoryCase network_memory_case(const Network& network, const std::string& method
 
 MemoryEstimate estimate_memory(const MemoryCase& c) {
   MemoryEstimate e;
-  double one = 0;  // one realization
+  double one = 0;        // one realization
+  double processes = 1;  // the processes it spans on this machine (--solver petsc: the ranks here)
+  const bool petsc = c.method == "static" && c.solver.solver == LinearSolver::petsc;
   if (c.method == "dynamic") {
     one = kDynamicPerParticle * c.particles + kDynamicPerBond * c.bonds + kDynamicPerAngle * c.angles;
     e.route = "dynamic relaxation";
-  } else if (c.method == "static" && c.solver.solver == LinearSolver::petsc) {
+  } else if (petsc) {
     const double serial = kPetscOverCg * (kStaticPerParticle * c.particles + kStaticPerBond * c.bonds +
                                           kStaticPerAngle * c.angles);
     const double P = c.ranks;
     const double halo = c.side_over_cutoff > 0 ? 1 + 2 * P / c.side_over_cutoff : 1;
     const double per_rank =
         kPetscFixed + (P == 1 ? serial : serial / P * halo * kPetscShared + kPetscPerSite * c.particles);
-    one = per_rank * c.ranks_here;  // this machine's ranks
+    processes = c.ranks_here;
+    one = per_rank * processes;
     e.route = "static, PETSc, " + std::to_string(c.ranks_here) + " of " + std::to_string(c.ranks) +
               " rank(s) on this machine";
   } else {
@@ -207,10 +214,20 @@ MemoryEstimate estimate_memory(const MemoryCase& c) {
   }
   const int workers = std::max(1, c.concurrent);
   e.resident_bytes = kBaseResident + workers * one;
-  const bool blas = c.method == "static" && (e.cholmod || c.solver.cg_preconditioner == qrl::CgPreconditioner::two_level);
-  e.address_space_bytes = mapped_now() + (1 + kUntouchedShare) * workers * one +
+  // OpenBLAS's buffer where BLAS is called: CHOLMOD, the two-level CG's coarse factor, PETSc's
+  // multigrid set-up, and the nonlinear minimisation (Ceres's CHOLMOD below 3000 unknowns).
+  const bool blas = c.method == "nonlinear" ||
+                    (c.method == "static" && (e.cholmod || petsc ||
+                                              c.solver.cg_preconditioner == qrl::CgPreconditioner::two_level));
+  // Ceres factorises with CHOLMOD, whose supernodal loops take 4 OpenMP threads whatever the caller
+  // allows (qrl caps them for its own factorisations only, linalg/cholmod_factor.cpp).
+  const int threads = c.method == "nonlinear" ? std::max(c.threads, 4) : c.threads;
+  // The address-space limit holds for each process: one rank's share, with PETSc's libraries and
+  // MPI's start, which are mapped after this estimate.
+  e.address_space_bytes = mapped_now() + (petsc ? kPetscMapped : 0.0) +
+                          (1 + kUntouchedShare) * workers * one / processes +
                           (workers - 1) * (thread_stack() + kMallocArena) +
-                          std::max(0, c.threads - workers) * thread_stack() +
+                          std::max(0, threads - workers) * thread_stack() +
                           (blas ? workers * kBlasBuffer : 0.0);
   return e;
 }

@@ -69,26 +69,8 @@ class OpenMpThreadCap {
   int saved_;
 };
 
-// OpenBLAS (0.3.x, x86-64) takes a 128 MiB buffer (BUFFER_SIZE, 32 << 22) for each thread on its
-// first BLAS call, and when that allocation fails it retries forever (blas_memory_alloc), at full
-// CPU. So before a factorisation, whose supernodes are the first BLAS calls, the factor and that
-// buffer must be obtainable: probed by reserving them (untouched, so nothing becomes resident)
-// and releasing them at once. Under an address-space limit (ulimit -v) this turns the hang into
-// a message; without one it costs a mapping and an unmapping.
-constexpr double kBlasBufferBytes = 134217728.0 + 4096.0;
-
-// OpenBLAS keeps the buffers it took for later calls: a thread that has factorised once needs none.
+// OpenBLAS keeps the buffers it took for later calls: a thread that has called BLAS once needs none.
 thread_local bool blas_buffer_taken = false;
-
-void require_obtainable(double bytes, size_t unknowns) {
-  void* probe = bytes < 9e18 ? std::malloc(static_cast<size_t>(bytes)) : nullptr;
-  if (probe == nullptr) {
-    throw OutOfMemory("the Cholesky factor of " + std::to_string(unknowns) + " unknowns needs ~" +
-                      std::to_string(static_cast<long long>(bytes / 1048576.0)) +
-                      " MiB (factor and BLAS buffer), which could not be allocated");
-  }
-  std::free(probe);
-}
 
 [[noreturn]] void throw_failure(const std::string& stage, int status, size_t unknowns) {
   if (status == CHOLMOD_OUT_OF_MEMORY)
@@ -106,6 +88,33 @@ void require_obtainable(double bytes, size_t unknowns) {
 std::mutex analysis_mutex;
 
 }  // namespace
+
+// OpenBLAS (0.3.x, x86-64) takes a 128 MiB buffer (BUFFER_SIZE, 32 << 22) for each thread on its
+// first BLAS call, and when that allocation fails it retries forever (blas_memory_alloc), at full
+// CPU. So the memory is probed by reserving it (untouched, so nothing becomes resident) and
+// releasing it at once, and OpenBLAS is then made to take its buffer at once, by a 1 × 1 dpotrf:
+// the solver's own allocations before its first BLAS call (Ceres's, PETSc's) could otherwise leave
+// too little for it. Under an address-space limit (ulimit -v) this turns the hang into a message;
+// without one it costs a mapping and an unmapping. Looked up at run time, as any BLAS links.
+void require_blas_memory(double bytes, const std::string& what) {
+  constexpr double kBlasBufferBytes = 134217728.0 + 4096.0;
+  const double total = bytes + (blas_buffer_taken ? 0.0 : kBlasBufferBytes);
+  void* probe = total < 9e18 ? std::malloc(static_cast<size_t>(total)) : nullptr;
+  if (probe == nullptr)
+    throw OutOfMemory(what + " needs ~" + std::to_string(static_cast<long long>(total / 1048576.0)) +
+                      " MiB (with BLAS's buffer), which could not be allocated");
+  std::free(probe);
+  if (blas_buffer_taken) return;
+  using Potrf = void (*)(const char*, const int*, double*, const int*, int*);
+  if (auto potrf = reinterpret_cast<Potrf>(dlsym(RTLD_DEFAULT, "dpotrf_"))) {
+    const char lower = 'L';
+    const int one = 1;
+    double entry = 1;
+    int info = 0;
+    potrf(&lower, &one, &entry, &one, &info);
+  }
+  blas_buffer_taken = true;
+}
 
 struct CholmodFactor::State {
   cholmod_common common{};
@@ -150,7 +159,7 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, Ordering 
     const double factor_bytes = L->is_super ? 8.0 * static_cast<double>(L->xsize) +
                                                   sizeof(int) * static_cast<double>(L->ssize)
                                             : 12.0 * c.lnz;
-    require_obtainable(factor_bytes + (blas_buffer_taken ? 0.0 : kBlasBufferBytes), n);
+    require_blas_memory(factor_bytes, "the Cholesky factor of " + std::to_string(n) + " unknowns");
   } catch (...) {
     cholmod_free_factor(&state_->factor, &c);
     cholmod_finish(&c);
@@ -160,7 +169,6 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, Ordering 
   start = std::chrono::steady_clock::now();
   cholmod_factorize(&a, state_->factor, &c);
   stats_.factorize_seconds = seconds_since(start);
-  blas_buffer_taken = true;
   // Out of memory first: a factorisation cut short may also report a minor below n.
   if (c.status != CHOLMOD_NOT_POSDEF && c.status < CHOLMOD_OK) {
     const int status = c.status;

@@ -21,6 +21,12 @@ struct CholmodStatistics {
   std::string ordering;      // the ordering CHOLMOD actually used
 };
 
+// Throws qrl::OutOfMemory, naming `what`, unless `bytes` and, on a thread that has not called
+// BLAS yet, OpenBLAS's buffer (128 MiB) can be allocated now: called before the first BLAS call of
+// a solver (CHOLMOD's factorisation, Ceres's, PETSc's multigrid set-up), since OpenBLAS retries a
+// failed allocation of its buffer forever.
+void require_blas_memory(double bytes, const std::string& what);
+
 class CholmodFactor {
  public:
   // upper: the upper triangle of a symmetric matrix (compressed, column-major). Throws qrl::UnstableLattice (naming the failing column) if the matrix is not

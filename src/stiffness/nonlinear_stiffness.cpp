@@ -21,6 +21,7 @@
 #include "mechanics/spring_terms.hpp"
 #include "common/interrupt.hpp"
 #include "common/text.hpp"
+#include "linalg/cholmod_factor.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -407,6 +408,10 @@ Minimum minimise_least_squares(const SpringSystem& system, const Eigen::Matrix3d
   } else {
     o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    // CHOLMOD's supernodes call BLAS: its buffer, and the factor, at most the dense triangle's
+    // n(n+1)/2 values and row indices (below 3000 unknowns here, at most 54 MB).
+    const double n = static_cast<double>(n3);
+    require_blas_memory(12.0 * n * (n + 1) / 2, "the nonlinear minimisation's sparse Cholesky (Ceres, CHOLMOD)");
   }
   o.max_num_iterations = options.max_iterations;
   o.gradient_tolerance = absolute_tolerance;

@@ -76,6 +76,47 @@ TEST(Resources, UnderAnAddressSpaceLimitEveryRunEndsWithAMessage) {
   EXPECT_GT(done, 0);     // and the largest suffice (~0.3 GB)
 }
 
+// Issue 25: the same for every method and solver, which each have their own allocations and BLAS
+// callers (Ceres's CHOLMOD, PETSc's multigrid, the fracture's rank-one updates): from the smallest
+// limit to one that suffices, every run ends within seconds, done or with exit 1 or 2 and a
+// message about memory. The limits step by 64 MiB from 80 MiB (above the dynamic loader's needs,
+// see above) to 528 MiB, beyond what each run maps (PETSc's libraries and MPI's start: ~0.5 GB);
+// 208 and 400 MiB are where the nonlinear and the PETSc run used to spin in OpenBLAS for ever.
+TEST(Resources, UnderAnAddressSpaceLimitEveryMethodEndsWithAMessage) {
+  if (kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space";
+  const std::string stiffness = tool_path("qrl-stiffness");
+  const std::vector<std::pair<std::string, std::vector<std::string>>> runs = {
+      {stiffness, {"--cells", "3", "--method", "nonlinear", "-q"}},
+      {stiffness, {"--cells", "3", "--method", "dynamic", "-q"}},
+      {stiffness, {"--cells", "3", "--realizations", "1", "--solver", "petsc", "-q"}},
+      {tool_path("qrl-fracture"), {"--cells", "3", "-q"}},
+      {tool_path("qrl-strength"), {"--cells", "3", "--realizations", "1", "--random-directions", "1", "-q"}},
+  };
+  for (const auto& [program, args] : runs) {
+    int done = 0;
+    for (rlim_t mb = 80; mb <= 528; mb += 64) {
+      Environment env;
+      env.address_space_limit = mb << 20;
+      const auto start = Clock::now();
+      const Outcome o = run_tool(args, "", env, std::chrono::seconds(20), program);
+      const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+      std::string command = program;
+      for (const std::string& a : args) command += " " + a;
+      SCOPED_TRACE(command + ", ulimit -v " + std::to_string(mb << 10));
+      EXPECT_FALSE(o.timed_out) << o.describe();
+      EXPECT_LT(wall, 10.0);
+      ASSERT_TRUE(o.exited) << o.describe();
+      if (o.exit_code == 0) {
+        ++done;
+        break;  // a larger limit only adds room
+      }
+      EXPECT_TRUE(o.exit_code == 1 || o.exit_code == 2) << o.describe();
+      EXPECT_TRUE(mentions_memory(o.err)) << o.describe();
+    }
+    EXPECT_GT(done, 0) << program << ": no limit up to 528 MiB sufficed";
+  }
+}
+
 // CPU time at most the wall time (one core), with 10 % and 0.1 s for the process's start and
 // the machine's timer granularity; a loaded machine only lengthens the wall time.
 TEST(Resources, ThreadsOneUsesOneCore) {

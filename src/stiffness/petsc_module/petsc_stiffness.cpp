@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/text.hpp"
+#include "linalg/cholmod_factor.hpp"
 #include "linalg/ranks.hpp"
 #include "mechanics/linear_response.hpp"
 #include "mechanics/spring_system.hpp"
@@ -34,7 +35,9 @@ void check(PetscErrorCode code, const char* call) {
   if (code == 0) return;
   const char* text = nullptr;
   PetscErrorMessage(code, &text, nullptr);
-  throw SolverFailure(std::string("PETSc: ") + call + " failed: " + (text ? text : "unknown error"));
+  const std::string what = std::string("PETSc: ") + call + " failed: " + (text ? text : "unknown error");
+  if (code == PETSC_ERR_MEM) throw OutOfMemory(what);  // exit 1, as every failed allocation
+  throw SolverFailure(what);
 }
 #define QRL_PETSC(call) check((call), #call)
 
@@ -326,6 +329,8 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
   QRL_PETSC(KSPSetTolerances(ksp, options.cg_tolerance, floor, PETSC_DEFAULT, options.cg_max_iterations));
   // PETSC_OPTIONS may tune the solver (-pc_gamg_*, -mg_levels_*); the error evidence checks whatever runs.
   apply_petsc_options(ksp);
+  // The multigrid set-up makes the first BLAS calls (LAPACK's QR of the aggregates' near-null space).
+  require_blas_memory(0, "--solver petsc's multigrid set-up");
   QRL_PETSC(KSPSetUp(ksp));
   time.analyse = seconds_since(t);
 
