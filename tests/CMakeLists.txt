@@ -76,8 +76,9 @@ if(TARGET qrl_petsc)
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   endforeach()
   # Issue 25: qrl-stiffness --solver petsc under valgrind's memcheck with the PETSC_OPTIONS that
-  # used to corrupt the heap, on one and two ranks (~40 s). Not in the sanitizer builds: valgrind
-  # cannot run a program built with AddressSanitizer. tools/setup.sh installs valgrind.
+  # used to corrupt the heap, on one and two ranks (~25 s of CPU, the runs at once). Not in the
+  # sanitizer builds: valgrind cannot run a program built with AddressSanitizer. tools/setup.sh
+  # installs valgrind.
   find_program(VALGRIND_EXECUTABLE valgrind)
   if(NOT QRL_SANITIZE AND VALGRIND_EXECUTABLE AND Python3_Interpreter_FOUND)
     add_test(NAME petsc_valgrind
