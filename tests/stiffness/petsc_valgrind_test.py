@@ -32,6 +32,7 @@ CASES = [
     (0, "-ksp_max_it 1", {4}, "-ksp_max_it"),    # used to abort with free(): invalid next size
     (0, "-pc_type none", {0}, None),             # used to crash (a long solve past the arrays)
     (0, "-ksp_type fcg", {2}, "-ksp_type fcg"),  # crashed (PETSc's FCG in CG's Lanczos routine)
+    (0, "-ksp_norm_type none", {2}, "-ksp_norm_type none"),  # called the stable lattice unstable
     (2, "-pc_type jacobi -ksp_max_it 5", {4}, "-ksp_max_it"),  # a rank crashed in PetscFinalize
 ]
 failures = []

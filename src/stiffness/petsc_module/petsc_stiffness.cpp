@@ -111,6 +111,26 @@ void apply_petsc_options(KSP ksp) {
     throw Shared<InvalidInput>(std::string("PETSC_OPTIONS: -ksp_type ") + type +
                                " is not supported with --solver petsc (the error bound of C needs the "
                                "Lanczos values of conjugate gradients): allowed is -ksp_type cg");
+  // Without a norm CG cannot tell that it converged: it goes on to a zero residual, where p·Hp = 0
+  // reads as non-positive curvature, and a stable lattice would be called unstable.
+  KSPNormType norm = KSP_NORM_DEFAULT;
+  QRL_PETSC(KSPGetNormType(ksp, &norm));
+  if (norm == KSP_NORM_NONE)
+    throw Shared<InvalidInput>(
+        "PETSC_OPTIONS: -ksp_norm_type none is not supported with --solver petsc (conjugate gradients "
+        "could not tell when they converged): allowed are unpreconditioned (qrl's), preconditioned, natural");
+}
+
+// KSPSetUp: a preconditioner that PETSc lacks for this matrix or rank count (-pc_type ilu on several
+// ranks, a factorisation package not installed) is a refused option. Raised by each rank (a set-up
+// may fail on some only), so not marked Shared.
+void set_up(KSP ksp) {
+  const PetscErrorCode code = KSPSetUp(ksp);
+  if (code != PETSC_ERR_SUP && code != PETSC_ERR_MISSING_FACTOR) return check(code, "KSPSetUp(ksp)");
+  const char* text = nullptr;
+  PetscErrorMessage(code, &text, nullptr);
+  throw InvalidInput(std::string("PETSC_OPTIONS: PETSc cannot set up the solver they ask for (") +
+                     (text ? text : "unknown error") + "): see PETSc's manual for -pc_type");
 }
 
 double max_over_ranks(double value) {
@@ -331,7 +351,7 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
   apply_petsc_options(ksp);
   // The multigrid set-up makes the first BLAS calls (LAPACK's QR of the aggregates' near-null space).
   require_blas_memory(0, "--solver petsc's multigrid set-up");
-  QRL_PETSC(KSPSetUp(ksp));
+  set_up(ksp);
   time.analyse = seconds_since(t);
 
   t = Clock::now();
