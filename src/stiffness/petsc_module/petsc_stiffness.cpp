@@ -317,19 +317,13 @@ RelaxedStiffness distributed_relaxed_stiffness(const SpringSystem& owned, HaloGa
   return r;
 }
 
-// The solve of H U = Ξ (six columns) by CG with GAMG, in up to three rounds of tolerances ten times
-// tighter while the estimated error of C exceeds the promise, as the serial CG; sets s.relaxed, the
-// per-column ‖e_c‖²_H estimates and the promise met, and the diagnostics.
-void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const Numbering& rows, Mat H, Vec* xi,
-                    double scale, bool negative, const StaticOptions& options, StiffnessDiagnostics& diag,
-                    StiffnessTimings& time, RelaxationEvidence& s) {
-  auto t = Clock::now();
-  OwnedKsp ksp;
-  QRL_PETSC(KSPCreate(PETSC_COMM_WORLD, ksp.out()));
-  QRL_PETSC(KSPSetOperators(ksp, H, H));
-  QRL_PETSC(KSPSetType(ksp, KSPCG));
+// CG with GAMG on H, the first tolerances (`floor` the absolute one) and PETSC_OPTIONS, set up.
+void set_up_solver(Mat H, double floor, const StaticOptions& options, KSP* ksp) {
+  QRL_PETSC(KSPCreate(PETSC_COMM_WORLD, ksp));
+  QRL_PETSC(KSPSetOperators(*ksp, H, H));
+  QRL_PETSC(KSPSetType(*ksp, KSPCG));
   PC pc = nullptr;
-  QRL_PETSC(KSPGetPC(ksp, &pc));
+  QRL_PETSC(KSPGetPC(*ksp, &pc));
   // Smoothed aggregation with its default near-null space for block size 3: the three translations.
   // Measured on QRLs (k_dev 0.67, bonds, one rank): the six rigid-body modes of the coordinates
   // (MatNullSpaceCreateRigidBody) save iterations (N = 20: 60 against 69 over the six columns; N = 40:
@@ -339,19 +333,32 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
   // iterations (N = 20, 7.7 s), block Jacobi with incomplete Cholesky per rank 459 (8.9 s).
   QRL_PETSC(PCSetType(pc, PCGAMG));
   // ‖HU − Ξ‖ itself, as the serial CG measures it, not the preconditioned residual.
-  QRL_PETSC(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED));
+  QRL_PETSC(KSPSetNormType(*ksp, KSP_NORM_UNPRECONDITIONED));
   // Lanczos's extreme Ritz values of M⁻¹H, for the bound of the error below.
-  QRL_PETSC(KSPSetComputeSingularValues(ksp, PETSC_TRUE));
+  QRL_PETSC(KSPSetComputeSingularValues(*ksp, PETSC_TRUE));
   // The iteration limit before KSPSetFromOptions and KSPSetUp: CG sizes its Lanczos arrays (for the
   // extreme singular values) by the limit at set-up, and a limit raised afterwards overruns them.
   // A -ksp_max_it in PETSC_OPTIONS overrides it; the solves below change only the tolerances.
-  const double floor = std::numeric_limits<double>::epsilon() * scale;
-  QRL_PETSC(KSPSetTolerances(ksp, options.cg_tolerance, floor, PETSC_DEFAULT, options.cg_max_iterations));
+  QRL_PETSC(KSPSetTolerances(*ksp, options.cg_tolerance, floor, PETSC_DEFAULT, options.cg_max_iterations));
   // PETSC_OPTIONS may tune the solver (-pc_gamg_*, -mg_levels_*); the error evidence checks whatever runs.
-  apply_petsc_options(ksp);
+  apply_petsc_options(*ksp);
   // The multigrid set-up makes the first BLAS calls (LAPACK's QR of the aggregates' near-null space).
   require_blas_memory(0, "--solver petsc's multigrid set-up");
-  set_up(ksp);
+  set_up(*ksp);
+}
+
+// The solve of H U = Ξ (six columns) by CG with GAMG, in up to three rounds of tolerances ten times
+// tighter while the estimated error of C exceeds the promise, as the serial CG; sets s.relaxed, the
+// per-column ‖e_c‖²_H estimates and the promise met, and the diagnostics.
+void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const Numbering& rows, Mat H, Vec* xi,
+                    double scale, bool negative, const StaticOptions& options, StiffnessDiagnostics& diag,
+                    StiffnessTimings& time, RelaxationEvidence& s) {
+  auto t = Clock::now();
+  OwnedKsp ksp;
+  const double floor = std::numeric_limits<double>::epsilon() * scale;
+  set_up_solver(H, floor, options, ksp.out());
+  PC pc = nullptr;
+  QRL_PETSC(KSPGetPC(ksp, &pc));
   time.analyse = seconds_since(t);
 
   t = Clock::now();
