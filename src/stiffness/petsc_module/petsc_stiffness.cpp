@@ -93,8 +93,8 @@ void start_petsc() {
   QRL_PETSC(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
 }
 
-// KSPSetFromOptions with the user's PETSC_OPTIONS (the same on every rank: tool_main checks that
-// every rank has the same environment): PETSc's refusal of an option, or a Krylov method other than
+// KSPSetFromOptions with the user's PETSC_OPTIONS (the same on every rank: the tools compare them
+// at start, app/tool_main.cpp): PETSc's refusal of an option, or a Krylov method other than
 // CG, whose Lanczos values give the bound of the error of C (solve_by_petsc), is invalid input.
 // (PETSc 3.18's FCG computes them with CG's routine on its own, differently laid out, data: a crash.)
 void apply_petsc_options(KSP ksp) {
