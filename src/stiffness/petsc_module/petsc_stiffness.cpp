@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/text.hpp"
+#include "linalg/cholmod_factor.hpp"
 #include "linalg/ranks.hpp"
 #include "mechanics/linear_response.hpp"
 #include "mechanics/spring_system.hpp"
@@ -34,7 +35,9 @@ void check(PetscErrorCode code, const char* call) {
   if (code == 0) return;
   const char* text = nullptr;
   PetscErrorMessage(code, &text, nullptr);
-  throw SolverFailure(std::string("PETSc: ") + call + " failed: " + (text ? text : "unknown error"));
+  const std::string what = std::string("PETSc: ") + call + " failed: " + (text ? text : "unknown error");
+  if (code == PETSC_ERR_MEM) throw OutOfMemory(what);  // exit 1, as every failed allocation
+  throw SolverFailure(what);
 }
 #define QRL_PETSC(call) check((call), #call)
 
@@ -88,6 +91,46 @@ void start_petsc() {
   QRL_PETSC(PetscOptionsSetValue(nullptr, "-no_signal_handler", nullptr));
   QRL_PETSC(PetscInitializeNoArguments());
   QRL_PETSC(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
+}
+
+// KSPSetFromOptions with the user's PETSC_OPTIONS (the same on every rank: the tools compare them
+// at start, app/tool_main.cpp): PETSc's refusal of an option, or a Krylov method other than
+// CG, whose Lanczos values give the bound of the error of C (solve_by_petsc), is invalid input.
+// (PETSc 3.18's FCG computes them with CG's routine on its own, differently laid out, data: a crash.)
+void apply_petsc_options(KSP ksp) {
+  const PetscErrorCode code = KSPSetFromOptions(ksp);
+  if (code != 0) {
+    const char* text = nullptr;
+    PetscErrorMessage(code, &text, nullptr);
+    throw Shared<InvalidInput>(std::string("PETSC_OPTIONS: PETSc refused an option (") +
+                               (text ? text : "unknown error") + "): see PETSc's manual for -ksp_* and -pc_*");
+  }
+  KSPType type = nullptr;
+  QRL_PETSC(KSPGetType(ksp, &type));
+  if (std::string(type) != KSPCG)
+    throw Shared<InvalidInput>(std::string("PETSC_OPTIONS: -ksp_type ") + type +
+                               " is not supported with --solver petsc (the error bound of C needs the "
+                               "Lanczos values of conjugate gradients): allowed is -ksp_type cg");
+  // Without a norm CG cannot tell that it converged: it goes on to a zero residual, where p·Hp = 0
+  // reads as non-positive curvature, and a stable lattice would be called unstable.
+  KSPNormType norm = KSP_NORM_DEFAULT;
+  QRL_PETSC(KSPGetNormType(ksp, &norm));
+  if (norm == KSP_NORM_NONE)
+    throw Shared<InvalidInput>(
+        "PETSC_OPTIONS: -ksp_norm_type none is not supported with --solver petsc (conjugate gradients "
+        "could not tell when they converged): allowed are unpreconditioned (qrl's), preconditioned, natural");
+}
+
+// KSPSetUp: a preconditioner that PETSc lacks for this matrix or rank count (-pc_type ilu on several
+// ranks, a factorisation package not installed) is a refused option. Raised by each rank (a set-up
+// may fail on some only), so not marked Shared.
+void set_up(KSP ksp) {
+  const PetscErrorCode code = KSPSetUp(ksp);
+  if (code != PETSC_ERR_SUP && code != PETSC_ERR_MISSING_FACTOR) return check(code, "KSPSetUp(ksp)");
+  const char* text = nullptr;
+  PetscErrorMessage(code, &text, nullptr);
+  throw InvalidInput(std::string("PETSC_OPTIONS: PETSc cannot set up the solver they ask for (") +
+                     (text ? text : "unknown error") + "): see PETSc's manual for -pc_type");
 }
 
 double max_over_ranks(double value) {
@@ -274,19 +317,13 @@ RelaxedStiffness distributed_relaxed_stiffness(const SpringSystem& owned, HaloGa
   return r;
 }
 
-// The solve of H U = Ξ (six columns) by CG with GAMG, in up to three rounds of tolerances ten times
-// tighter while the estimated error of C exceeds the promise, as the serial CG; sets s.relaxed, the
-// per-column ‖e_c‖²_H estimates and the promise met, and the diagnostics.
-void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const Numbering& rows, Mat H, Vec* xi,
-                    double scale, bool negative, const StaticOptions& options, StiffnessDiagnostics& diag,
-                    StiffnessTimings& time, RelaxationEvidence& s) {
-  auto t = Clock::now();
-  OwnedKsp ksp;
-  QRL_PETSC(KSPCreate(PETSC_COMM_WORLD, ksp.out()));
-  QRL_PETSC(KSPSetOperators(ksp, H, H));
-  QRL_PETSC(KSPSetType(ksp, KSPCG));
+// CG with GAMG on H, the first tolerances (`floor` the absolute one) and PETSC_OPTIONS, set up.
+void set_up_solver(Mat H, double floor, const StaticOptions& options, KSP* ksp) {
+  QRL_PETSC(KSPCreate(PETSC_COMM_WORLD, ksp));
+  QRL_PETSC(KSPSetOperators(*ksp, H, H));
+  QRL_PETSC(KSPSetType(*ksp, KSPCG));
   PC pc = nullptr;
-  QRL_PETSC(KSPGetPC(ksp, &pc));
+  QRL_PETSC(KSPGetPC(*ksp, &pc));
   // Smoothed aggregation with its default near-null space for block size 3: the three translations.
   // Measured on QRLs (k_dev 0.67, bonds, one rank): the six rigid-body modes of the coordinates
   // (MatNullSpaceCreateRigidBody) save iterations (N = 20: 60 against 69 over the six columns; N = 40:
@@ -296,12 +333,32 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
   // iterations (N = 20, 7.7 s), block Jacobi with incomplete Cholesky per rank 459 (8.9 s).
   QRL_PETSC(PCSetType(pc, PCGAMG));
   // ‖HU − Ξ‖ itself, as the serial CG measures it, not the preconditioned residual.
-  QRL_PETSC(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED));
+  QRL_PETSC(KSPSetNormType(*ksp, KSP_NORM_UNPRECONDITIONED));
   // Lanczos's extreme Ritz values of M⁻¹H, for the bound of the error below.
-  QRL_PETSC(KSPSetComputeSingularValues(ksp, PETSC_TRUE));
+  QRL_PETSC(KSPSetComputeSingularValues(*ksp, PETSC_TRUE));
+  // The iteration limit before KSPSetFromOptions and KSPSetUp: CG sizes its Lanczos arrays (for the
+  // extreme singular values) by the limit at set-up, and a limit raised afterwards overruns them.
+  // A -ksp_max_it in PETSC_OPTIONS overrides it; the solves below change only the tolerances.
+  QRL_PETSC(KSPSetTolerances(*ksp, options.cg_tolerance, floor, PETSC_DEFAULT, options.cg_max_iterations));
   // PETSC_OPTIONS may tune the solver (-pc_gamg_*, -mg_levels_*); the error evidence checks whatever runs.
-  QRL_PETSC(KSPSetFromOptions(ksp));
-  QRL_PETSC(KSPSetUp(ksp));
+  apply_petsc_options(*ksp);
+  // The multigrid set-up makes the first BLAS calls (LAPACK's QR of the aggregates' near-null space).
+  require_blas_memory(0, "--solver petsc's multigrid set-up");
+  set_up(*ksp);
+}
+
+// The solve of H U = Ξ (six columns) by CG with GAMG, in up to three rounds of tolerances ten times
+// tighter while the estimated error of C exceeds the promise, as the serial CG; sets s.relaxed, the
+// per-column ‖e_c‖²_H estimates and the promise met, and the diagnostics.
+void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const Numbering& rows, Mat H, Vec* xi,
+                    double scale, bool negative, const StaticOptions& options, StiffnessDiagnostics& diag,
+                    StiffnessTimings& time, RelaxationEvidence& s) {
+  auto t = Clock::now();
+  OwnedKsp ksp;
+  const double floor = std::numeric_limits<double>::epsilon() * scale;
+  set_up_solver(H, floor, options, ksp.out());
+  PC pc = nullptr;
+  QRL_PETSC(KSPGetPC(ksp, &pc));
   time.analyse = seconds_since(t);
 
   t = Clock::now();
@@ -320,9 +377,11 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
   // pseudo-random right-hand side makes reliable: the strain columns' Krylov spaces can miss an
   // isolated small eigenvalue, as in the serial path).
   double lambda_min = std::numeric_limits<double>::infinity();
-  const double floor = std::numeric_limits<double>::epsilon() * scale;
+  PetscReal divergence = 0;
+  PetscInt max_iterations = 0;  // --cg-max-iterations, or PETSC_OPTIONS' -ksp_max_it
+  QRL_PETSC(KSPGetTolerances(ksp, nullptr, nullptr, &divergence, &max_iterations));
   const auto run = [&](Vec rhs, Vec solution, double tolerance, bool from_guess) {
-    QRL_PETSC(KSPSetTolerances(ksp, tolerance, floor, PETSC_DEFAULT, options.cg_max_iterations));
+    QRL_PETSC(KSPSetTolerances(ksp, tolerance, floor, divergence, max_iterations));
     QRL_PETSC(KSPSetInitialGuessNonzero(ksp, from_guess ? PETSC_TRUE : PETSC_FALSE));
     QRL_PETSC(KSPSolve(ksp, rhs, solution));
     KSPConvergedReason reason;
@@ -336,8 +395,9 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
     if (reason < 0)
       throw Shared<SolverFailure>("--solver petsc: conjugate gradients did not reach the tolerance " +
                                   significant(tolerance) + " (" + KSPConvergedReasons[reason] + " after " +
-                                  std::to_string(iterations) + " iterations; --cg-max-iterations is " +
-                                  std::to_string(options.cg_max_iterations) + ", allowed is >= 1)");
+                                  std::to_string(iterations) + " iterations; the limit is " +
+                                  std::to_string(max_iterations) +
+                                  " (--cg-max-iterations, or -ksp_max_it in PETSC_OPTIONS), allowed is >= 1)");
     if (iterations > 0) {
       PetscReal largest = 0, smallest = 0;
       QRL_PETSC(KSPComputeExtremeSingularValues(ksp, &largest, &smallest));
@@ -368,8 +428,9 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
       QRL_PETSC(VecDot(residual, z, &rz));
       QRL_PETSC(VecNorm(residual, NORM_2, &norm));
       residual_squared += norm * norm;
-      s.solver_error(c) =
-          std::isfinite(lambda_min) ? std::abs(rz) / lambda_min : std::numeric_limits<double>::infinity();
+      // rᵀM⁻¹r < 0 shows a preconditioner (of PETSC_OPTIONS) that is not positive definite: no bound.
+      s.solver_error(c) = std::isfinite(lambda_min) && rz >= 0 ? rz / lambda_min
+                                                               : std::numeric_limits<double>::infinity();
     }
     diag.residual = std::sqrt(residual_squared / xi_squared);
     s.relaxed = distributed_relaxed_stiffness(owned, halo, U);
