@@ -37,11 +37,23 @@ std::uint64_t realization_seed(std::uint64_t seed, std::uint64_t realization) {
 // scaling the other coordinates by s maps it affinely (so uniformly) onto the pyramid tip on the
 // same face. This costs three uniforms per proposal and no transcendental functions, whose last bit
 // could differ between math libraries.
+//
+// Scale: kdev·d is split as m·2^e (m in [1/4, 1), from frexp of each factor), the proposal drawn
+// and tested at the length m and only the accepted u multiplied by 2^e. Powers of two commute with
+// rounding, so wherever kdev·d and |u|² are normal doubles this draws the same bits as sampling at
+// kdev·d itself. For a tiny kdev·d (below ~1e-154) the squares there underflow, and from ~1e-162
+// on both sides of the sphere test are 0 and every proposal was rejected; at m nothing underflows.
 Eigen::Vector3d sample_displacement(double kdev, double d, std::mt19937_64& engine) {
-  const double s = 0.5 * kdev * d / std::sqrt(2.0);
-  const double sphere_radius = 0.5 * kdev * d;
+  int kdev_exponent = 0, d_exponent = 0;
+  const double mantissa = std::frexp(kdev, &kdev_exponent) * std::frexp(d, &d_exponent);
+  const int exponent = kdev_exponent + d_exponent;
+  const double s = 0.5 * mantissa / std::sqrt(2.0);
+  const double sphere_radius = 0.5 * mantissa;
   const double sphere_radius2 = sphere_radius * sphere_radius;
-  for (;;) {
+  // A proposal is accepted with probability 0.48 whatever kdev, so 2000 rejections in a row have
+  // probability 0.52^2000 < 1e-568: the bound is never reached, it only makes the loop finite.
+  constexpr int kMaxProposals = 2000;
+  for (int proposal = 0; proposal < kMaxProposals; ++proposal) {
     Eigen::Vector3d v;
     for (int c = 0; c < 3; ++c) v[c] = 2.0 * uniform01(engine) - 1.0;
     int axis = 0;
@@ -50,8 +62,13 @@ Eigen::Vector3d sample_displacement(double kdev, double d, std::mt19937_64& engi
     Eigen::Vector3d u = s * v;
     const double t = s * (2.0 - std::abs(v[axis]));
     u[axis] = v[axis] < 0.0 ? -t : t;
-    if (u.squaredNorm() > sphere_radius2) return u;
+    if (u.squaredNorm() > sphere_radius2) {
+      for (int c = 0; c < 3; ++c) u[c] = std::ldexp(u[c], exponent);
+      return u;
+    }
   }
+  throw Error("displacement sampler: " + std::to_string(kMaxProposals) +
+              " proposals rejected in a row (probability below 1e-568; the random stream is broken)");
 }
 
 }  // namespace internal

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <set>
 #include <vector>
@@ -135,6 +136,27 @@ TEST(SampleDisplacement, RadialDistributionIsUniformInTheRegion) {
     const double p = 0.5 * (p1 + p2);
     EXPECT_NEAR(p1, p2, 4.5 * std::sqrt(p * (1 - p) * 2.0 / samples)) << "radius fraction " << radii[k];
   }
+}
+
+// A tiny kdev (issue 25: from ~1e-170 on every proposal was rejected, |u|² and the sphere's radius²
+// both underflowing to 0, and the sampler never returned). The sampler works at the mantissa of
+// kdev·d, so halving kdev halves u exactly: kdev = 2^-k·0.5 draws 2^-k times the bits of kdev =
+// 0.5 from the same engine state, down to where u itself leaves the normal doubles (2^-800·d ≈
+// 1.5e-241·d, normal), and it still returns (in the allowed set, scaled back) at a subnormal kdev.
+TEST(SampleDisplacement, TinyKdevIsTheScaledSampleOfItsMantissa) {
+  const double d = 1.3;
+  for (int k : {1, 100, 560, 800}) {
+    std::mt19937_64 tiny_engine(11), reference_engine(11);
+    for (int n = 0; n < 2000; ++n) {
+      const Eigen::Vector3d u = sample_displacement(std::ldexp(0.5, -k), d, tiny_engine);
+      const Eigen::Vector3d reference = sample_displacement(0.5, d, reference_engine);
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(std::ldexp(u[c], k), reference[c]) << "k " << k;
+    }
+  }
+  std::mt19937_64 engine(3);
+  const double smallest_kdev = std::numeric_limits<double>::denorm_min();
+  for (int n = 0; n < 1000; ++n)
+    EXPECT_LE(sample_displacement(smallest_kdev, d, engine).cwiseAbs().maxCoeff(), smallest_kdev);
 }
 
 // The sampler only moves the engine: the same engine state gives the same displacement bits.
