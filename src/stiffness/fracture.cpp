@@ -56,6 +56,18 @@ using Response = Eigen::Matrix<double, Eigen::Dynamic, 6>;
 // below 1e-8 for the lattices qrl solves (κ ≲ 1e6), and a spring that a mechanism is that close
 // to needing holds nothing worth keeping.
 constexpr double kMechanism = 1e-8;
+
+// m/|m| for any finite nonzero m, without overflow or underflow: m is first scaled by the power of
+// two that brings its largest component into [1/2, 1) (exact), so its squared norm lies in [1/4, 3).
+// Powers of two commute with rounding: wherever |m|² itself is a normal double this gives the bits
+// of m.normalized(), and for (1e-160, 0, 0) or (1e154, 1e154, 0) what it gives at (1, 0, 0), (1, 1, 0).
+Eigen::Vector3d unit_direction(const Eigen::Vector3d& m) {
+  int exponent = 0;
+  std::frexp(m.cwiseAbs().maxCoeff(), &exponent);
+  const Eigen::Vector3d scaled(std::ldexp(m.x(), -exponent), std::ldexp(m.y(), -exponent),
+                               std::ldexp(m.z(), -exponent));
+  return scaled.normalized();
+}
 // A particle belongs to a mechanism when it moves by more than this fraction of the largest
 // motion of the null vector (round-off elsewhere is ~1e-16 of it).
 constexpr double kSupport = 1e-6;
@@ -322,7 +334,7 @@ class Fracture {
 FractureResult Fracture::run() {
   const auto start = Clock::now();
   FractureResult result;
-  m_ = options_.direction.normalized();
+  m_ = unit_direction(options_.direction);
   result.direction = m_;
   result.load = options_.load;
   const bool update = options_.route != FractureRoute::refactorize;
@@ -457,7 +469,7 @@ bool FractureOptions::is_valid(std::string* why) const {
     if (why) *why = text;
     return false;
   };
-  if (!direction.allFinite() || !(direction.norm() > 0))
+  if (!direction.allFinite() || (direction.array() == 0.0).all())
     return fail("direction is " + internal::significant(direction.x(), 6) + "," +
                 internal::significant(direction.y(), 6) + "," + internal::significant(direction.z(), 6) +
                 ": allowed is any finite nonzero vector");

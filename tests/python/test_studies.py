@@ -158,6 +158,12 @@ def test_fracture_equals_the_tool(tmp_path):
     # The CSV has round-trip precision (%.17g): the same numbers.
     assert np.array_equal(r["stress_m"], [float(row["stress_m"]) for row in rows])
     assert r["strength"] == max(r["stress_m"])
+    # Any finite scale of a direction is that direction (issue 25: 1e-160 and 1e154 were not).
+    # Powers of two (|m|^2 underflows to 0, overflows to inf), so the very same bits.
+    for tiny_or_huge in ([2.0**-570, 2.0**-570, 0], [2.0**520, 2.0**520, 0]):
+        scaled = qrl.fracture(net, direction=tiny_or_huge, max_breaks=50)
+        assert scaled["direction"] == r["direction"]
+        assert np.array_equal(scaled["stress_m"], r["stress_m"])
     with pytest.raises(qrl.InvalidInput, match="direction"):
         qrl.fracture(net, direction=[0, 0, 0])
     with pytest.raises(qrl.InvalidInput, match="load"):

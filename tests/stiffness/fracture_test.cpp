@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "qrl/error.hpp"
 #include "qrl/fracture.hpp"
@@ -188,6 +189,42 @@ TEST(Fracture, PrunesAMechanismAndItsSpringsCarryNoLoad) {
       EXPECT_NEAR(r.events[e].modulus, plain.events[e].modulus, 1e-10 * plain.events[e].modulus);
       EXPECT_NEAR(r.events[e].load, plain.events[e].load, 1e-10 * plain.events[e].load);
     }
+  }
+}
+
+// Issue 25: the direction is normalised at any finite scale. (1e-160, 0, 0) gave |m| = 1.0000056
+// (its squared norm subnormal), (1e154, 1e154, 0) an overflowed norm and "no stiffness along the
+// load direction", (1e-170, 1e-170, 0) a norm of 0 and a refusal. A power of two times a plain
+// direction (and 1e-160 times a unit axis) must give that direction's run bit for bit: the
+// normalisation scales by a power of two, which commutes with rounding.
+TEST(Fracture, DirectionOfAnyFiniteScaleGivesItsUnitDirection) {
+  const qrl::Network network = qrl::make_quasi_random_network(qrl::test::lattice(3), 0);
+  auto run = [&](const Eigen::Vector3d& direction) {
+    qrl::FractureOptions options;
+    options.direction = direction;
+    options.max_breaks = 3;
+    return qrl::quasi_static_fracture(network, options);
+  };
+  const Eigen::Vector3d diagonal(1, 1, 0), skew(1, 2, 0.5);
+  const std::pair<Eigen::Vector3d, Eigen::Vector3d> same_run[] = {
+      {{1e-160, 0, 0}, Eigen::Vector3d::UnitX()},
+      {std::ldexp(1.0, -570) * diagonal, diagonal},  // |m|² = 2^-1139: 0
+      {std::ldexp(1.0, 520) * diagonal, diagonal},   // |m|² = 2^1041: inf
+      {std::ldexp(1.0, -1000) * skew, skew}};
+  for (const auto& [scaled, plain] : same_run) {
+    const qrl::FractureResult expected = run(plain), r = run(scaled);
+    EXPECT_EQ(r.direction, expected.direction) << scaled.transpose();
+    EXPECT_EQ(r.initial_modulus, expected.initial_modulus) << scaled.transpose();
+    EXPECT_EQ(r.strength, expected.strength) << scaled.transpose();
+  }
+  // The issue's own values, not powers of two: (x, x, 0)/|(x, x, 0)| is 1/√2 to the roundings of
+  // the square (2^-53 relative, half of it through the root), the root and the division (2^-53
+  // each): 2.5·2^-53 relative at most, below 2^-52 absolute at 0.71.
+  for (const double x : {1e154, 1e-170}) {
+    const Eigen::Vector3d m = run(x * diagonal).direction;
+    EXPECT_NEAR(m.x(), std::sqrt(0.5), std::ldexp(1.0, -52)) << x;
+    EXPECT_EQ(m.x(), m.y());
+    EXPECT_EQ(m.z(), 0.0);
   }
 }
 
