@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "qrl/lattice_parameters.hpp"
@@ -21,9 +22,10 @@ void bind_fracture(py::module_& m);      // fracture_bindings.cpp: fracture
 
 // A seed 0 .. 2^64-1 (InvalidInput otherwise, not a TypeError).
 std::uint64_t seed_from(const py::int_& seed);
-// The lattice keywords of quasi_random_network (as qrl-stiffness's options), validated.
+// The lattice keywords of quasi_random_network (as qrl-stiffness's options), validated; lmin None
+// (not given) is qrl::default_lmin, as for the tools.
 QrlParameters lattice_from(int cells, double kdev, const py::int_& seed, double acut, double cphi0,
-                           double lmin, double cL, double d);
+                           std::optional<double> lmin, double cL, double d);
 // The solver keywords of static_stiffness, validated (StaticOptions::is_valid).
 StaticOptions static_options_from(const std::string& solver, double cg_tol,
                                   const std::string& components, const std::string& cg_preconditioner,
@@ -32,7 +34,7 @@ StaticOptions static_options_from(const std::string& solver, double cg_tol,
 // The keyword lists, with the defaults of the C++ options, for the docstrings too.
 #define QRL_PY_LATTICE_ARGS                                                                     \
   py::arg("cells") = 20, py::arg("kdev") = 0.67, py::arg("seed") = 1, py::arg("acut") = 1.9,    \
-  py::arg("cphi0") = 0.0, py::arg("lmin") = 1.7, py::arg("cL") = 1.0, py::arg("d") = 1.0
+  py::arg("cphi0") = 0.0, py::arg("lmin") = py::none(), py::arg("cL") = 1.0, py::arg("d") = 1.0
 #define QRL_PY_SOLVER_ARGS                                                                      \
   py::arg("solver") = "auto", py::arg("cg_tol") = 1e-6, py::arg("components") = "all",          \
   py::arg("cg_preconditioner") = "two-level", py::arg("ordering") = "metis",                    \

@@ -3,6 +3,7 @@
 // GIL while they read it.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
 #include <limits>
 #include <sstream>
@@ -138,9 +139,10 @@ std::uint64_t seed_from(const py::int_& seed) {
 }
 
 QrlParameters lattice_from(int cells, double kdev, const py::int_& seed, double acut, double cphi0,
-                           double lmin, double cL, double d) {
+                           std::optional<double> lmin, double cL, double d) {
   QrlParameters p;
-  p.cells = cells, p.kdev = kdev, p.a_cut = acut, p.c_phi0 = cphi0, p.L_min = lmin;
+  p.cells = cells, p.kdev = kdev, p.a_cut = acut, p.c_phi0 = cphi0;
+  p.L_min = lmin ? *lmin : default_lmin(acut, cphi0 != 0.0);
   p.c_L = cL, p.d = d;
   p.seed = seed_from(seed);
   validate(p);
@@ -153,6 +155,7 @@ seed               random seed, 0 .. 2^64-1; realization r draws from (seed, r);
 acut               bond cutoff in units of d, > 0; default 1.9
 cphi0              angular stiffness in units of cL*d^2 (0: no angle springs); default 0
 lmin               angle-shell lower bound in units of d, 0 <= lmin <= acut; default 1.7
+                   (without angle springs: acut where that is smaller)
 cL                 bond stiffness scale (c_ij = cL*d/d_ij), > 0; default 1
 d                  nearest-neighbour distance (the length unit), > 0; default 1
 )doc";
@@ -226,7 +229,7 @@ else raises qrl.InvalidInput, as does a network failing the checks.
   m.def(
       "quasi_random_network",
       [](int cells, double kdev, const py::int_& seed, int realization, double acut, double cphi0,
-         double lmin, double cL, double d) {
+         std::optional<double> lmin, double cL, double d) {
         const QrlParameters p = lattice_from(cells, kdev, seed, acut, cphi0, lmin, cL, d);
         if (realization < 0)
           throw InvalidInput("realization = " + std::to_string(realization) + ", expected >= 0");
@@ -234,7 +237,7 @@ else raises qrl.InvalidInput, as does a network failing the checks.
         return make_quasi_random_network(p, realization);
       },
       py::arg("cells") = 20, py::arg("kdev") = 0.67, py::arg("seed") = 1, py::arg("realization") = 0,
-      py::arg("acut") = 1.9, py::arg("cphi0") = 0.0, py::arg("lmin") = 1.7, py::arg("cL") = 1.0,
+      py::arg("acut") = 1.9, py::arg("cphi0") = 0.0, py::arg("lmin") = py::none(), py::arg("cL") = 1.0,
       py::arg("d") = 1.0,
       (std::string(R"doc(
 A quasi-random lattice (Tsaplin & Kuzkin 2018): FCC sites displaced towards their octahedral

@@ -149,7 +149,7 @@ void bind_studies(py::module_& m) {
   m.def(
       "ensemble",
       [](int realizations, int threads, int cells, double kdev, const py::int_& seed, double acut,
-         double cphi0, double lmin, double cL, double d, const std::string& solver, double cg_tol,
+         double cphi0, std::optional<double> lmin, double cL, double d, const std::string& solver, double cg_tol,
          const std::string& components, const std::string& cg_preconditioner,
          const std::string& ordering, int cg_max_iterations) {
         EnsembleOptions o;
@@ -181,7 +181,7 @@ error_estimate (R,), particles, bonds, angles (R,), solver and stability (lists)
       "sweep",
       [](const std::string& parameter, const py::object& values_in, int realizations, int threads,
          bool stop_on_unstable, int cells, double kdev, const py::int_& seed, double acut,
-         double cphi0, double lmin, double cL, double d, const std::string& solver, double cg_tol,
+         double cphi0, std::optional<double> lmin, double cL, double d, const std::string& solver, double cg_tol,
          const std::string& components, const std::string& cg_preconditioner,
          const std::string& ordering, int cg_max_iterations) {
         SweepOptions o;
@@ -195,7 +195,9 @@ error_estimate (R,), particles, bonds, angles (R,), solver and stability (lists)
         o.ensemble.lattice.cells = cells, o.ensemble.lattice.kdev = kdev;
         o.ensemble.lattice.seed = seed_from(seed);
         o.ensemble.lattice.a_cut = acut, o.ensemble.lattice.c_phi0 = cphi0;
-        o.ensemble.lattice.L_min = lmin, o.ensemble.lattice.c_L = cL, o.ensemble.lattice.d = d;
+        o.ensemble.lattice.c_L = cL, o.ensemble.lattice.d = d;
+        const SweepLatticeSpan span = sweep_lattice_span(o.ensemble.lattice, o.parameter, o.values);
+        o.ensemble.lattice.L_min = lmin ? *lmin : default_lmin(span.smallest_acut, span.angle_springs);
         o.ensemble.solver = static_options_from(solver, cg_tol, components, cg_preconditioner,
                                                 ordering, cg_max_iterations);
         const SweepResult r = interruptible([&](const InterruptCheck& check) {
@@ -233,7 +235,7 @@ there), C_mean (k, 6, 6), base (the lattice), realizations, wall_seconds.
          const std::string& components, const std::string& cg_preconditioner,
          const std::string& ordering, int cg_max_iterations) {
         CalibrationOptions o;
-        o.lattice = lattice_from(cells, kdev, seed, acut, 0.0, std::min(1.7, acut), cL, d);
+        o.lattice = lattice_from(cells, kdev, seed, acut, 0.0, std::nullopt, cL, d);
         o.target_nu = nu, o.target_E = E, o.realizations = realizations;
         o.threads = threads_from(threads), o.find_kdev = find_kdev;
         o.nu_tolerance = nu_tolerance, o.max_evaluations = max_evaluations;

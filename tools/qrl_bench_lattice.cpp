@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/cli_numbers.hpp"
+#include "app/resources.hpp"
 #include "app/tool_main.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -37,12 +38,11 @@ static int run(int argc, char** argv) {
   qrl::QrlParameters parameters;
   int repeats = 3;
   qrl::internal::NumberOptions numbers;
-  numbers.add_int(app, "--cells", parameters.cells, "FCC cells per box side",
-                  "integer >= 1 with N*sqrt(2) >= 2*acut", 1, 100000, false);
+  numbers.add_int(app, "--cells", parameters.cells, "FCC cells per box side", 1, qrl::internal::kMaxCells,
+                  false, "with N*sqrt(2) >= 2*acut");
   numbers.add_real(app, "--kdev", parameters.kdev, "displacement amplitude", "0 <= kdev < 1",
                    [](double v) { return v >= 0 && v < 1; }, false);
-  numbers.add_int(app, "--repeats", repeats, "runs per stage; the best is reported",
-                  "integer >= 1", 1, 1000000, false);
+  numbers.add_int(app, "--repeats", repeats, "runs per stage; the best is reported", 1, 1000000, false);
   if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-bench-lattice",
                                                           qrl::internal::kSeeHelp))
     return *stop;

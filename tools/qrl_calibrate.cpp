@@ -49,8 +49,7 @@ int run(int argc, char** argv) {
                    "target Young's modulus, in units of cL/d with --d's length unit (e.g. Pa for "
                    "d in m, cL in N/m); without it c_L = --cL",
                    "E > 0", [](double v) { return v > 0; }, false);
-  numbers.add_int(app, "--cells", o.lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
-                  qrl::internal::kCellsAllowed, 1, qrl::internal::kMaxCells, false);
+  numbers.add_int(app, "--cells", o.lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)", 1, qrl::internal::kMaxCells, false, qrl::internal::kCellsCondition);
   numbers.add_real(app, "--kdev", o.lattice.kdev,
                    "displacement amplitude k_dev (isotropy, qrl's Fig. 3); ignored with --find-kdev",
                    "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, false);
@@ -61,7 +60,7 @@ int run(int argc, char** argv) {
   numbers.add_real(app, "--d", o.lattice.d, "nearest-neighbour distance d (length unit)", "d > 0",
                    [](double v) { return v > 0; }, false);
   numbers.add_uint64(app, "--seed", o.lattice.seed, "random seed; realization r uses (seed, r)", false);
-  numbers.add_int(app, "--realizations", o.realizations, "number of realizations", "integer >= 1",
+  numbers.add_int(app, "--realizations", o.realizations, "number of realizations",
                   1, 1000000, false);
   qrl::internal::add_threads_option(app, numbers, o.threads);
   app.add_flag("--find-kdev", o.find_kdev,

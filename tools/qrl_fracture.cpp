@@ -53,13 +53,12 @@ int run(int argc, char** argv) {
   qrl::internal::add_cphi0_option(app, numbers, lattice);
   qrl::internal::add_lmin_option(app, numbers, lattice);
   numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r)", true);
-  numbers.add_int(app, "--realization", realization, "which realization of the seed to break",
-                  "integer >= 0", 0, 1000000, true);
+  numbers.add_int(app, "--realization", realization, "which realization of the seed to break", 0, 1000000, true);
   app.add_option("--network", network_file,
                  "read the network from FILE (qrl-network v1) instead of generating one");
   app.add_option("--direction", direction_text, "load direction m as x,y,z (normalised)")->capture_default_str();
   qrl::internal::add_fracture_criterion_options(app, numbers, o, load);
-  numbers.add_int(app, "--max-breaks", max_breaks, "stop after this many breaks", "integer >= 1", 1,
+  numbers.add_int(app, "--max-breaks", max_breaks, "stop after this many breaks", 1,
                   INT_MAX, false);
   app.add_option("--route", route,
                  "auto (= update), update (rank-one updates of the response and of CHOLMOD's "
@@ -103,6 +102,7 @@ int run(int argc, char** argv) {
     network = qrl::internal::read_network_to_solve(network_file);
     parameters = {{"network", network_file}};
   } else {
+    qrl::internal::settle_default_lmin(lattice, app.count("--lmin") > 0, lattice.a_cut, lattice.c_phi0 != 0);
     qrl::validate(lattice);
     qrl::internal::require_memory(qrl::internal::lattice_memory_case(lattice, "static", cholmod, 1, 1),
                                   "N = " + std::to_string(lattice.cells));

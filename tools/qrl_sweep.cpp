@@ -7,7 +7,6 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -55,7 +54,7 @@ int run(int argc, char** argv) {
   qrl::internal::add_cphi0_option(app, numbers, lattice);
   qrl::internal::add_lmin_option(app, numbers, lattice);
   numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r), at every value", true);
-  numbers.add_int(app, "--realizations", realizations, "realizations at each value", "integer >= 1",
+  numbers.add_int(app, "--realizations", realizations, "realizations at each value",
                   1, 1000000, true);
   qrl::internal::add_threads_option(app, numbers, threads);
   qrl::internal::add_cg_tol_option(app, numbers, solver);
@@ -137,12 +136,9 @@ int run(int argc, char** argv) {
         extra.push_back(qrl::internal::parse_real("--values", t, "comma-separated finite numbers"));
     const auto values = qrl::merge_sweep_values(from_range, extra);
     if (values.empty()) throw qrl::InvalidInput("no values to sweep: give --range and/or --values");
-    const bool swept_angles = which == qrl::SweepParameter::cphi0 &&
-                              std::any_of(values.begin(), values.end(), [](double v) { return v != 0; });
-    qrl::internal::settle_default_lmin(
-        lattice, app.count("--lmin") > 0 || which == qrl::SweepParameter::lmin,
-        which == qrl::SweepParameter::acut ? *std::min_element(values.begin(), values.end()) : lattice.a_cut,
-        swept_angles || (which != qrl::SweepParameter::cphi0 && lattice.c_phi0 != 0));
+    const qrl::SweepLatticeSpan span = qrl::sweep_lattice_span(lattice, which, values);
+    qrl::internal::settle_default_lmin(lattice, app.count("--lmin") > 0 || which == qrl::SweepParameter::lmin,
+                                       span.smallest_acut, span.angle_springs);
 
     solver.components = components == "cubic" ? qrl::Components::cubic : qrl::Components::all;
     qrl::from_string(solver_name, &solver.solver);  // auto, cholmod or cg (checked by CLI11)

@@ -23,6 +23,13 @@ struct QrlParameters {
 // Throws qrl::InvalidInput naming the first parameter outside its allowed range.
 void validate(const QrlParameters& parameters);
 
+// The L_min of a lattice whose caller gave none (the tools' --lmin, Python's lmin): the default of
+// QrlParameters, except that without angle springs, where L_min changes nothing, it follows a
+// smaller a_cut. smallest_acut: the smallest a_cut of the run (a sweep over a_cut has several);
+// angle_springs: whether any of its lattices has c_phi0 ≠ 0. With angle springs a default above
+// smallest_acut is returned as it is, for validate (or the caller) to refuse.
+double default_lmin(double smallest_acut, bool angle_springs);
+
 // True when the parameters ask for angle springs (c_phi0 ≠ 0 and L_min < a_cut).
 bool has_angle_springs(const QrlParameters& parameters);
 

@@ -26,6 +26,15 @@ SweepParameter parse_sweep_parameter(const std::string& name);
 // acut without angle springs, L_min lowered to it), as run_sweep solves it.
 QrlParameters with_sweep_value(QrlParameters lattice, SweepParameter parameter, double value);
 
+// What the lattices of a sweep of `values` from `base` span, for the default L_min (default_lmin):
+// the smallest a_cut among them and whether any has angle springs (c_phi0 ≠ 0).
+struct SweepLatticeSpan {
+  double smallest_acut = 0;
+  bool angle_springs = false;
+};
+SweepLatticeSpan sweep_lattice_span(const QrlParameters& base, SweepParameter parameter,
+                                    const std::vector<double>& values);
+
 // start, start + step, ... up to stop inclusive (within 1e-9·|step|); step ≠ 0 and of the sign
 // of stop − start. Values are start + i·step (no accumulated rounding), rounded to 12 decimals.
 // Throws qrl::InvalidInput otherwise or for more than 100000 values.

@@ -35,7 +35,7 @@ std::vector<std::string> parse_bench_solvers(const std::string& list) {
 }
 
 std::vector<int> parse_bench_cells(const std::string& list, const QrlParameters& lattice) {
-  const std::string allowed = std::string("comma-separated ") + kCellsAllowed;
+  const std::string allowed = "comma-separated " + integer_range_text(1, kMaxCells) + " " + kCellsCondition;
   std::vector<int> out;
   for (const auto& text : split_list(list, ',')) {
     const long long n = parse_integer("--cells", text, allowed);

@@ -31,12 +31,12 @@ std::string shortest(double v) {
 
 double parse_real(const std::string& flag, const std::string& text, const std::string& allowed) {
   if (text.empty()) refuse(flag, text, "is empty", allowed);
-  errno = 0;
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (end != text.c_str() + text.size()) refuse(flag, text, "is not a number", allowed);
-  if (std::isnan(v) || std::isinf(v) || errno == ERANGE)
-    refuse(flag, text, "is not a finite number", allowed);
+  // ERANGE also flags an underflow, whose result (subnormal, or 0 below half the smallest one) is
+  // the correctly rounded value: only an overflow, inf, is not a finite number.
+  if (std::isnan(v) || std::isinf(v)) refuse(flag, text, "is not a finite number", allowed);
   return v;
 }
 
@@ -52,11 +52,9 @@ long long parse_integer(const std::string& flag, const std::string& text, const 
 
 void settle_default_lmin(QrlParameters& lattice, bool lmin_given, double smallest_acut,
                          bool angle_springs) {
-  if (lmin_given || lattice.L_min <= smallest_acut) return;
-  if (!angle_springs) {
-    lattice.L_min = smallest_acut;
-    return;
-  }
+  if (lmin_given) return;
+  lattice.L_min = default_lmin(smallest_acut, angle_springs);
+  if (lattice.L_min <= smallest_acut) return;
   throw InvalidInput("--lmin defaults to " + shortest(lattice.L_min) + " (d), above --acut = " +
                      shortest(smallest_acut) + " with angle springs (c_phi0 != 0): give --lmin <= " +
                      shortest(smallest_acut) + " (angle springs join triangles with sides in (lmin, acut))");
@@ -86,9 +84,14 @@ void NumberOptions::add_real(CLI::App& app, const std::string& flag, double& tar
   };
 }
 
+std::string integer_range_text(long long min, long long max) {
+  return "integer " + std::to_string(min) + ".." + std::to_string(max);
+}
+
 void NumberOptions::add_int(CLI::App& app, const std::string& flag, int& target,
-                            const std::string& what, const std::string& allowed, long min,
-                            long max, bool generator) {
+                            const std::string& what, long min, long max, bool generator,
+                            const std::string& condition) {
+  const std::string allowed = integer_range_text(min, max) + (condition.empty() ? "" : " " + condition);
   Entry& e = add(app, flag, what, allowed, std::to_string(target), generator);
   e.option->type_name("INT");
   e.apply = [&target, min, max](const Entry& self) {

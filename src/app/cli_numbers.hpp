@@ -18,8 +18,10 @@ class NumberOptions {
   // generator: the option defines how a lattice is generated (refused together with --network).
   void add_real(CLI::App& app, const std::string& flag, double& target, const std::string& what,
                 const std::string& allowed, std::function<bool(double)> ok, bool generator);
-  void add_int(CLI::App& app, const std::string& flag, int& target, const std::string& what,
-               const std::string& allowed, long min, long max, bool generator);
+  // Allowed: "integer <min>..<max>", then `condition` when there is one (what else the value must
+  // satisfy, checked later), so that --help and the refusal state the range that is checked.
+  void add_int(CLI::App& app, const std::string& flag, int& target, const std::string& what, long min,
+               long max, bool generator, const std::string& condition = "");
   void add_uint64(CLI::App& app, const std::string& flag, std::uint64_t& target,
                   const std::string& what, bool generator);
 
@@ -42,11 +44,14 @@ class NumberOptions {
              const std::string& allowed, const std::string& default_text, bool generator);
 };
 
-// A default --lmin (the user gave none) above the smallest a_cut the run uses: without angle
-// springs (no c_phi0 != 0 anywhere in the run) L_min changes nothing, so it follows a_cut; with
-// them the refusal says that the offending L_min is the default and how to fix it.
+// The user gave no --lmin: L_min is qrl::default_lmin (without angle springs anywhere in the run
+// it follows the smallest a_cut); one above that a_cut, with angle springs, is refused saying that
+// the offending L_min is the default and how to fix it.
 void settle_default_lmin(QrlParameters& lattice, bool lmin_given, double smallest_acut,
                          bool angle_springs);
+
+// "integer <min>..<max>", the allowed range of an integer option as help and refusals state it.
+std::string integer_range_text(long long min, long long max);
 
 // Strict conversions; throw qrl::InvalidInput("<flag> = '<text>' ...: allowed is <allowed>").
 double parse_real(const std::string& flag, const std::string& text, const std::string& allowed);

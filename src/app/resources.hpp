@@ -17,9 +17,9 @@ namespace qrl::internal {
 // solve by CG (estimate_memory), and at a_cut = 1.9 its ~1.3e9 Hessian blocks stay below the
 // 2³¹ − 1 that the int block indices allow (N = 235 would not).
 constexpr int kMaxCells = 200;
-// The allowed range of --cells as the tools' help and messages state it.
-inline constexpr const char* kCellsAllowed =
-    "integer 1..200 with N*sqrt(2) >= 2*acut, and the run's memory estimate within the machine's";
+// What --cells (1..kMaxCells) must satisfy besides its range, as the tools' help and messages state it.
+inline constexpr const char* kCellsCondition =
+    "with N*sqrt(2) >= 2*acut, and the run's memory estimate within the machine's";
 
 // One run's size: `concurrent` realizations of this size held at once.
 struct MemoryCase {

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -52,6 +53,11 @@ void validate(const QrlParameters& p) {
           "cells = " + std::to_string(p.cells) + " is out of range: the box side N*sqrt(2)*d = " +
               value_text(side) + " d must be >= 2*a_cut = " + value_text(2.0 * p.a_cut) +
               " d so that the minimum image is unique");
+}
+
+double default_lmin(double smallest_acut, bool angle_springs) {
+  const double lmin = QrlParameters{}.L_min;
+  return angle_springs ? lmin : std::min(lmin, smallest_acut);
 }
 
 bool has_angle_springs(const QrlParameters& p) { return p.c_phi0 != 0.0 && p.L_min < p.a_cut; }

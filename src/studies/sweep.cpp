@@ -48,6 +48,16 @@ QrlParameters with_sweep_value(QrlParameters lattice, SweepParameter parameter, 
   return lattice;
 }
 
+SweepLatticeSpan sweep_lattice_span(const QrlParameters& base, SweepParameter parameter,
+                                    const std::vector<double>& values) {
+  SweepLatticeSpan span{base.a_cut, base.c_phi0 != 0.0};
+  if (parameter == SweepParameter::acut && !values.empty())
+    span.smallest_acut = *std::min_element(values.begin(), values.end());
+  if (parameter == SweepParameter::cphi0)
+    span.angle_springs = std::any_of(values.begin(), values.end(), [](double v) { return v != 0.0; });
+  return span;
+}
+
 namespace {
 
 std::string point_label(SweepParameter p, double v) {

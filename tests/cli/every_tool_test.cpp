@@ -57,7 +57,7 @@ TEST(EveryTool, BenchParsesStrictly) {
   expect_refused(kBench, {"--max-cholmod-cells", "1.5"}, "--max-cholmod-cells = '1.5' is not an integer");
   expect_refused(kBench, {"--angles", "maybe"}, "--angles");
   expect_refused(kBenchLattice, {"--cells", "x"}, "--cells = 'x' is not an integer");
-  expect_refused(kBenchLattice, {"--repeats", "0"}, "--repeats = '0' is out of range: allowed is integer >= 1");
+  expect_refused(kBenchLattice, {"--repeats", "0"}, "--repeats = '0' is out of range: allowed is integer 1..1000000");
 }
 
 // The pids of the processes whose parent is `parent`.
@@ -159,6 +159,15 @@ TEST(EveryTool, DefaultLminFollowsAcutOnlyWithoutAngleSprings) {
                  "lmin = 1.7 is out of range: allowed is 0 <= L_min <= a_cut = 1.2");
   expect_refused(kSweep, {"--param", "cphi0", "--values", "0,1", "--acut", "1.2", "--cells", "3", "--quiet"},
                  "--lmin defaults to 1.7 (d), above --acut = 1.2");
+}
+
+// Issue 25: a tiny k_dev is a valid input. Below ~1e-162 the displacement sampler's sphere test
+// compared two underflowed zeros and never returned; a subnormal one was "not a finite number".
+TEST(EveryTool, TinyKdevRuns) {
+  for (const char* kdev : {"1e-200", "4.9e-324"}) {
+    const auto o = run(kStiffness, {"--cells", "3", "--kdev", kdev, "--realizations", "1", "--quiet"});
+    EXPECT_TRUE(o.exited && o.exit_code == 0) << kdev << "\n" << o.describe();
+  }
 }
 
 }  // namespace

@@ -103,6 +103,30 @@ TEST(FractureTool, RefusesBadInput) {
   expect_refused(kStrength, {"--realizations", "0"}, "--realizations = '0' is out of range");
   expect_refused(kStrength, {"--random-directions", "-1"}, "--random-directions");
   expect_refused(kStrength, {"--csv", "same", "--plot", "same"}, "same");
+  // Issue 25: the stated range is the one checked (was "integer >= 1" for a value that is).
+  expect_refused(kFracture, {"--max-breaks", "2147483648"},
+                 "--max-breaks = '2147483648' is out of range: allowed is integer 1..2147483647");
+  expect_refused(kStrength, {"--random-directions", "100000000"},
+                 "--random-directions = '100000000' is out of range: allowed is integer 0..100000");
+  expect_refused(kStrength, {"--realizations", "100000000"},
+                 "--realizations = '100000000' is out of range: allowed is integer 1..100000");
+}
+
+// Issue 25: without angle springs L_min does nothing, so the default --lmin (1.7) follows a
+// smaller --acut here as in qrl-stiffness; with them it is refused as the default it is.
+TEST(FractureTool, DefaultLminFollowsASmallerAcut) {
+  TempDir dir;
+  const Outcome fracture = run(dir, kFracture, {"--cells", "3", "--acut", "1.5", "--max-breaks", "3",
+                                                "--json", "f.json", "--quiet"});
+  ASSERT_TRUE(fracture.exited && fracture.exit_code == 0) << fracture.describe();
+  EXPECT_EQ(nlohmann::json::parse(read(dir / "f.json"))["parameters"]["lmin"].get<double>(), 1.5);
+  const Outcome strength = run(dir, kStrength, {"--cells", "3", "--acut", "1.5", "--realizations", "1",
+                                                "--random-directions", "0", "--stop-fraction", "0.5", "--quiet"});
+  EXPECT_TRUE(strength.exited && strength.exit_code == 0) << strength.describe();
+  expect_refused(kFracture, {"--cells", "3", "--acut", "1.5", "--cphi0", "0.1"},
+                 "--lmin defaults to 1.7 (d), above --acut = 1.5 with angle springs");
+  expect_refused(kStrength, {"--cells", "3", "--acut", "1.5", "--cphi0", "0.1"},
+                 "--lmin defaults to 1.7 (d), above --acut = 1.5 with angle springs");
 }
 
 TEST(StrengthTool, ReportsTheSpreadOverDirections) {

@@ -176,6 +176,30 @@ def test_bad_lattice_parameters_raise_invalid_input(parameters):
         qrl.quasi_random_network(**dict(LATTICE, **parameters))
 
 
+def test_default_lmin_follows_a_smaller_acut():
+    # Issue 25: as the tools, without angle springs the default lmin (1.7) follows a smaller acut;
+    # with them it is refused, and a given lmin is always the user's.
+    net = qrl.quasi_random_network(cells=3, acut=1.5)
+    assert net == qrl.quasi_random_network(cells=3, acut=1.5, lmin=1.5)
+    assert np.array_equal(qrl.ensemble(realizations=1, cells=3, acut=1.5)["C"],
+                          qrl.ensemble(realizations=1, cells=3, acut=1.5, lmin=1.5)["C"])
+    sweep = qrl.sweep("kdev", [0.5, 0.6], realizations=1, cells=3, acut=1.5)
+    assert list(sweep["status"]) == ["stable", "stable"] and sweep["base"]["lmin"] == 1.5
+    for call in (lambda: qrl.quasi_random_network(cells=3, acut=1.5, cphi0=0.1),
+                 lambda: qrl.quasi_random_network(cells=3, acut=1.5, lmin=1.7),
+                 lambda: qrl.sweep("cphi0", [0.0, 0.1], realizations=1, cells=3, acut=1.5)):
+        with pytest.raises(qrl.InvalidInput, match="lmin"):
+            call()
+
+
+def test_tiny_kdev_is_generated():
+    # Issue 25: from kdev ~1e-170 down the displacement sampler never returned. |u| <= kdev*d/sqrt(2).
+    perfect = qrl.quasi_random_network(cells=3, kdev=0.0).positions
+    for kdev in (1e-200, 5e-324):
+        displaced = qrl.quasi_random_network(cells=3, kdev=kdev).positions
+        assert np.max(np.abs(displaced - perfect)) <= kdev
+
+
 @pytest.mark.parametrize("C", [np.zeros((6, 5)), np.full((6, 6), np.nan), np.eye(6, dtype=complex)])
 def test_analyze_refuses_bad_C(C):
     with pytest.raises(qrl.InvalidInput):
