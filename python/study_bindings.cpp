@@ -149,8 +149,8 @@ void bind_studies(py::module_& m) {
   m.def(
       "ensemble",
       [](int realizations, int threads, int cells, double kdev, const py::int_& seed, double acut,
-         double cphi0, std::optional<double> lmin, double cL, double d, const std::string& solver, double cg_tol,
-         const std::string& components, const std::string& cg_preconditioner,
+         double cphi0, std::optional<double> lmin, double cL, double d, const std::string& solver,
+         double cg_tol, const std::string& components, const std::string& cg_preconditioner,
          const std::string& ordering, int cg_max_iterations) {
         EnsembleOptions o;
         o.lattice = lattice_from(cells, kdev, seed, acut, cphi0, lmin, cL, d);
@@ -181,8 +181,8 @@ error_estimate (R,), particles, bonds, angles (R,), solver and stability (lists)
       "sweep",
       [](const std::string& parameter, const py::object& values_in, int realizations, int threads,
          bool stop_on_unstable, int cells, double kdev, const py::int_& seed, double acut,
-         double cphi0, std::optional<double> lmin, double cL, double d, const std::string& solver, double cg_tol,
-         const std::string& components, const std::string& cg_preconditioner,
+         double cphi0, std::optional<double> lmin, double cL, double d, const std::string& solver,
+         double cg_tol, const std::string& components, const std::string& cg_preconditioner,
          const std::string& ordering, int cg_max_iterations) {
         SweepOptions o;
         o.parameter = parse_sweep_parameter(parameter);

@@ -84,7 +84,8 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"no", "yes", "both"}))
       ->capture_default_str();
   numbers.add_int(app, "--max-slow-cells", max_slow,
-                  "skip block-Jacobi, Jacobi, incomplete Cholesky and dynamic above this N", 0, 100000, false);
+                  "skip block-Jacobi, Jacobi, incomplete Cholesky and dynamic above this N",
+                  0, 100000, false);
   numbers.add_real(app, "--kdev", p.kdev, "displacement amplitude k_dev", "0 <= kdev < 1",
                    [](double v) { return v >= 0 && v < 1; }, false);
   p.c_phi0 = 1.0;
@@ -94,7 +95,8 @@ int run(int argc, char** argv) {
                    [](double v) { return v >= 0; }, false);
   numbers.add_real(app, "--cg-tol", tol, "CG relative residual tolerance", "0 < cg-tol < 1",
                    [](double v) { return v > 0 && v < 1; }, false);
-  numbers.add_int(app, "--max-cholmod-cells", max_cholmod, "skip CHOLMOD above this N", 0, 100000, false);
+  numbers.add_int(app, "--max-cholmod-cells", max_cholmod, "skip CHOLMOD above this N",
+                  0, 100000, false);
   app.add_option("--csv", csv, "write the rows as CSV");
   bool targets = false;
   int targets_max_cells = 80, baseline_max_cells = 60, repeats = 3;
@@ -102,14 +104,17 @@ int run(int argc, char** argv) {
   app.add_flag("--targets", targets,
                "run the performance targets instead (qrl-stiffness and qrl-calibrate commands, each in a "
                "process of its own, process wall time and peak memory)");
-  numbers.add_int(app, "--targets-max-cells", targets_max_cells, "--targets: leave out the cases above this N", 20, 100000, false);
+  numbers.add_int(app, "--targets-max-cells", targets_max_cells, "--targets: leave out the cases above this N",
+                  20, 100000, false);
   numbers.add_int(app, "--repeats", repeats,
-                  "--targets: the best of this many runs of each case (a case over 20 s runs once)", 1, 100, false);
+                  "--targets: the best of this many runs of each case (a case over 20 s runs once)",
+                  1, 100, false);
   app.add_option("--baseline", baseline,
                  "--targets: also run each command with the qrl-stiffness and qrl-calibrate in this folder "
                  "(an earlier build), side by side");
   numbers.add_int(app, "--baseline-max-cells", baseline_max_cells,
-                  "--baseline: leave out its cases above this N (an earlier build may need far more time and memory)", 20, 100000, false);
+                  "--baseline: leave out its cases above this N (an earlier build may need far more time and memory)",
+                  20, 100000, false);
   if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-bench",
                                                           qrl::internal::kSeeHelpRanges))
     return *stop;

@@ -42,7 +42,8 @@ static int run(int argc, char** argv) {
                   false, "with N*sqrt(2) >= 2*acut");
   numbers.add_real(app, "--kdev", parameters.kdev, "displacement amplitude", "0 <= kdev < 1",
                    [](double v) { return v >= 0 && v < 1; }, false);
-  numbers.add_int(app, "--repeats", repeats, "runs per stage; the best is reported", 1, 1000000, false);
+  numbers.add_int(app, "--repeats", repeats, "runs per stage; the best is reported",
+                  1, 1000000, false);
   if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-bench-lattice",
                                                           qrl::internal::kSeeHelp))
     return *stop;

@@ -49,7 +49,8 @@ int run(int argc, char** argv) {
                    "target Young's modulus, in units of cL/d with --d's length unit (e.g. Pa for "
                    "d in m, cL in N/m); without it c_L = --cL",
                    "E > 0", [](double v) { return v > 0; }, false);
-  numbers.add_int(app, "--cells", o.lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)", 1, qrl::internal::kMaxCells, false, qrl::internal::kCellsCondition);
+  numbers.add_int(app, "--cells", o.lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)", 1,
+                  qrl::internal::kMaxCells, false, qrl::internal::kCellsCondition);
   numbers.add_real(app, "--kdev", o.lattice.kdev,
                    "displacement amplitude k_dev (isotropy, qrl's Fig. 3); ignored with --find-kdev",
                    "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, false);

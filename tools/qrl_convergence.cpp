@@ -94,8 +94,10 @@ int run(int argc, char** argv) {
                  "comma-separated strains of extra one-sided dynamic calls (empty: none)")
       ->capture_default_str();
   numbers.add_real(app, "--dynamic-tol", dyn_tol, "dynamic stopping tolerance (relative stress change over 1000 steps)", "0 < tol < 1", [](double v) { return v > 0 && v < 1; }, false);
-  numbers.add_int(app, "--checkpoint-interval", interval, "dynamic: steps between samples", 1, 1000000, false);
-  numbers.add_int(app, "--max-steps", max_steps, "dynamic: step limit per run", 1000, 1000000000, false);
+  numbers.add_int(app, "--checkpoint-interval", interval, "dynamic: steps between samples",
+                  1, 1000000, false);
+  numbers.add_int(app, "--max-steps", max_steps, "dynamic: step limit per run",
+                  1000, 1000000000, false);
   app.add_flag("--no-nonlinear", no_nonlinear, "skip the nonlinear (Ceres) route");
   app.add_flag("--no-dynamic", no_dynamic, "skip the dynamic routes");
   app.add_option("--csv", csv, "write the rows as CSV to FILE (required unless --from-csv)");

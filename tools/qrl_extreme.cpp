@@ -38,7 +38,8 @@ int run(int argc, char** argv) {
       "report"};
   app.set_help_flag("-h,--help", "Print this help and exit");
   numbers.add_int(app, "--cells", study.cells,
-                  "cells per side of the case lattices (dense long-double check: keep small)", 3, 5, false);
+                  "cells per side of the case lattices (dense long-double check: keep small)",
+                  3, 5, false);
   numbers.add_uint64(app, "--seed", study.seed, "random seed (realization 0)", false);
   app.add_option("--bisect-cells", bisect_list, "comma-separated N for the stability bisection")
       ->capture_default_str();

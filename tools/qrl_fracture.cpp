@@ -53,7 +53,8 @@ int run(int argc, char** argv) {
   qrl::internal::add_cphi0_option(app, numbers, lattice);
   qrl::internal::add_lmin_option(app, numbers, lattice);
   numbers.add_uint64(app, "--seed", lattice.seed, "random seed; realization r uses (seed, r)", true);
-  numbers.add_int(app, "--realization", realization, "which realization of the seed to break", 0, 1000000, true);
+  numbers.add_int(app, "--realization", realization, "which realization of the seed to break",
+                  0, 1000000, true);
   app.add_option("--network", network_file,
                  "read the network from FILE (qrl-network v1) instead of generating one");
   app.add_option("--direction", direction_text, "load direction m as x,y,z (normalised)")->capture_default_str();

@@ -43,7 +43,8 @@ int run(int argc, char** argv) {
   numbers.add_uint64(app, "--seed", o.lattice.seed, "random seed; realization r uses (seed, r)", true);
   numbers.add_int(app, "--realizations", o.realizations, "number of realizations", 1, 100000, true);
   numbers.add_int(app, "--random-directions", o.random_directions,
-                  "random directions (uniform on the sphere) besides the 13 symmetry directions", 0, 100000, false);
+                  "random directions (uniform on the sphere) besides the 13 symmetry directions",
+                  0, 100000, false);
   numbers.add_uint64(app, "--direction-seed", o.direction_seed, "seed of the random directions", false);
   qrl::internal::add_fracture_criterion_options(app, numbers, o.fracture, load);
   qrl::internal::add_threads_option(app, numbers, o.threads);
@@ -58,7 +59,8 @@ int run(int argc, char** argv) {
   qrl::internal::check_file_options(app, {}, {"--csv", "--json", "--plot"});
   numbers.convert();
   qrl::from_string(load, &o.fracture.load);  // names checked by CLI11
-  qrl::internal::settle_default_lmin(o.lattice, app.count("--lmin") > 0, o.lattice.a_cut, o.lattice.c_phi0 != 0);
+  qrl::internal::settle_default_lmin(o.lattice, app.count("--lmin") > 0,
+                                     o.lattice.a_cut, o.lattice.c_phi0 != 0);
   qrl::validate(o.lattice);
   qrl::StaticOptions cholmod;
   cholmod.solver = qrl::LinearSolver::cholmod;

@@ -7,7 +7,8 @@
 namespace qrl::internal {
 
 void add_lattice_size_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
-  numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)", 1, kMaxCells, true, kCellsCondition);
+  numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
+                  1, kMaxCells, true, kCellsCondition);
   numbers.add_real(app, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d",
                    "0 <= kdev < 1", [](double v) { return v >= 0 && v < 1; }, true);
   numbers.add_real(app, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", "acut > 0", [](double v) { return v > 0; }, true);
@@ -45,7 +46,8 @@ void add_fracture_criterion_options(CLI::App& app, NumberOptions& numbers, Fract
 }
 
 void add_threads_option(CLI::App& app, NumberOptions& numbers, int& threads) {
-  numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)", 0, 4096, false);
+  numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)",
+                  0, 4096, false);
 }
 
 void add_cg_tol_option(CLI::App& app, NumberOptions& numbers, StaticOptions& solver) {

@@ -55,7 +55,8 @@ StiffnessCommandLine::StiffnessCommandLine() {
                    "residual force relative to the initial one (default there 1e-10)",
                    "0 < tol < 1", [](double v) { return v > 0 && v < 1; }, false);
   numbers.add_int(app, "--max-steps", max_steps,
-                  "dynamic: step limit per load case; nonlinear: iteration limit per solve", 1000, INT_MAX, false);
+                  "dynamic: step limit per load case; nonlinear: iteration limit per solve",
+                  1000, INT_MAX, false);
   app.add_option("--load-cases", load_cases,
                  "dynamic, nonlinear: paper (strains e11 and e12: columns 1 and 6 of C as "
                  "measured, the others null; C11 = C_11, C12 = (C_21 + C_31)/2, C44 = C_66; "
