@@ -12,6 +12,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "interrupt.hpp"
 #include "qrl/export.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/network.hpp"
@@ -233,8 +234,9 @@ else raises qrl.InvalidInput, as does a network failing the checks.
         const QrlParameters p = lattice_from(cells, kdev, seed, acut, cphi0, lmin, cL, d);
         if (realization < 0)
           throw InvalidInput("realization = " + std::to_string(realization) + ", expected >= 0");
-        py::gil_scoped_release release;
-        return make_quasi_random_network(p, realization);
+        return interruptible([&](const InterruptCheck& check) {
+          return make_quasi_random_network(p, realization, check);
+        });
       },
       py::arg("cells") = 20, py::arg("kdev") = 0.67, py::arg("seed") = 1, py::arg("realization") = 0,
       py::arg("acut") = 1.9, py::arg("cphi0") = 0.0, py::arg("lmin") = py::none(), py::arg("cL") = 1.0,
@@ -243,6 +245,7 @@ else raises qrl.InvalidInput, as does a network failing the checks.
 A quasi-random lattice (Tsaplin & Kuzkin 2018): FCC sites displaced towards their octahedral
 holes, bonds within acut, angle springs on triangles with all sides in (lmin, acut). The same
 lattice as `qrl-stiffness --cells ... --seed S` builds for realization r.
+Releases the GIL; Ctrl-C stops it.
 
 realization        >= 0; default 0
 )doc") + kLatticeArgsDoc).c_str());

@@ -21,13 +21,15 @@ struct SpringRules {
 };
 
 // Bonds (cell-list neighbour search, minimum image) and, if asked for, angle springs. Throws
-// qrl::InvalidInput if a box side is smaller than 2·cutoff.
+// qrl::InvalidInput if a box side is smaller than 2·cutoff. `interrupt` is polled every 4096
+// particles (or triangles) of each pass (qrl::Interrupted).
 Network connect_springs(const Eigen::Vector3d& box, const std::vector<Eigen::Vector3d>& positions,
-                        const SpringRules& rules);
+                        const SpringRules& rules, const InterruptCheck& interrupt = {});
 
 SpringRules spring_rules(const QrlParameters& parameters);
 
-// quasi_random_sites + connect_springs.
-Network make_quasi_random_network(const QrlParameters& parameters, int realization);
+// quasi_random_sites + connect_springs, both polling `interrupt`.
+Network make_quasi_random_network(const QrlParameters& parameters, int realization,
+                                  const InterruptCheck& interrupt = {});
 
 }  // namespace qrl

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "qrl/error.hpp"  // InterruptCheck
+
 namespace qrl {
 
 // The parameters of the model, in the units of conventions §1. Defaults are the paper's.
@@ -37,7 +39,8 @@ bool has_angle_springs(const QrlParameters& parameters);
 Eigen::Vector3d lattice_box(const QrlParameters& parameters);
 
 // The displaced FCC sites of one realization, wrapped into the box [0, L)³. Deterministic in
-// (seed, realization) on every compiler and thread count.
-std::vector<Eigen::Vector3d> quasi_random_sites(const QrlParameters& parameters, int realization);
+// (seed, realization) on every compiler and thread count. `interrupt` is polled every 65536 sites.
+std::vector<Eigen::Vector3d> quasi_random_sites(const QrlParameters& parameters, int realization,
+                                                const InterruptCheck& interrupt = {});
 
 }  // namespace qrl

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "common/interrupt.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice_parameters.hpp"
 
@@ -73,7 +74,8 @@ Eigen::Vector3d sample_displacement(double kdev, double d, std::mt19937_64& engi
 
 }  // namespace internal
 
-std::vector<Eigen::Vector3d> quasi_random_sites(const QrlParameters& parameters, int realization) {
+std::vector<Eigen::Vector3d> quasi_random_sites(const QrlParameters& parameters, int realization,
+                                                const InterruptCheck& interrupt) {
   validate(parameters);
   if (realization < 0)
     throw InvalidInput("realization = " + std::to_string(realization) +
@@ -84,7 +86,10 @@ std::vector<Eigen::Vector3d> quasi_random_sites(const QrlParameters& parameters,
 
   const Eigen::Vector3d box = lattice_box(parameters);
   std::mt19937_64 engine(internal::realization_seed(parameters.seed, static_cast<std::uint64_t>(realization)));
-  for (Eigen::Vector3d& x : sites) {
+  constexpr std::size_t kPollInterval = 65536;  // sites: a few milliseconds
+  for (std::size_t site = 0; site < sites.size(); ++site) {
+    if (site % kPollInterval == 0) internal::throw_if_interrupted(interrupt, "quasi_random_sites");
+    Eigen::Vector3d& x = sites[site];
     x += internal::sample_displacement(parameters.kdev, parameters.d, engine);
     // |u| < a, so one period at most. A tiny negative x + L can round to L itself, hence the
     // second test after the first (x − L is exact there).

@@ -6,6 +6,7 @@
 // k), at j (arms i, k) and at k (arms i, j), in that order.
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -13,12 +14,17 @@
 #include <string>
 #include <vector>
 
+#include "common/interrupt.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 
 namespace qrl {
 
 namespace {
+
+// The passes over particles (and triangles) poll the interrupt check every this many: at most a
+// few milliseconds apart.
+constexpr int kPollInterval = 4096;
 
 std::string number_text(double v) {
   char buf[32];
@@ -175,9 +181,11 @@ void check_inputs(const Eigen::Vector3d& box, const std::vector<Eigen::Vector3d>
 // Every pair closer than cutoff (compared as squares, r² < cutoff²), added to the network in (i, j)
 // order; the shell bonds among them are collected into `shell` when it is given. The search runs
 // on threads over fixed chunks of particles i, each chunk's pairs kept in order and added chunk by
-// chunk: the network is the same, bit for bit, on any thread count.
+// chunk: the network is the same, bit for bit, on any thread count. `interrupt` is polled at
+// every chunk (on the threads: a chunk seeing it set skips its work, the throw comes after).
 void add_bonds(const Eigen::Vector3d& box, const std::vector<Eigen::Vector3d>& positions,
-               const SpringRules& rules, Network& network, Shell* shell) {
+               const SpringRules& rules, Network& network, Shell* shell,
+               const InterruptCheck& interrupt) {
   const int n = static_cast<int>(positions.size());
   const Eigen::Vector3d half_box = 0.5 * box;
   const double cutoff2 = rules.cutoff * rules.cutoff;
@@ -196,8 +204,13 @@ void add_bonds(const Eigen::Vector3d& box, const std::vector<Eigen::Vector3d>& p
   constexpr int kChunk = 4096;
   const int chunks = (n + kChunk - 1) / kChunk;
   std::vector<Chunk> results(static_cast<std::size_t>(chunks));
+  std::atomic<bool> interrupted{false};
 #pragma omp parallel for schedule(dynamic, 1) if (chunks > 4)
   for (int c = 0; c < chunks; ++c) {
+    if (interrupted.load(std::memory_order_relaxed) || (interrupt && interrupt())) {
+      interrupted.store(true, std::memory_order_relaxed);
+      continue;
+    }
     Chunk& chunk = results[static_cast<std::size_t>(c)];
     const int first = c * kChunk, last = std::min(n, first + kChunk);
     chunk.count.assign(static_cast<std::size_t>(last - first), 0);
@@ -219,8 +232,10 @@ void add_bonds(const Eigen::Vector3d& box, const std::vector<Eigen::Vector3d>& p
       chunk.count[static_cast<std::size_t>(i - first)] = static_cast<int>(chunk.found.size() - begin);
     }
   }
+  if (interrupted.load()) throw Interrupted("connect_springs: interrupted");
   if (shell) shell->start.assign(n + 1, 0);
   for (int c = 0; c < chunks; ++c) {
+    internal::throw_if_interrupted(interrupt, "connect_springs");
     Chunk& chunk = results[static_cast<std::size_t>(c)];
     std::size_t next = 0;
     for (int i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
@@ -253,13 +268,14 @@ struct Triangle {
 // short). A closing triangle is seen the same from every corner, with minimum-image arms, and one
 // index triple can close in one way only (each pair has a single image within cutoff), so each
 // triangle is found exactly once: from its lowest index i, over pairs of shell bonds i–j, j–k.
-std::vector<Triangle> find_triangles(const Shell& shell, double cutoff) {
+std::vector<Triangle> find_triangles(const Shell& shell, double cutoff, const InterruptCheck& interrupt) {
   const int n = static_cast<int>(shell.start.size()) - 1;
   const double cutoff2 = cutoff * cutoff;
   std::vector<Triangle> triangles;
   // slot_from_i[k]: the slot of the shell bond i–k for the current i, or −1.
   std::vector<int> slot_from_i(n, -1);
   for (int i = 0; i < n; ++i) {
+    if (i % kPollInterval == 0) internal::throw_if_interrupted(interrupt, "connect_springs");
     for (int ik = shell.start[i]; ik < shell.start[i + 1]; ++ik)
       slot_from_i[shell.bonds[ik].j] = ik;
     for (int ij = shell.start[i]; ij < shell.start[i + 1]; ++ij) {
@@ -279,14 +295,16 @@ std::vector<Triangle> find_triangles(const Shell& shell, double cutoff) {
 }
 
 void add_angles(const Shell& shell, const std::vector<Triangle>& triangles,
-                const SpringRules& rules, Network& network) {
+                const SpringRules& rules, Network& network, const InterruptCheck& interrupt) {
   const auto add = [&](int vertex, int arm1, int arm2, const Eigen::Vector3d& r1, double length1,
                        const Eigen::Vector3d& r2, double length2) {
     const double shorter = std::min(length1, length2) / rules.d;
     network.add_angle(vertex, arm1, arm2, std::atan2(r1.cross(r2).norm(), r1.dot(r2)),
                       rules.c_phi0 * shorter * shorter);
   };
-  for (const Triangle& t : triangles) {
+  for (std::size_t index = 0; index < triangles.size(); ++index) {
+    if (index % kPollInterval == 0) internal::throw_if_interrupted(interrupt, "connect_springs");
+    const Triangle& t = triangles[index];
     const ShellBond& ij = shell.bonds[t.ij];
     const ShellBond& jk = shell.bonds[t.jk];
     const ShellBond& ik = shell.bonds[t.ik];
@@ -299,7 +317,7 @@ void add_angles(const Shell& shell, const std::vector<Triangle>& triangles,
 }  // namespace
 
 Network connect_springs(const Eigen::Vector3d& box, const std::vector<Eigen::Vector3d>& positions,
-                        const SpringRules& rules) {
+                        const SpringRules& rules, const InterruptCheck& interrupt) {
   check_inputs(box, positions, rules);
   const bool with_angles = rules.c_phi0 != 0.0 && rules.angle_min < rules.cutoff;
 
@@ -319,11 +337,11 @@ Network connect_springs(const Eigen::Vector3d& box, const std::vector<Eigen::Vec
     const double inner = std::min(rules.angle_min / rules.cutoff, 1.0);
     shell.bonds.reserve(static_cast<std::size_t>(expected_bonds * (1.0 - inner * inner * inner)));
   }
-  add_bonds(box, positions, rules, network, with_angles ? &shell : nullptr);
+  add_bonds(box, positions, rules, network, with_angles ? &shell : nullptr, interrupt);
   if (with_angles) {
-    const std::vector<Triangle> triangles = find_triangles(shell, rules.cutoff);
+    const std::vector<Triangle> triangles = find_triangles(shell, rules.cutoff, interrupt);
     network.reserve(positions.size(), network.bonds().size(), 3 * triangles.size());
-    add_angles(shell, triangles, rules, network);
+    add_angles(shell, triangles, rules, network, interrupt);
   }
   return network;
 }
@@ -338,10 +356,11 @@ SpringRules spring_rules(const QrlParameters& p) {
   return rules;
 }
 
-Network make_quasi_random_network(const QrlParameters& parameters, int realization) {
+Network make_quasi_random_network(const QrlParameters& parameters, int realization,
+                                  const InterruptCheck& interrupt) {
   validate(parameters);
-  return connect_springs(lattice_box(parameters), quasi_random_sites(parameters, realization),
-                         spring_rules(parameters));
+  return connect_springs(lattice_box(parameters), quasi_random_sites(parameters, realization, interrupt),
+                         spring_rules(parameters), interrupt);
 }
 
 }  // namespace qrl

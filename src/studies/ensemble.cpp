@@ -127,10 +127,11 @@ void run_spread(const EnsembleOptions& options, EnsembleResult& result) {
   auto unpack = [&](int r, internal::ByteReader& in) { internal::get(in, result.realizations[static_cast<size_t>(r)]); };
   const auto errors = internal::run_indexed_over_ranks(options.realizations, options.threads, [&](int r) {
     auto t = Clock::now();
-    const auto sites = quasi_random_sites(options.lattice, r);
+    const auto sites = quasi_random_sites(options.lattice, r, options.solver.interrupt);
     const double generate = seconds_since(t);
     t = Clock::now();
-    const Network network = connect_springs(lattice_box(options.lattice), sites, spring_rules(options.lattice));
+    const Network network = connect_springs(lattice_box(options.lattice), sites, spring_rules(options.lattice),
+                                            options.solver.interrupt);
     const double springs = seconds_since(t);
     RealizationResult one = solve_one(network, options.solver);
     one.index = r;

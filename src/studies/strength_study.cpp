@@ -58,7 +58,8 @@ StrengthStudy run_strength_study(const StrengthOptions& options) {
   study.directions = strength_directions(options.random_directions, options.direction_seed);
   const int D = static_cast<int>(study.directions.size()), R = options.realizations;
   std::vector<Network> networks(static_cast<size_t>(R));
-  for (int r = 0; r < R; ++r) networks[static_cast<size_t>(r)] = make_quasi_random_network(options.lattice, r);
+  for (int r = 0; r < R; ++r)
+    networks[static_cast<size_t>(r)] = make_quasi_random_network(options.lattice, r, options.fracture.interrupt);
 
   study.runs.resize(static_cast<size_t>(D * R));
   std::mutex progress_mutex;

@@ -234,7 +234,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     }
     if (point.status != PointStatus::stable) {
       // The spring counts still tell where the point lies (e.g. angle springs per particle).
-      const Network network = make_quasi_random_network(lattices[i], 0);
+      const Network network = make_quasi_random_network(lattices[i], 0, options.ensemble.solver.interrupt);
       const double n = network.particle_count();
       point.bonds_per_particle = summarize({static_cast<double>(network.bonds().size()) / n});
       point.angles_per_particle = summarize({static_cast<double>(network.angles().size()) / n});

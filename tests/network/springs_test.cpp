@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <random>
@@ -167,6 +168,24 @@ std::vector<Eigen::Vector3d> uniform_points(const Eigen::Vector3d& box, int n, u
   for (auto& p : x)
     for (int c = 0; c < 3; ++c) p[c] = box[c] * unit(engine);
   return x;
+}
+
+// Issue 25: generation polls the interrupt check in each of its five passes (sites, bond search,
+// bond merge, triangles, angle springs): a check that never asks to stop changes nothing, and one
+// that asks at its k-th call stops the generator with qrl::Interrupted for every k up to the
+// number of polls of a whole run. N = 12 with angle springs: 6912 particles, two chunks each pass.
+TEST(ConnectSprings, GenerationPollsTheInterruptCheckInEveryPass) {
+  const qrl::QrlParameters p = lattice(12, 0.67, 1.0, 1.7);
+  std::atomic<int> polls{0};
+  const Network polled = qrl::make_quasi_random_network(p, 0, [&] { return ++polls < 0; });
+  EXPECT_EQ(polled, qrl::make_quasi_random_network(p, 0));
+  EXPECT_GT(polled.angles().size(), 0u);
+  EXPECT_GE(polls.load(), 5);
+  for (int stop_at = 1; stop_at <= polls.load(); ++stop_at) {
+    std::atomic<int> calls{0};
+    EXPECT_THROW(qrl::make_quasi_random_network(p, 0, [&] { return ++calls >= stop_at; }), qrl::Interrupted)
+        << "stop at poll " << stop_at;
+  }
 }
 
 TEST(ConnectSprings, PerfectFccHas21BondsPerParticle) {

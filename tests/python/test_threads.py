@@ -66,6 +66,8 @@ calls = {
     # Least squares on N = 8 (6000 unknowns, CGNR), all six strains: about 15 s.
     "nonlinear": lambda: qrl.nonlinear_stiffness(qrl.quasi_random_network(cells=8, seed=1),
                                                  load_cases="all", formulation="least_squares"),
+    # N = 50 with angle springs: ~5 s of generation, which did not poll (issue 25).
+    "generate": lambda: qrl.quasi_random_network(cells=50, cphi0=1.0),
 }
 threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
 start = time.perf_counter()
@@ -90,6 +92,13 @@ def test_ctrl_c_stops_a_dynamic_relaxation():
     word, seconds = run_child("dynamic")
     # Signal at 0.5 s; polled every 50 ms and at every step (a step at N = 4 is ~0.1 ms).
     assert word == "interrupted" and seconds < 5, (word, seconds)
+
+
+def test_ctrl_c_stops_the_generator():
+    word, seconds = run_child("generate")
+    # Signal at 0.5 s; every generator pass polls every 4096 particles (milliseconds); measured
+    # 0.59 s, and 5.3 s (interrupted only when the generator returned) before it polled.
+    assert word == "interrupted" and seconds < 2.5, (word, seconds)
 
 
 def test_ctrl_c_stops_an_ensemble_on_every_worker():
