@@ -74,7 +74,9 @@ int run(int argc, char** argv) {
   qrl::internal::NumberOptions numbers;
   CLI::App app{"qrl-bench: static solver stages side by side (each case in its own process)"};
   app.set_help_flag("-h,--help", "Print this help and exit");
-  app.add_option("--cells", cells_list, "comma-separated N, each an integer >= 1 with N*sqrt(2) >= 2*acut")
+  app.add_option("--cells", cells_list,
+                 "comma-separated N, each an " + qrl::internal::integer_range_text(1, qrl::internal::kMaxCells) +
+                     " " + qrl::internal::kCellsCondition)
       ->capture_default_str();
   app.add_option("--solvers", solvers_list,
                  "comma-separated: cholmod-metis, cholmod-amd, cg-two-level, cg-block-jacobi, "
