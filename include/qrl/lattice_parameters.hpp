@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "qrl/error.hpp"  // InterruptCheck
+
 namespace qrl {
 
 // The parameters of the model, in the units of conventions §1. Defaults are the paper's.
@@ -23,6 +25,13 @@ struct QrlParameters {
 // Throws qrl::InvalidInput naming the first parameter outside its allowed range.
 void validate(const QrlParameters& parameters);
 
+// The L_min of a lattice whose caller gave none (the tools' --lmin, Python's lmin): the default of
+// QrlParameters, except that without angle springs, where L_min changes nothing, it follows a
+// smaller a_cut. smallest_acut: the smallest a_cut of the run (a sweep over a_cut has several);
+// angle_springs: whether any of its lattices has c_phi0 ≠ 0. With angle springs a default above
+// smallest_acut is returned as it is, for validate (or the caller) to refuse.
+double default_lmin(double smallest_acut, bool angle_springs);
+
 // True when the parameters ask for angle springs (c_phi0 ≠ 0 and L_min < a_cut).
 bool has_angle_springs(const QrlParameters& parameters);
 
@@ -30,7 +39,8 @@ bool has_angle_springs(const QrlParameters& parameters);
 Eigen::Vector3d lattice_box(const QrlParameters& parameters);
 
 // The displaced FCC sites of one realization, wrapped into the box [0, L)³. Deterministic in
-// (seed, realization) on every compiler and thread count.
-std::vector<Eigen::Vector3d> quasi_random_sites(const QrlParameters& parameters, int realization);
+// (seed, realization) on every compiler and thread count. `interrupt` is polled every 65536 sites.
+std::vector<Eigen::Vector3d> quasi_random_sites(const QrlParameters& parameters, int realization,
+                                                const InterruptCheck& interrupt = {});
 
 }  // namespace qrl

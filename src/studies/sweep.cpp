@@ -48,6 +48,16 @@ QrlParameters with_sweep_value(QrlParameters lattice, SweepParameter parameter, 
   return lattice;
 }
 
+SweepLatticeSpan sweep_lattice_span(const QrlParameters& base, SweepParameter parameter,
+                                    const std::vector<double>& values) {
+  SweepLatticeSpan span{base.a_cut, base.c_phi0 != 0.0};
+  if (parameter == SweepParameter::acut && !values.empty())
+    span.smallest_acut = *std::min_element(values.begin(), values.end());
+  if (parameter == SweepParameter::cphi0)
+    span.angle_springs = std::any_of(values.begin(), values.end(), [](double v) { return v != 0.0; });
+  return span;
+}
+
 namespace {
 
 std::string point_label(SweepParameter p, double v) {
@@ -225,7 +235,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     }
     if (point.status != PointStatus::stable) {
       // The spring counts still tell where the point lies (e.g. angle springs per particle).
-      const Network network = make_quasi_random_network(lattices[i], 0);
+      const Network network = make_quasi_random_network(lattices[i], 0, options.ensemble.solver.interrupt);
       const double n = network.particle_count();
       point.bonds_per_particle = summarize({static_cast<double>(network.bonds().size()) / n});
       point.angles_per_particle = summarize({static_cast<double>(network.angles().size()) / n});
