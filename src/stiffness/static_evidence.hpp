@@ -19,7 +19,8 @@ namespace qrl::internal {
 constexpr double kNoRelaxation = 1e-10;
 
 // A fixed pseudo-random sequence (xorshift64; the same on every run, thread and rank count), values
-// in [−½, ½): the probe right-hand side whose Lanczos values bound λ_min(M⁻¹H) in the residual bound.
+// in [−½, ½): the probe right-hand side whose Lanczos values estimate λ_min(M⁻¹H) in the residual
+// bound (from above: a Ritz value lies inside the spectrum).
 class ProbeSequence {
  public:
   double next() {
@@ -32,6 +33,12 @@ class ProbeSequence {
  private:
   std::uint64_t state_ = 0x9E3779B97F4A7C15ull;
 };
+
+// The probe's relative residual by which its smallest Ritz value estimates λ_min(M⁻¹H), whatever
+// the strain columns' tolerance: after only a few steps (a loose --cg-tol) the smallest Ritz value
+// is far above λ_min and the residual bound falls below the error (measured, --cg-tol 0.5, N = 6:
+// an estimate of 1.3e-3 for an actual 2.05e-3 with the probe stopped at 0.5).
+constexpr double kProbeTolerance = 1e-4;
 
 // The relaxed stiffness (natural units) with the solver's estimate of its error.
 struct RelaxationEvidence {

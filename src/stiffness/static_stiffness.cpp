@@ -288,9 +288,6 @@ constexpr double kSingularRatio = 1e3 * std::numeric_limits<double>::epsilon();
 // ratio −2e-17 after 50 steps, where a positive definite H under contrast 1e8 stays at 1.5e-8
 // after 1600).
 constexpr int kProbeAloneIterations = 200;
-// The probe's residual by which its smallest Ritz value estimates λ_min(M⁻¹H) in the residual
-// bound of estimate_cg_error.
-constexpr double kProbeTolerance = 1e-4;
 
 // The probe (static_evidence.hpp) solved alone to `tolerance`, for at most kProbeAloneIterations
 // steps: its report's Ritz values are Lanczos's on M⁻¹H from a start with a component along every
@@ -347,8 +344,8 @@ void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings&
       // solved alone further (measured, --cg-tol 0.5, N = 6: 2 steps per strain, and an error
       // estimate of 1.3e-3 for an actual 2.05e-3). Both Ritz values lie above λ_min: the smaller is
       // the better estimate.
-      if (report.residuals[size_t(m)] > kProbeTolerance)
-        lambda_min = std::min(lambda_min, probe_alone(p, *M, kProbeTolerance).ritz_min);
+      if (report.residuals[size_t(m)] > internal::kProbeTolerance)
+        lambda_min = std::min(lambda_min, probe_alone(p, *M, internal::kProbeTolerance).ritz_min);
       cg.lanczos_column = 0;
       cg.required_columns = -1;
     } else {

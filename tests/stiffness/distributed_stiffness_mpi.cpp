@@ -114,6 +114,27 @@ INSTANTIATE_TEST_SUITE_P(Lattices, DistributedStiffness,
                                            StiffnessCase{"N10_angles", 10, 1.0, 1.7}),
                          [](const auto& info) { return std::string(info.param.name); });
 
+// Issue 25, item 4: at a loose tolerance the strain columns stop after a few CG steps; the
+// estimate (rᵀM⁻¹r over the probe's smallest Ritz value) stays above the actual error because the
+// probe is solved to kProbeTolerance whatever the tolerance (before: PETSc at cg_tolerance 0.9,
+// N = 4, stated below its error). The exact C is CHOLMOD's, whose own error (~1e-15) is far below
+// the errors compared here (~1e-3 … 1e-6).
+TEST(DistributedStiffnessEvidence, EstimateIsAboveTheErrorAtLooseTolerances) {
+  for (int cells : {4, 6}) {
+    const qrl::QrlParameters p = qrl::test::lattice(cells, 0.67);
+    qrl::StaticOptions exact_options;
+    exact_options.solver = qrl::LinearSolver::cholmod;
+    const qrl::Matrix6d exact = qrl::static_stiffness(qrl::make_quasi_random_network(p, 0), exact_options).C;
+    for (double tolerance : {0.9, 0.5, 0.1, 0.01}) {
+      qrl::StaticOptions options;
+      options.cg_tolerance = tolerance;
+      const qrl::StiffnessResult r = distributed_static_stiffness(p, 0, options);
+      EXPECT_GE(r.diagnostics.error_estimate, qrl::relative_difference(r.C, exact))
+          << "N = " << cells << ", cg_tolerance " << tolerance;
+    }
+  }
+}
+
 TEST(DistributedStiffnessBorn, PerfectFccNeedsNoSolve) {
   const qrl::QrlParameters p = qrl::test::lattice(5, 0.0);
   const qrl::StiffnessResult serial = qrl::static_stiffness(qrl::make_quasi_random_network(p, 0));

@@ -410,7 +410,8 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
   QRL_PETSC(VecDuplicate(xi[0], probe.out()));
   QRL_PETSC(VecDuplicate(xi[0], probe_solution.out()));
   fill_probe(region, rows, std::sqrt(xi_squared / 6.0), probe);
-  run(probe, probe_solution, options.cg_tolerance, false);
+  // Solved to kProbeTolerance at least, as serially, so that its Ritz value is near λ_min.
+  run(probe, probe_solution, std::min(options.cg_tolerance, kProbeTolerance), false);
 
   double tolerance = options.cg_tolerance;
   constexpr int kRounds = 3;
