@@ -75,10 +75,19 @@ struct Fingerprint {
   }
 };
 
+// The options whose file the tools read (the inputs of their check_file_options). Every other file
+// option names an output, which exists only where rank 0 wrote it before: on ranks without a
+// shared file system its contents would differ between ranks.
+bool reads_its_file(const std::string& option) {
+  for (const char* input : {"--network", "--from-csv", "--replot"})
+    if (option == input) return true;
+  return false;
+}
+
 // Every rank must run the same command on the same input, or a study would mix realizations of
 // different lattices, or a rank read past what another sent (issue 25). Compared by a fingerprint
-// of the tool, its arguments, the contents of every file an argument names (--network's, a value
-// after '=' too) and PETSC_OPTIONS (the solver's settings). Collective; refuses on every rank.
+// of the tool, its arguments, the contents of every file an input option names (`--network F` or
+// `--network=F`) and PETSC_OPTIONS (the solver's settings). Collective; refuses on every rank.
 void require_same_run_on_every_rank(const char* name, int argc, char** argv) {
   if (rank_count() == 1) return;
   Fingerprint run;
@@ -86,8 +95,11 @@ void require_same_run_on_every_rank(const char* name, int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string argument = argv[i];
     run.add(argument);
-    run.add_file(argument);
-    if (const size_t equals = argument.find('='); equals != std::string::npos) run.add_file(argument.substr(equals + 1));
+    const size_t equals = argument.find('=');
+    if (equals != std::string::npos && reads_its_file(argument.substr(0, equals)))
+      run.add_file(argument.substr(equals + 1));
+    else if (i > 1 && reads_its_file(argv[i - 1]))
+      run.add_file(argument);
   }
   const char* petsc_options = std::getenv("PETSC_OPTIONS");
   run.add(petsc_options ? petsc_options : "");

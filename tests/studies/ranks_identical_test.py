@@ -161,6 +161,16 @@ with tempfile.TemporaryDirectory() as top:
                             f"said {len(said)} time(s) (expected once): {r.stderr[-500:]}")
         if any(os.path.exists(os.path.join(folder, "out.json")) for folder in (first_dir, second_dir)):
             failures.append(f"ranks with different {what}: an output file was written")
+    # An output file is no input: one left by an earlier run where rank 0 writes (a folder of its
+    # own here, as on ranks without a shared file system) does not set the ranks apart.
+    with open(os.path.join(d, "1", "out.json"), "w") as old:
+        old.write("{}")
+    r = subprocess.run([MPIEXEC, "-n", "1", "--oversubscribe", "-wdir", os.path.join(d, "1"), stiffness] + base +
+                       [":", "-n", "1", "--oversubscribe", "-wdir", os.path.join(d, "2"), stiffness] + base,
+                       cwd=d, env=ENV, capture_output=True, text=True, timeout=120)
+    if r.returncode != 0:
+        failures.append(f"ranks differing only in an earlier output file: exit {r.returncode} (expected 0): "
+                        f"{r.stderr[-500:]}")
     refused = run([stiffness, "--cells", "2", "--json", "out.json"], 3, d)  # box below 2 a_cut
     said = [l for l in refused.stderr.splitlines() if l.startswith("qrl-stiffness: ")]
     if refused.returncode != 2 or len(said) != 1 or "cells = 2" not in said[0] or "MPI_ABORT" in refused.stderr:
