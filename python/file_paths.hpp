@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <ostream>
+#include <sstream>
 #include <string>
 #include <system_error>
 
@@ -53,18 +54,17 @@ inline Network read_network_at(const FilePath& path) {
   return read_network(in, path.native);
 }
 
-// Writes a file through `writer(std::ostream&)`. A writer's qrl::Error on a stream that failed
-// (write_network checks its stream) is the OSError of that failure, as is a failed close.
+// Writes a file through `writer(std::ostream&)`. The text is made in memory first, so a writer
+// that refuses its input (qrl.InvalidInput, e.g. a mass <= 0) leaves an existing file as it was;
+// only then is the file opened. A failed open, write or close is the OSError of that failure.
 template <class Writer>
 void write_file(const FilePath& path, Writer writer) {
+  std::ostringstream text;
+  writer(text);
   std::ofstream out(path.native, std::ios::binary);
   if (!out) raise_os_error(errno, path);
-  try {
-    writer(out);
-  } catch (const Error&) {
-    if (!out) raise_os_error(errno, path);
-    throw;
-  }
+  const std::string bytes = std::move(text).str();
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.close();
   if (!out) raise_os_error(errno, path);
 }

@@ -247,6 +247,19 @@ def test_a_failed_write_is_an_os_error(tmp_path, network, writer):
         assert full.value.errno == errno.ENOSPC
 
 
+def test_a_refused_write_leaves_the_file_as_it_was(tmp_path, network):
+    # The text is made before the file is opened: a writer refusing its input (a mass <= 0)
+    # neither creates nor truncates the file.
+    target = tmp_path / "net.data"
+    target.write_text("earlier contents\n")
+    with pytest.raises(qrl.InvalidInput):
+        qrl.write_lammps_data(network, target, mass=-1.0)
+    assert target.read_text() == "earlier contents\n"
+    with pytest.raises(qrl.InvalidInput):
+        qrl.write_lammps_data(network, tmp_path / "new.data", mass=0.0)
+    assert not (tmp_path / "new.data").exists()
+
+
 def test_read_network_takes_paths_and_raises_os_errors(tmp_path, network):
     qrl.write_network(network, tmp_path / "net.qrl")
     assert qrl.read_network(tmp_path / "net.qrl") == network
