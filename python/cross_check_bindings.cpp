@@ -152,9 +152,9 @@ wall_seconds, runs (one dict per relaxation: voigt, strain, steps, time, relativ
       py::arg("formulation") = "automatic", py::arg("gradient_tolerance") = 1e-10,
       py::arg("accept_tolerance") = 1e-5, py::arg("error_tolerance") = 1e-5,
       py::arg("max_iterations") = 200000, py::arg("lbfgs_rank") = 20, R"doc(
-C by minimising the full nonlinear energy with Ceres at +-strain (central differences of the
-energy-conjugate stress), as `qrl-stiffness --method nonlinear`: agrees with static_stiffness to
-O(strain^2) plus the minimiser's tolerance. Releases the GIL; Ctrl-C stops it.
+C by minimising the full nonlinear energy with Ceres at +-strain and +-2 strain (central
+differences of the energy-conjugate stress, Richardson-extrapolated), as `qrl-stiffness --method
+nonlinear`: agrees with static_stiffness to O(strain^4) plus the minimiser's tolerance. Releases the GIL; Ctrl-C stops it.
 
 strain              eps, 0 < eps <= 0.1; default 1e-4
 load_cases          'paper' (default; columns 1 and 6) or 'all'
@@ -167,8 +167,9 @@ max_iterations      per minimisation; default 200000
 lbfgs_rank          LBFGS memory; default 20
 
 Returns a dict: C (6x6; NaN outside the measured columns with 'paper'), measured, paper,
-formulation, error_estimate, solver_error, truncation_error (relative to max|C|; estimates, not
-bounds: solver_error is a scale of the residual force's effect, truncation_error a model), asymmetry,
+formulation, error_estimate, solver_error, truncation_error (relative to max|C|; estimates:
+solver_error a scale of the residual forces' effect, truncation_error the correction the
+extrapolation applied, the O(strain^2) truncation of the plain central difference), asymmetry,
 wall_seconds, solves (voigt, strain, iterations, termination, relative_force, seconds, stress).
 )doc");
 }

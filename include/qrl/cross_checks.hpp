@@ -137,7 +137,9 @@ enum class NonlinearFormulation {
 std::string formulation_name(NonlinearFormulation formulation);
 
 struct NonlinearOptions {
-  double strain = 1e-4;  // ε, 0 < ε ≤ 0.1; C_J = (P(+ε) − P(−ε))/(2εV), P = virial·F⁻ᵀ
+  // ε, 0 < ε ≤ 0.1: C_J = (4·D(ε) − D(2ε))/3, D(h) = (P(+h) − P(−h))/(2hV), P = virial·F⁻ᵀ (central
+  // differences at ε and 2ε, Richardson-extrapolated: four solves per column)
+  double strain = 1e-4;
   LoadCases load_cases = LoadCases::paper;
   NonlinearFormulation formulation = NonlinearFormulation::automatic;
   // Stop when the largest residual force component is below gradient_tolerance × the largest
@@ -188,18 +190,17 @@ struct NonlinearResult {
   std::string formulation;  // formulation used: "ceres GradientProblem (LBFGS)" or "ceres least
                             // squares (LM, sparse Cholesky)" / "(LM, CGNR)"
   // Error estimates, relative to max|C| over the measured columns (max|C_IJ − exact C_IJ|/max|C|):
-  //   solver_error     = f·max|C_Born|/max|C|, f the largest relative residual force of the
+  //   solver_error     = (5/3)·f·max|C_Born|/max|C|, f the largest relative residual force of the
   //                      solves: a residual force f·f0 moves the stress by Ξᵀ·H⁻¹·(f·f0)/V where
-  //                      the initial force f0 = Ξ·e·ε gave the relaxation (C_Born − C)·e·ε; so
-  //                      the column moves by ≲ f·max|C_Born − C| ≤ f·max|C_Born| (a scale, not a
-  //                      bound: f need not be shaped like f0);
-  //   truncation_error = (max|σ(+ε) + σ(−ε)| / (2ε·max|C|))²: the O(ε²) error of the central
-  //                      difference, estimated from the even part ε²·σ″/2 of the measured stress
-  //                      under the model that the Taylor coefficients of σ(ε) grow geometrically
-  //                      (σ⁽ⁿ⁾/n! ∝ a^(n−1)), which makes the truncation ε²·σ‴/6 = (ε·σ″/2)²/σ′;
-  //                      a model, not a bound: measured 0.2× (N = 3, angles) to 1× (N = 4,
-  //                      contrast 1e4) the actual error;
-  //   error_estimate   = their sum.
+  //                      the initial force f0 = Ξ·e·h gave the relaxation (C_Born − C)·e·h; so
+  //                      each central difference moves by ≲ f·max|C_Born − C| ≤ f·max|C_Born| (a
+  //                      scale, not a bound: f need not be shaped like f0), the extrapolation
+  //                      (4·D(ε) − D(2ε))/3 by ≲ 5/3 of that;
+  //   truncation_error = max|D(2ε) − D(ε)|/3 / max|C|: the correction the extrapolation applies,
+  //                      i.e. the O(ε²) truncation of D(ε), which the extrapolation's own O(ε⁴)
+  //                      remainder is below by a factor ~ε² (conventions §4);
+  //   error_estimate   = their sum (issue 25: the central difference alone, with a model of its
+  //                      truncation, stated 2.1e-9 for an actual 5.9e-9 at N = 4, c_φ0 = 1).
   // Only solver_error is held to error_tolerance: the truncation is set by the chosen strain.
   double error_estimate = 0, solver_error = 0, truncation_error = 0;
   double asymmetry = 0;                 // max|C − Cᵀ| before symmetrization (LoadCases::all)

@@ -45,7 +45,7 @@ StiffnessCommandLine::StiffnessCommandLine() {
   add_solver_option(app, solver_name);
   app.add_option("--method", method,
                  "static: exact linear response; dynamic: the paper's leapfrog relaxation with "
-                 "friction; nonlinear: Ceres minimisation at +-strain, central differences")
+                 "friction; nonlinear: Ceres minimisation at +-strain and +-2 strain, extrapolated central differences")
       ->check(CLI::IsMember({"static", "dynamic", "nonlinear"}))
       ->capture_default_str();
   numbers.add_real(app, "--strain", strain, "dynamic, nonlinear: applied strain eps",

@@ -1,6 +1,6 @@
 // The nonlinear cross-check (qrl/cross_checks.hpp): at e_J = ±ε minimise the full energy over the
 // particle positions (particle 0 fixed: removes the translations) with Ceres, read the
-// energy-conjugate stress P = virial·F⁻ᵀ and take central differences.
+// energy-conjugate stress P = virial·F⁻ᵀ and take central differences at ε and 2ε, extrapolated.
 #include "stiffness/finite_strain.hpp"
 
 #include <ceres/ceres.h>
@@ -479,7 +479,6 @@ NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptio
   const double volume = system.box.prod();
   double largest_relative_force = 0;
   const double born = assemble_strain_response(system).born.cwiseAbs().maxCoeff() / volume;
-  Vector6d even_part[6];  // σ(+ε) + σ(−ε) per measured column, natural units
   const double eps = options.strain;
   const Eigen::Index n = 3 * system.particles - 3;
   // The energy is divided by the median |bond stiffness| for LBFGS, so that its Hessian is O(1)
@@ -489,78 +488,94 @@ NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptio
   std::nth_element(k.begin(), k.begin() + static_cast<long>(k.size() / 2), k.end());
   const double stiffness_scale = k[k.size() / 2] > 0 ? k[k.size() / 2] : 1.0;
 
-  for (int J : result.measured) {
-    Vector6d stress[2];  // natural units
-    for (int side = 0; side < 2; ++side) {
-      const auto t = Clock::now();
-      NonlinearSolve solve;
-      solve.voigt = J;
-      solve.strain = side == 0 ? eps : -eps;
-      const Eigen::Matrix3d F = voigt_deformation(J, solve.strain);
-      const Eigen::Matrix3d B = F * system.box.asDiagonal();
-      const Eigen::VectorXd affine = affine_positions(system, F);
-      Eigen::VectorXd g;
-      evaluate_energy(system, B, affine, &g);
-      const double initial_force = g.tail(n).lpNorm<Eigen::Infinity>();
-      solve.initial_force = initial_force * force_unit;
-      const double absolute = options.gradient_tolerance * initial_force;
-      Minimum m;
-      if (!(initial_force > 0)) {
-        // No non-affine force (e.g. every site an inversion centre): the affine state is the
-        // minimum already.
-        m.x = affine;
-        m.termination = "no non-affine force at the affine state";
-      } else if (formulation == NonlinearFormulation::gradient_lbfgs) {
-        // The solve's error estimate at x (see StopRule): the column from the one-sided stress.
-        const auto error_at = [&](const Eigen::VectorXd& x) {
-          Eigen::VectorXd gx;
-          const EnergyTerms at = evaluate_energy(system, B, x, &gx);
-          const Vector6d column =
-              stress_to_voigt(at.virial * F.inverse().transpose()) / (volume * solve.strain);
-          double largest = 0;
-          for (int I : relevant_components(options.load_cases, J))
-            largest = std::max(largest, std::abs(column(I)));
-          return gx.tail(n).lpNorm<Eigen::Infinity>() / initial_force * born / largest;
-        };
-        m = minimise_lbfgs(system, F, affine, 1.0 / stiffness_scale, absolute, error_at, options);
-      } else {
-        m = minimise_least_squares(system, F, affine, absolute, options);
-      }
-      const EnergyTerms terms = evaluate_energy(system, B, m.x, &g);
-      const double force = g.tail(n).lpNorm<Eigen::Infinity>();
-      solve.relative_force = initial_force > 0 ? force / initial_force : 0.0;
-      largest_relative_force = std::max(largest_relative_force, solve.relative_force);
-      solve.iterations = m.iterations;
-      solve.termination = m.termination;
-      // ∂E/∂F at fixed reduced coordinates: Σ (∂E/∂arm) ⊗ (F⁻¹·arm) = virial·F⁻ᵀ.
-      stress[side] = stress_to_voigt(terms.virial * F.inverse().transpose()) / volume;
-      solve.stress = stress[side] * stress_unit;
-      solve.seconds = seconds_since(t);
-      if (!(solve.relative_force <= options.accept_tolerance))
-        throw SolverFailure("nonlinear_stiffness (" + result.formulation + "), strain e_" +
-                            std::to_string(J + 1) + " = " + describe(solve.strain) +
-                            ": the residual force is " + describe(solve.relative_force) +
-                            " of the initial one after " + std::to_string(m.iterations) +
-                            " iterations, above accept_tolerance " +
-                            describe(options.accept_tolerance) + " (" + m.termination + ")");
-      if (options.progress)
-        options.progress("nonlinear e_" + std::to_string(J + 1) + " = " + describe(solve.strain) +
-                         ": " + std::to_string(m.iterations) + " iterations, residual force " +
-                         describe(solve.relative_force) + ", " + describe(solve.seconds) + " s");
-      result.solves.push_back(solve);
+  // One relaxation at the signed strain of column J: its energy-conjugate stress (natural units),
+  // the solve recorded in result.solves.
+  const auto stress_at = [&](int J, double strain) -> Vector6d {
+    const auto t = Clock::now();
+    NonlinearSolve solve;
+    solve.voigt = J;
+    solve.strain = strain;
+    const Eigen::Matrix3d F = voigt_deformation(J, solve.strain);
+    const Eigen::Matrix3d B = F * system.box.asDiagonal();
+    const Eigen::VectorXd affine = affine_positions(system, F);
+    Eigen::VectorXd g;
+    evaluate_energy(system, B, affine, &g);
+    const double initial_force = g.tail(n).lpNorm<Eigen::Infinity>();
+    solve.initial_force = initial_force * force_unit;
+    const double absolute = options.gradient_tolerance * initial_force;
+    Minimum m;
+    if (!(initial_force > 0)) {
+      // No non-affine force (e.g. every site an inversion centre): the affine state is the
+      // minimum already.
+      m.x = affine;
+      m.termination = "no non-affine force at the affine state";
+    } else if (formulation == NonlinearFormulation::gradient_lbfgs) {
+      // The solve's error estimate at x (see StopRule): the column from the one-sided stress.
+      const auto error_at = [&](const Eigen::VectorXd& x) {
+        Eigen::VectorXd gx;
+        const EnergyTerms at = evaluate_energy(system, B, x, &gx);
+        const Vector6d column =
+            stress_to_voigt(at.virial * F.inverse().transpose()) / (volume * solve.strain);
+        double largest = 0;
+        for (int I : relevant_components(options.load_cases, J))
+          largest = std::max(largest, std::abs(column(I)));
+        return gx.tail(n).lpNorm<Eigen::Infinity>() / initial_force * born / largest;
+      };
+      m = minimise_lbfgs(system, F, affine, 1.0 / stiffness_scale, absolute, error_at, options);
+    } else {
+      m = minimise_least_squares(system, F, affine, absolute, options);
     }
-    result.columns.col(J) = (stress[0] - stress[1]) / (2 * eps);
-    even_part[J] = stress[0] + stress[1];
-  }
-  // The error estimates of NonlinearResult, in natural units (they are ratios).
-  double largest_column = 0, largest_even = 0;
+    const EnergyTerms terms = evaluate_energy(system, B, m.x, &g);
+    const double force = g.tail(n).lpNorm<Eigen::Infinity>();
+    solve.relative_force = initial_force > 0 ? force / initial_force : 0.0;
+    largest_relative_force = std::max(largest_relative_force, solve.relative_force);
+    solve.iterations = m.iterations;
+    solve.termination = m.termination;
+    // ∂E/∂F at fixed reduced coordinates: Σ (∂E/∂arm) ⊗ (F⁻¹·arm) = virial·F⁻ᵀ.
+    const Vector6d stress = stress_to_voigt(terms.virial * F.inverse().transpose()) / volume;
+    solve.stress = stress * stress_unit;
+    solve.seconds = seconds_since(t);
+    if (!(solve.relative_force <= options.accept_tolerance))
+      throw SolverFailure("nonlinear_stiffness (" + result.formulation + "), strain e_" +
+                          std::to_string(J + 1) + " = " + describe(solve.strain) +
+                          ": the residual force is " + describe(solve.relative_force) +
+                          " of the initial one after " + std::to_string(m.iterations) +
+                          " iterations, above accept_tolerance " +
+                          describe(options.accept_tolerance) + " (" + m.termination + ")");
+    if (options.progress)
+      options.progress("nonlinear e_" + std::to_string(J + 1) + " = " + describe(solve.strain) +
+                       ": " + std::to_string(m.iterations) + " iterations, residual force " +
+                       describe(solve.relative_force) + ", " + describe(solve.seconds) + " s");
+    result.solves.push_back(solve);
+    return stress;
+  };
+
+  // Richardson extrapolation of the central differences D(h) = (σ(+h) − σ(−h))/(2h) = C + a·h² +
+  // b·h⁴ + … (σ(h) is smooth and the even powers cancel): C = (4·D(ε) − D(2ε))/3 + O(ε⁴), and the
+  // correction it applies, D(ε) − C_extrapolated = (D(2ε) − D(ε))/3 = a·ε² + O(ε⁴), is the
+  // truncation of D(ε) itself — an estimate of the extrapolation's error from above by a factor
+  // ~a/(4b·ε²) (1e8 at ε = 1e-4 for a ~ b). Before (issue 25), D(ε) alone was returned with a
+  // truncation model that measured 0.2× … 1× its error (N = 4, c_φ0 = 1: 2.1e-9 stated, 5.9e-9 actual).
+  double largest_correction = 0;
   for (int J : result.measured) {
-    largest_column = std::max(largest_column, result.columns.col(J).cwiseAbs().maxCoeff());
-    largest_even = std::max(largest_even, even_part[J].cwiseAbs().maxCoeff());
+    Vector6d difference[2];
+    for (int step = 1; step <= 2; ++step) {
+      const Vector6d plus = stress_at(J, step * eps);  // in this order: the solves' record
+      const Vector6d minus = stress_at(J, -step * eps);
+      difference[step - 1] = (plus - minus) / (2 * step * eps);
+    }
+    result.columns.col(J) = (4 * difference[0] - difference[1]) / 3;
+    largest_correction = std::max(largest_correction, ((difference[1] - difference[0]) / 3).cwiseAbs().maxCoeff());
   }
+  // The error estimates of NonlinearResult, in natural units (they are ratios). Each D(h) moves by
+  // ≲ f·max|C_Born| for residual forces f relative to the initial one (cross_checks.hpp), so the
+  // extrapolation by ≲ (4 + 1)/3 of that.
+  double largest_column = 0;
+  for (int J : result.measured)
+    largest_column = std::max(largest_column, result.columns.col(J).cwiseAbs().maxCoeff());
   if (largest_column > 0) {
-    result.solver_error = largest_relative_force * born / largest_column;
-    result.truncation_error = std::pow(largest_even / (2 * eps * largest_column), 2);
+    result.solver_error = 5.0 / 3.0 * largest_relative_force * born / largest_column;
+    result.truncation_error = largest_correction / largest_column;
   } else {
     result.solver_error = result.truncation_error = std::numeric_limits<double>::infinity();
   }
@@ -569,7 +584,7 @@ NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptio
     throw SolverFailure("nonlinear_stiffness (" + result.formulation + "): the estimated error of "
                         "C from the residual force, " + describe(largest_relative_force) +
                         " (relative) x max|C_Born| / max|C| = " + describe(born / largest_column) +
-                        ", is " + describe(result.solver_error) + ", above error_tolerance " +
+                        " x 5/3 (the extrapolation's weights), is " + describe(result.solver_error) + ", above error_tolerance " +
                         describe(options.error_tolerance) +
                         (formulation == NonlinearFormulation::gradient_lbfgs
                              ? " (LBFGS stalls at a residual force of ~1e-7 at best; with "

@@ -63,7 +63,7 @@ RealizationResult cross_check_one(const Network& network, int index, CrossCheck&
     d.asymmetry = non.asymmetry;
     d.error_estimate = non.error_estimate;
     d.solver_error = non.solver_error;
-    check.description = "nonlinear: " + non.formulation + ", central differences";
+    check.description = "nonlinear: " + non.formulation + ", central differences at eps and 2 eps, extrapolated";
     wall = non.wall_seconds;
   }
   if (r.stiffness.complete)

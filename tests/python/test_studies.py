@@ -102,7 +102,7 @@ def test_nonlinear_agrees_with_static(network, exact):
     # Central differences at eps = 1e-4: O(eps^2) = 1e-8 from the nonlinearity plus the
     # minimiser's error estimate (both relative to max|C|); 10x margin on their sum.
     assert relative_difference(r["C"], exact) <= 10 * (1e-8 + r["error_estimate"])
-    assert r["solver_error"] <= 1e-5 and len(r["solves"]) == 12
+    assert r["solver_error"] <= 1e-5 and len(r["solves"]) == 24  # 6 strains at ±ε and ±2ε
 
 
 def test_nonlinear_paper_cases_invent_nothing(network, exact):

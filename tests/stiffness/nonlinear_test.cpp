@@ -55,7 +55,7 @@ TEST_P(NonlinearAgainstStatic, LbfgsCentralDifferences) {
   o.formulation = qrl::NonlinearFormulation::gradient_lbfgs;
   const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, o);
   EXPECT_EQ(r.formulation, "ceres GradientProblem (LBFGS)");
-  ASSERT_EQ(r.solves.size(), 4u);  // e_1 and e_6, each at ±ε
+  ASSERT_EQ(r.solves.size(), 8u);  // e_1 and e_6, each at ±ε and ±2ε
   const double force = largest_relative_force(r);
   EXPECT_LE(force, o.accept_tolerance);
   for (const auto& s : r.solves) EXPECT_GT(s.iterations, 0);
@@ -64,6 +64,8 @@ TEST_P(NonlinearAgainstStatic, LbfgsCentralDifferences) {
   EXPECT_LT(column_error(r, exact), tol) << "largest relative residual force " << force;
   EXPECT_NEAR(r.C(0, 0), exact(0, 0), tol);
   EXPECT_NEAR(r.C(3, 3), exact(5, 5), tol);
+  // Issue 25: the estimate is not below the error (before: 2.1e-9 stated for 5.9e-9, N = 4, angles).
+  EXPECT_GE(r.error_estimate * scale, column_error(r, exact));
 }
 
 INSTANTIATE_TEST_SUITE_P(Lattices, NonlinearAgainstStatic,
@@ -73,7 +75,32 @@ INSTANTIATE_TEST_SUITE_P(Lattices, NonlinearAgainstStatic,
                                            Case{"negative_angles_N4", 4, -0.11}),
                          [](const auto& info) { return std::string(info.param.name); });
 
-TEST(Nonlinear, LeastSquaresIsSecondOrderInTheStrain) {
+// Issue 25: over springs (negative ones by LBFGS, the others by least squares) and strains, with
+// all six load cases, the actual error never exceeds error_estimate; and at the issue's case
+// (N = 4, c_φ0 = 1, all load cases), where 2.1e-9 was stated for an actual 5.9e-9.
+TEST(Nonlinear, EstimateIsNotBelowTheErrorOnAllLoadCases) {
+  struct Run {
+    int cells;
+    double cphi0, strain;
+  };
+  for (const Run& run : {Run{3, 0.0, 1e-4}, Run{3, 0.0, 1e-3}, Run{3, 1.0, 1e-4}, Run{3, 1.0, 1e-3},
+                         Run{3, -0.11, 1e-4}, Run{3, -0.11, 1e-3}, Run{4, 1.0, 1e-4}}) {
+    const qrl::Network net = qrl::make_quasi_random_network(lattice(run.cells, 0.67, run.cphi0), 0);
+    const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
+    qrl::NonlinearOptions o;
+    o.load_cases = qrl::LoadCases::all;
+    o.strain = run.strain;
+    const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, o);
+    EXPECT_GE(r.error_estimate * exact.cwiseAbs().maxCoeff(), column_error(r, exact))
+        << "N = " << run.cells << ", c_phi0 = " << run.cphi0 << ", strain " << run.strain;
+  }
+}
+
+// Central differences at ε and 2ε, extrapolated (issue 25): the correction applied,
+// truncation_error, is the O(ε²) truncation of D(ε) — a hundredfold for ten times the strain —
+// and the extrapolated C lies inside its estimate at both strains; with the truncation removed,
+// ten times the strain no longer moves the error a hundredfold.
+TEST(Nonlinear, ExtrapolationRemovesTheSecondOrderTruncation) {
   const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.67, 1.0), 0);
   const qrl::Matrix6d exact = qrl::static_stiffness(net).C;
   const double scale = exact.cwiseAbs().maxCoeff();
@@ -84,21 +111,21 @@ TEST(Nonlinear, LeastSquaresIsSecondOrderInTheStrain) {
   EXPECT_EQ(small.formulation, "ceres least squares (LM, sparse Cholesky)");
   // Gauss–Newton on a nearly zero-residual problem converges to the gradient's round-off.
   EXPECT_LT(largest_relative_force(small), 1e-8);
-  ASSERT_EQ(small.solves.size(), 12u);
+  ASSERT_EQ(small.solves.size(), 24u);
   const double e_small = (small.C - exact).cwiseAbs().maxCoeff();
-  EXPECT_LT(e_small, (5 * o.strain * o.strain + largest_relative_force(small)) * scale);
-  EXPECT_LT(small.asymmetry, 1e-7 * scale);  // C_IJ, C_JI from different solves, each O(ε²)
-  // Ten times the strain: the error grows a hundredfold if it is the O(ε²) truncation (and not
-  // the solver: the residual-force part stays ≤ 1e-9·max|C|, 1/400 of e_large).
+  EXPECT_LE(e_small, small.error_estimate * scale);
+  EXPECT_LT(small.asymmetry, 1e-7 * scale);  // C_IJ, C_JI from different solves
   o.strain = 1e-3;
   const qrl::NonlinearResult large = qrl::nonlinear_stiffness(net, o);
   const double e_large = (large.C - exact).cwiseAbs().maxCoeff();
-  // The truncation estimate is a model (cross_checks.hpp): of the right order, here 0.2×.
-  EXPECT_GT(large.truncation_error * scale, e_large / 10);
-  EXPECT_LT(large.truncation_error * scale, e_large * 10);
-  EXPECT_LT(e_large, 5 * o.strain * o.strain * scale);
-  EXPECT_GT(e_large / e_small, 30.0) << e_small << " " << e_large;
-  EXPECT_LT(e_large / e_small, 300.0) << e_small << " " << e_large;
+  EXPECT_LE(e_large, large.error_estimate * scale);
+  // The correction is the O(ε²) truncation: ×100 for ×10 the strain (30 … 300 allows the O(ε⁴)
+  // part and round-off of the small one).
+  EXPECT_GT(large.truncation_error / small.truncation_error, 30.0);
+  EXPECT_LT(large.truncation_error / small.truncation_error, 300.0);
+  // What is left after it is O(ε⁴) (1e-12 relative at ε = 1e-3 for coefficients of order 1): far
+  // below the O(ε²) truncation the correction removed.
+  EXPECT_LT(e_large, 0.01 * large.truncation_error * scale) << e_small << " " << e_large;
 }
 
 // A copy of `net` with every `every`-th bond's stiffness times `factor`, lengths times

@@ -146,26 +146,29 @@ INSTANTIATE_TEST_SUITE_P(Stiffness, StiffAngles,
                                            Stiff{"cphi0_1e6", 1e6, 1e-9}),
                          [](const auto& info) { return std::string(info.param.name); });
 
-// The nonlinear cross-check's O(ε²) error has a coefficient that grows with stiff angle springs
+// The central difference's O(ε²) error has a coefficient that grows with stiff angle springs
 // (the relaxation it has to capture is a large cancellation, B/C ≈ 279 at c_phi0 = 1e6): at
-// ε = 1e-4 it is ~1e-4 relative, not ε² = 1e-8. It is truncation, not a wrong static answer:
-// halving ε divides it by 4, and Richardson extrapolation (4·C(ε/2) − C(ε))/3 removes it.
-TEST(StiffAngles, NonlinearTruncationIsQuadraticInStrain) {
+// ε = 1e-4 it is ~1e-4 relative, not ε² = 1e-8. The nonlinear cross-check extrapolates it away
+// (differences at ε and 2ε, issue 25): the correction it applies (truncation_error) is that
+// truncation — quartered by halving ε — and what remains is O(ε⁴) ≈ truncation²·O(10) plus the
+// least-squares tolerance (~1e-10 relative force, ×B/C).
+TEST(StiffAngles, NonlinearExtrapolationRemovesTheLargeTruncation) {
   const qrl::Network net = qrl::make_quasi_random_network(lattice(3, 0.67, 1e6), 0);
   const qrl::Matrix6d exact = cubic_part(qrl::static_stiffness(net, cholmod()).C);
-  qrl::Matrix6d C[2];
+  double error[2], truncation[2];
   const double eps[2] = {1e-4, 5e-5};
   for (int k = 0; k < 2; ++k) {
     qrl::NonlinearOptions o;
     o.strain = eps[k];
     o.formulation = qrl::NonlinearFormulation::least_squares;
-    C[k] = qrl::nonlinear_stiffness(net, o).C;
+    const qrl::NonlinearResult r = qrl::nonlinear_stiffness(net, o);
+    error[k] = relative_difference(r.C, exact);
+    truncation[k] = r.truncation_error;
   }
-  const double e1 = relative_difference(C[0], exact), e2 = relative_difference(C[1], exact);
-  EXPECT_GT(e1, 1e-6);  // far above 5·ε² = 5e-8, the bound of nonlinear_test.cpp
-  EXPECT_NEAR(e1 / e2, 4.0, 0.5);  // quadratic in ε
-  // Remainder O(ε⁴) ≈ e1²·O(10) plus the least-squares tolerance (~1e-10 relative force, ×B/C).
-  EXPECT_LT(relative_difference((4 * C[1] - C[0]) / 3, exact), 1e-2 * e1);
+  EXPECT_GT(truncation[0], 1e-6);                      // far above 5·ε² = 5e-8
+  EXPECT_NEAR(truncation[0] / truncation[1], 4.0, 0.5);  // quadratic in ε
+  EXPECT_LT(error[0], 1e-2 * truncation[0]);
+  EXPECT_LT(error[1], 1e-2 * truncation[1]);
 }
 
 // ---------------------------------------------------------------------------------------------
