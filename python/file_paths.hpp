@@ -63,7 +63,7 @@ void write_file(const FilePath& path, Writer writer) {
   writer(text);
   std::ofstream out(path.native, std::ios::binary);
   if (!out) raise_os_error(errno, path);
-  const std::string bytes = std::move(text).str();
+  const std::string bytes = text.str();
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.close();
   if (!out) raise_os_error(errno, path);

@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
-#include <fstream>
 #include <initializer_list>
 #include <iostream>
 #include <new>
@@ -67,11 +66,7 @@ struct Fingerprint {
   }
   void add_file(const std::string& path) {
     struct stat status {};
-    if (::stat(path.c_str(), &status) != 0 || !S_ISREG(status.st_mode)) return;
-    std::ifstream in(path, std::ios::binary);
-    std::vector<char> piece(1 << 16);
-    while (in.read(piece.data(), static_cast<std::streamsize>(piece.size())) || in.gcount() > 0)
-      add(piece.data(), static_cast<size_t>(in.gcount()));
+    if (::stat(path.c_str(), &status) == 0 && S_ISREG(status.st_mode)) add(file_contents(path));
   }
 };
 
