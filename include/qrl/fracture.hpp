@@ -11,7 +11,7 @@
 //   - load: uniaxial stress σ = s·m⊗m (the other stresses zero) or uniaxial strain ε = e·m⊗m,
 //     periodic box, small strain; the load factor (s or e) is a multiple of the unit load at
 //     which every intact spring's elongation is linear, so the next bond to break is the one
-//     reaching ε_c at the smallest load factor (ties within 1e-9 relative: the lowest index);
+//     reaching ε_c at the smallest load factor (ties within 1e-6 relative: the lowest index);
 //   - rattlers: a break that leaves a mechanism (a particle or cluster no longer held by the
 //     load-bearing network: H turns singular) is detected exactly (the determinant ratio
 //     1 − k·gᵀH⁻¹g of the removal vanishes) and the mechanism's particles (the support of its
@@ -60,6 +60,12 @@ struct FractureOptions {
   // must stay below this, else the response is recomputed from a new factorisation (and a
   // failure to get there is a qrl::SolverFailure).
   double residual_tolerance = 1e-8;
+  // Every event is certified (src/stiffness/fracture.cpp, "The certificate"): the error estimate
+  // of its load factor, relative, must stay below this, and no bond's estimate may reach across
+  // the tie threshold (so that the bond chosen is the exact state's); otherwise the update route
+  // refactorises, then refines the response (at most twice), and if that cannot decide either,
+  // the run stops with qrl::SolverFailure naming the event. 0 < load_tolerance < 1e-2.
+  double load_tolerance = 1e-8;
   InterruptCheck interrupt;  // polled at every event (qrl/error.hpp)
   std::function<void(const std::string&)> progress;  // a line every ~100 events; may be empty
 
@@ -76,6 +82,11 @@ struct FractureEvent {
   long springs_removed = 0;  // by this event: the bond, its angle springs and pruned springs
   int rattlers = 0;          // particles pruned so far (after this event)
   double residual = 0;       // relative force residual of the state the event was read from
+  // The certificate of the event: the error estimate of `load`, relative (first order in the
+  // state's true residual, doubled for the solve with the current factor, plus the round-off of
+  // the bond's elongation), and the relative gap (runner-up load − load)/load to the lowest load
+  // outside the tie set (+inf when no other bond is in tension).
+  double load_error = 0, gap = 0;
 };
 
 struct FractureResult {
@@ -92,6 +103,10 @@ struct FractureResult {
   std::vector<long> broken_bonds;  // in the order broken
   int rattlers = 0;                // particles pruned in all
   long refactorizations = 0;       // of the update route: the first, after rattlers, refreshes
+  long refreshes = 0;    // fresh factorisations the certificate (or a doubtful d) asked for
+  long refinements = 0;  // refinement steps U += H⁻¹R it asked for after a fresh one
+  double max_load_error = 0;  // over the events, relative
+  double min_gap = 0;         // over the events (+inf when every event had a single bond in tension)
   double max_residual = 0;         // over the events
   long factor_nonzeros = 0;        // of the first factorisation
   double setup_seconds = 0, event_seconds = 0, wall_seconds = 0;  // event_seconds: all events

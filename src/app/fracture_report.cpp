@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <sys/resource.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "app/gnuplot.hpp"
@@ -41,6 +42,15 @@ nlohmann::json fracture_json(const FractureResult& r, const FractureOptions& o, 
   j["rattlers"] = r.rattlers;
   j["refactorizations"] = r.refactorizations;
   j["max_residual"] = r.max_residual;
+  j["certificate"] = {
+      {"load_tolerance", o.load_tolerance},
+      {"max_load_error", r.max_load_error},
+      {"min_gap", std::isfinite(r.min_gap) ? nlohmann::json(r.min_gap) : nlohmann::json()},
+      {"refreshes", r.refreshes},
+      {"refinements", r.refinements},
+      {"method", "each event's load factor carries a first-order error estimate from the state's true "
+                 "residual (delta = H^-1 R e); the bond chosen is certified when no bond's load interval "
+                 "crosses the tie threshold, else the state is refactorised and refined, else refused"}};
   j["factor_nonzeros"] = r.factor_nonzeros;
   j["timings_s"] = {{"setup", r.setup_seconds},
                     {"events", r.event_seconds},

@@ -6,10 +6,11 @@ namespace qrl::internal {
 
 void write_fracture_events_csv(std::ostream& out, const FractureResult& result) {
   exporting::Writer w(out);
-  w.print("event,bond,i,j,load,strain_m,stress_m,modulus,springs_removed,rattlers,residual\n");
+  w.print("event,bond,i,j,load,strain_m,stress_m,modulus,springs_removed,rattlers,residual,load_error,gap\n");
   for (const FractureEvent& e : result.events)
-    w.print("{},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.3g}\n", e.event, e.bond, e.i, e.j,
-            e.load, e.strain_m, e.stress_m, e.modulus, e.springs_removed, e.rattlers, e.residual);
+    w.print("{},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.3g},{:.3g},{:.3g}\n", e.event, e.bond, e.i, e.j,
+            e.load, e.strain_m, e.stress_m, e.modulus, e.springs_removed, e.rattlers, e.residual,
+            e.load_error, e.gap);
 }
 
 void write_broken_bonds_vtk(std::ostream& out, const Network& network, const FractureResult& result) {

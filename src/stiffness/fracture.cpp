@@ -19,6 +19,25 @@
 // H' is singular: the removal leaves a mechanism whose null vector is z (H'z = d·g = 0), so the
 // mechanism's particles are the support of z; d < 0 means H' is indefinite (possible only with
 // negative springs).
+//
+// The certificate of an event. The computed U carries an error ΔU = U* − U = H⁻¹R, R = Ξ − H·U the
+// true residual force (measured from the springs, not carried by the updates). The bond strain per
+// unit load is t_b = w_bᵀê/r0_b, ê the unit load's strain; to first order in R
+//   t_b* − t_b = (−g_bᵀδ + w_bᵀΔê)/r0_b,   δ = H⁻¹(R·ê) = ΔU·ê,
+// and under uniaxial stress ê = C⁻¹σ̂ moves with C: the energy form makes the computed V·C exceed
+// the exact one by ΔUᵀHΔU (positive semidefinite), so (V·δC)·ê = ΔUᵀR·ê = Rᵀδ and Δê = C⁻¹Rᵀδ/V
+// (zero under uniaxial strain, where ê is fixed). δ is solved with the current factor, which is
+// exact to its round-off when fresh and within its accumulated modifications' round-off otherwise;
+// the estimate doubles the first-order terms, covering that solve's relative error up to 1/2 and the
+// second-order terms, and adds the round-off of evaluating w_bᵀê (8u·(|h_b|ᵀ|ê| + Σ|g|ᵀ|U||ê|)).
+// The load factor λ_b = ε_c/t_b thus lies in [ε_c/(t_b + e_b), ε_c/(t_b − e_b)], and the choice
+// of the next bond (the lowest index among the loads within kTie of the lowest) is certain when
+// every bond's interval lies wholly inside or wholly outside the tie threshold's. When it is not,
+// or the chosen load's relative error exceeds load_tolerance, the update route refactorises (the
+// state is then the bits the refactorize route computes) and a fresh state is refined by steps
+// U += H⁻¹R; if even that cannot decide, the run refuses (SolverFailure, exit 4), naming the event.
+// The mechanism test |d| ≤ kMechanism and d < 0 are decided on a fresh factor likewise: a d below
+// kDoubt read from a modified factor is recomputed after refactorising.
 #include "qrl/fracture.hpp"
 
 #include <Eigen/Cholesky>
@@ -72,8 +91,21 @@ Eigen::Vector3d unit_direction(const Eigen::Vector3d& m) {
 // motion of the null vector (round-off elsewhere is ~1e-16 of it).
 constexpr double kSupport = 1e-6;
 // Load factors this close (relative) are a tie, broken by the lowest bond index: symmetric
-// lattices (perfect FCC) have many bonds at the same load, equal only to round-off.
-constexpr double kTie = 1e-9;
+// lattices (perfect FCC) have many bonds at the same load, equal only to round-off, and so do
+// bonds in series in a damaged network when k·r0 is the same (c_L). The band is 100× the loads'
+// certified accuracy (load_tolerance's default): tied loads computed within their error bounds
+// fall inside it, and a bond whose interval straddles its edge is rare (the certificate refreshes
+// then).
+constexpr double kTie = 1e-6;
+// d below this, read from a factor modified since it was computed, is recomputed on a fresh one:
+// the modifications' accumulated round-off moves d by far less (≲ updates·u·κ(H)) for any lattice
+// whose factor still gives a residual within residual_tolerance.
+constexpr double kDoubt = 1e-3;
+// Refinement steps U += H⁻¹R a fresh state may take before an undecided event is refused.
+constexpr int kRefinements = 2;
+// The unit round-off, and the factor on it for evaluating an elongation w_bᵀê: a sum of the bond's
+// strain term and two particles' 3×6 products, each rounded (a bound γ_n = n·u/(1 − n·u) with n ≤ 8).
+constexpr double kRoundOff = 8 * std::numeric_limits<double>::epsilon() / 2;
 
 const std::pair<FractureLoad, const char*> kLoads[] = {{FractureLoad::stress, "stress"},
                                                          {FractureLoad::strain, "strain"}};
@@ -185,6 +217,21 @@ class Fracture {
     const Eigen::SparseMatrix<double> H = upper.selfadjointView<Eigen::Upper>();
     const Response r = xi - H * U_;
     U_ += factor_->solve(r);
+    fresh_ = true;
+  }
+
+  // A fresh factorisation of the current state, asked for by the certificate.
+  void refresh() {
+    factorize();
+    measure();
+    ++refreshes_;
+  }
+
+  // One step U += H⁻¹R of iterative refinement with the current (fresh) factor.
+  void refine() {
+    U_ += factor_->solve(residual_force_);
+    measure();
+    ++refinements_;
   }
 
   // The relaxed elongation per unit strain w_s of one spring under the current U.
@@ -215,6 +262,7 @@ class Fracture {
     }
     C_ = 0.5 * (vc + vc.transpose()) / volume_;
     residual_ = force_scale_ > 0 ? force.norm() / force_scale_ : 0.0;
+    residual_force_ = std::move(force);
   }
 
   double modulus(const Matrix6d& C, Vector6* unit_strain) const {
@@ -282,14 +330,26 @@ class Fracture {
         pruned_[static_cast<size_t>(p)] = 1, ++rattlers_;
   }
 
-  // Removes spring s. Returns false when the removal would leave H indefinite.
-  bool remove(size_t s, bool update) {
-    const auto& sp = springs_[s];
-    const auto g = gradient_entries(s);
+  Eigen::VectorXd dense_gradient(size_t s) const {
     Eigen::VectorXd gd = Eigen::VectorXd::Zero(dofs_);
-    for (const auto& [r, v] : g) gd(r) = v;
-    const Eigen::VectorXd z = factor_->solve(gd);
-    const double d = 1.0 - sp.stiffness * gd.dot(z);
+    for (const auto& [r, v] : gradient_entries(s)) gd(r) = v;
+    return gd;
+  }
+
+  // Removes spring s; `solved`, when given, is H⁻¹g of s under the current factor. Returns false
+  // when the removal would leave H indefinite.
+  bool remove(size_t s, bool update, const Eigen::VectorXd* solved = nullptr) {
+    const auto& sp = springs_[s];
+    Eigen::VectorXd gd = dense_gradient(s);
+    Eigen::VectorXd z = solved ? *solved : Eigen::VectorXd(factor_->solve(gd));
+    double d = 1.0 - sp.stiffness * gd.dot(z);
+    if (update && !fresh_ && (d < kDoubt)) {  // decided on a fresh factor (the certificate)
+      factorize();
+      ++refreshes_;
+      gd = dense_gradient(s);
+      z = Eigen::VectorXd(factor_->solve(gd));
+      d = 1.0 - sp.stiffness * gd.dot(z);
+    }
     if (std::abs(d) <= kMechanism) {
       kill(s);
       prune_mechanism(z);
@@ -306,9 +366,118 @@ class Fracture {
     U_.noalias() -= (sp.stiffness / d) * z * w.transpose();
     std::vector<std::pair<int, double>> c;
     const double root = std::sqrt(std::abs(sp.stiffness));
-    for (const auto& [r, v] : g) c.emplace_back(r, root * v);
+    for (const auto& [r, v] : gradient_entries(s)) c.emplace_back(r, root * v);
     factor_->modify(c, sp.stiffness < 0);  // removing k < 0 raises H: an update
+    fresh_ = false;
     return true;
+  }
+
+  // The next bond to break under the unit strain ê of the load, with its certificate (the header
+  // of this file): every intact bond's strain per unit load t_b and its error estimate, the tie
+  // set, and whether every bond's membership of it is certain. `first_removal` (when ≥ 0) is the
+  // spring whose H⁻¹g the caller wants: solved with δ in one pass over the factor, into *z.
+  struct Choice {
+    long bond = -1;  // -1: no bond in tension
+    double load = 0, load_error = 0, gap = std::numeric_limits<double>::infinity();
+    bool decided = false;
+    std::string doubt;  // when not decided: the bond whose interval crosses the threshold
+  };
+  Choice choose(const Vector6& e) {
+    Choice out;
+    // In strain per unit load t = 1/λ (no division per bond): the lowest load is the largest t.
+    std::vector<double>& t = strain_per_load_;
+    t.assign(static_cast<size_t>(bonds_), 0.0);
+    double largest = 0;
+    for (long b = 0; b < bonds_; ++b) {
+      if (!alive_[static_cast<size_t>(b)]) continue;
+      t[static_cast<size_t>(b)] = w_.row(b).dot(e.transpose()) / system_.bonds[static_cast<size_t>(b)].rest_length;
+      largest = std::max(largest, t[static_cast<size_t>(b)]);
+    }
+    if (!(largest > 0)) return out;
+    for (long b = 0; b < bonds_ && out.bond < 0; ++b)
+      if (alive_[static_cast<size_t>(b)] && t[static_cast<size_t>(b)] * (1 + kTie) >= largest) out.bond = b;
+    out.load = options_.break_strain / t[static_cast<size_t>(out.bond)];
+    // δ = H⁻¹(R·ê), with the first removal's H⁻¹g in the same pass, and Δê = C⁻¹Rᵀδ/V (stress).
+    Eigen::MatrixXd rhs(dofs_, 2);
+    rhs.col(0) = residual_force_ * e;
+    const long first = first_removal(out.bond);
+    rhs.col(1) = dense_gradient(static_cast<size_t>(first));
+    const Eigen::MatrixXd solved = factor_->solve(rhs);
+    first_removal_ = first;
+    first_solved_ = solved.col(1);
+    const Eigen::VectorXd delta = solved.col(0);
+    Vector6 de = Vector6::Zero();
+    if (options_.load == FractureLoad::stress)
+      de = Eigen::LDLT<Matrix6d>(C_ * volume_).solve(residual_force_.transpose() * delta);
+    const Eigen::VectorXd magnitude = U_.cwiseAbs() * e.cwiseAbs();  // |U|·|ê|, for the round-off
+    // Each bond's error e_b; the largest t lies in [max(t − e), max(t + e)], the threshold τ = t/(1 + kTie).
+    std::vector<double>& error = load_error_;
+    error.assign(static_cast<size_t>(bonds_), 0.0);
+    double top_low = 0, top_high = 0;
+    for (long b = 0; b < bonds_; ++b) {
+      if (!alive_[static_cast<size_t>(b)]) continue;
+      const auto& sp = springs_[static_cast<size_t>(b)];
+      double first_order = w_.row(b).dot(de.transpose()), round_off = sp.strain.cwiseAbs().dot(e.cwiseAbs());
+      for (int p = 0; p < sp.count; ++p) {
+        const int r = dof_[static_cast<size_t>(sp.particle[p])];
+        if (r < 0) continue;
+        first_order -= sp.gradient[p].dot(delta.segment<3>(r));
+        round_off += sp.gradient[p].cwiseAbs().dot(magnitude.segment<3>(r));
+      }
+      const double eb = (2 * std::abs(first_order) + kRoundOff * round_off) / system_.bonds[static_cast<size_t>(b)].rest_length;
+      error[static_cast<size_t>(b)] = eb;
+      top_low = std::max(top_low, t[static_cast<size_t>(b)] - eb);
+      top_high = std::max(top_high, t[static_cast<size_t>(b)] + eb);
+    }
+    const double tau_low = top_low / (1 + kTie), tau_high = top_high / (1 + kTie);
+    // Certain: every bond wholly in the tie set (t − e ≥ τ_high) or wholly out (t + e < τ_low).
+    out.decided = true;
+    double runner_up = 0;
+    for (long b = 0; b < bonds_; ++b) {
+      if (!alive_[static_cast<size_t>(b)]) continue;
+      const double tb = t[static_cast<size_t>(b)], eb = error[static_cast<size_t>(b)];
+      if (tb * (1 + kTie) < largest) runner_up = std::max(runner_up, tb);
+      if (tb - eb >= tau_high || tb + eb < tau_low) continue;
+      if (out.decided)
+        out.doubt = "bond " + std::to_string(b) + ", strain per unit load " + internal::significant(tb, 10) +
+                    " +- " + internal::significant(eb, 3) + ", lies across the tie threshold " +
+                    internal::significant(tau_low, 10) + " ... " + internal::significant(tau_high, 10);
+      out.decided = false;
+    }
+    const double chosen = t[static_cast<size_t>(out.bond)];
+    if (runner_up > 0) out.gap = chosen / runner_up - 1;
+    out.load_error = error[static_cast<size_t>(out.bond)] / chosen;
+    return out;
+  }
+
+  // The first intact spring of bond b's removal (its angle springs, then itself).
+  long first_removal(long b) const {
+    for (const long s : angles_of_bond_[static_cast<size_t>(b)])
+      if (alive_[static_cast<size_t>(s)]) return s;
+    return b;
+  }
+
+  // choose(), and when its certificate fails, a fresh factorisation (update route) and then up to
+  // kRefinements refinement steps before refusing. *unit_strain and *modulus follow the state.
+  Choice certified_choice(long event, double& modulus_now, Vector6* unit_strain) {
+    for (int refinements = 0;;) {
+      const Choice choice = choose(*unit_strain);
+      if (choice.bond < 0 || (choice.decided && choice.load_error <= options_.load_tolerance)) return choice;
+      if (fresh_ && refinements == kRefinements)
+        throw SolverFailure(
+            "fracture, event " + std::to_string(event) + ": which bond breaks next cannot be certified " +
+            "after a fresh factorisation and " + std::to_string(kRefinements) + " refinement steps: " +
+            (choice.decided ? "the load of bond " + std::to_string(choice.bond) + " has a relative error estimate of " +
+                                  internal::significant(choice.load_error, 3) + ", above load_tolerance " +
+                                  internal::significant(options_.load_tolerance, 3)
+                            : choice.doubt) +
+            " (the network's stiffness contrast exceeds what double precision resolves here)");
+      if (fresh_)
+        refine(), ++refinements;
+      else
+        refresh();
+      modulus_now = modulus(C_, unit_strain);
+    }
   }
 
   FractureOptions options_;
@@ -325,7 +494,13 @@ class Fracture {
   std::unique_ptr<internal::CholmodFactor> factor_;
   Response U_;
   Eigen::Matrix<double, Eigen::Dynamic, 6> w_;
-  std::vector<double> load_;  // per bond, the load factor at which it breaks (reused each event)
+  // Per bond, reused each event: the strain per unit load and its error estimate.
+  std::vector<double> strain_per_load_, load_error_;
+  Response residual_force_;  // R = Ξ − H·U of the current U, from the springs
+  bool fresh_ = false;       // the factor and U are a fresh factorisation's (no modification since)
+  long refreshes_ = 0, refinements_ = 0;
+  long first_removal_ = -1;  // the spring whose H⁻¹g choose() solved, and that solution
+  Eigen::VectorXd first_solved_;
   Matrix6d C_ = Matrix6d::Zero();
   int rattlers_ = 0;
   long refactorizations_ = 0, factor_nonzeros_ = 0, removed_in_event_ = 0;
@@ -334,6 +509,7 @@ class Fracture {
 FractureResult Fracture::run() {
   const auto start = Clock::now();
   FractureResult result;
+  result.min_gap = std::numeric_limits<double>::infinity();
   m_ = unit_direction(options_.direction);
   result.direction = m_;
   result.load = options_.load;
@@ -368,7 +544,7 @@ FractureResult Fracture::run() {
                             internal::significant(options_.residual_tolerance, 3) + ")");
     }
     result.max_residual = std::max(result.max_residual, residual_);
-    const double now = modulus(C_, &unit_strain);
+    double now = modulus(C_, &unit_strain);
     if (now < options_.stop_fraction * initial) {
       result.stop_reason = "modulus";
       break;
@@ -377,31 +553,26 @@ FractureResult Fracture::run() {
       result.stop_reason = "max breaks";
       break;
     }
-    // The bond reaching ε_c first: strain per unit load t_b = w_bᵀê / r0_b.
-    long next = -1;
-    double lowest = std::numeric_limits<double>::infinity();
-    std::vector<double>& load = load_;
-    load.assign(static_cast<size_t>(bonds_), std::numeric_limits<double>::infinity());
-    for (long b = 0; b < bonds_; ++b) {
-      if (!alive_[static_cast<size_t>(b)]) continue;
-      const double t = w_.row(b).dot(unit_strain.transpose()) / system_.bonds[static_cast<size_t>(b)].rest_length;
-      if (t > 0) load[static_cast<size_t>(b)] = options_.break_strain / t, lowest = std::min(lowest, load[static_cast<size_t>(b)]);
-    }
-    if (!std::isfinite(lowest)) {
+    // The bond reaching ε_c first, certified (the header of this file), else refreshed/refused.
+    const Choice choice = certified_choice(event, now, &unit_strain);
+    if (choice.bond < 0) {
       result.stop_reason = "no bond in tension";
       break;
     }
-    for (long b = 0; b < bonds_ && next < 0; ++b)
-      if (load[static_cast<size_t>(b)] <= lowest * (1 + kTie)) next = b;
+    const long next = choice.bond;
 
     FractureEvent e;
     e.event = event;
     e.bond = next;
     e.i = system_.bonds[static_cast<size_t>(next)].i;
     e.j = system_.bonds[static_cast<size_t>(next)].j;
-    const double factor = load[static_cast<size_t>(next)];
+    const double factor = choice.load;
     e.modulus = now * to_user;
     e.residual = residual_;
+    e.load_error = choice.load_error;
+    e.gap = choice.gap;
+    result.max_load_error = std::max(result.max_load_error, choice.load_error);
+    result.min_gap = std::min(result.min_gap, choice.gap);
     if (options_.load == FractureLoad::stress) {
       e.load = factor * to_user;
       e.stress_m = e.load;
@@ -419,7 +590,9 @@ FractureResult Fracture::run() {
     removal.push_back(next);
     for (const long s : removal) {
       if (!alive_[static_cast<size_t>(s)]) continue;
-      if (!remove(static_cast<size_t>(s), update)) {
+      const Eigen::VectorXd* solved = s == first_removal_ ? &first_solved_ : nullptr;
+      first_removal_ = -1;  // valid only until the factor changes
+      if (!remove(static_cast<size_t>(s), update, solved)) {
         definite = false;
         break;
       }
@@ -449,6 +622,8 @@ FractureResult Fracture::run() {
   result.final_modulus = modulus(C_, &ignored) * to_user;
   result.rattlers = rattlers_;
   result.refactorizations = refactorizations_;
+  result.refreshes = refreshes_;
+  result.refinements = refinements_;
   result.factor_nonzeros = factor_nonzeros_;
   result.wall_seconds = seconds_since(start);
   return result;
@@ -479,6 +654,9 @@ bool FractureOptions::is_valid(std::string* why) const {
     return fail("stop_fraction = " + internal::significant(stop_fraction, 6) + " is out of range: allowed is 0 < stop_fraction < 1");
   if (max_breaks < 1)
     return fail("max_breaks = " + std::to_string(max_breaks) + " is out of range: allowed is >= 1");
+  if (!(load_tolerance > 0 && load_tolerance < 1e-2))
+    return fail("load_tolerance = " + internal::significant(load_tolerance, 6) +
+                " is out of range: allowed is 0 < load_tolerance < 0.01");
   if (!(residual_tolerance > 0 && residual_tolerance < 1))
     return fail("residual_tolerance = " + internal::significant(residual_tolerance, 6) +
                 " is out of range: allowed is 0 < residual_tolerance < 1");
