@@ -43,14 +43,14 @@ std::string own_folder() {
   return self.parent_path().string();
 }
 
-int run_targets(int max_cells, const std::string& baseline, int baseline_max_cells, int repeats,
-                const std::string& csv) {
+int run_targets(const std::vector<qrl::internal::BenchTarget>& targets, const std::string& baseline,
+                int baseline_max_cells, int repeats, const std::string& csv) {
   if (!baseline.empty() && !std::filesystem::is_directory(baseline))
     throw qrl::InvalidInput("--baseline " + baseline + ": not a folder");
   const std::string here = own_folder();
   qrl::internal::print_bench_target_header(std::cout);
   std::vector<qrl::internal::BenchTargetRow> rows;
-  for (const auto& target : qrl::internal::performance_targets(max_cells)) {
+  for (const auto& target : targets) {
     std::vector<std::pair<std::string, std::string>> builds = {{here, "this"}};
     if (!baseline.empty() && target.cells <= baseline_max_cells) builds.emplace_back(baseline, "baseline");
     for (const auto& [folder, build] : builds) {
@@ -106,8 +106,12 @@ int run(int argc, char** argv) {
   app.add_flag("--targets", targets,
                "run the performance targets instead (qrl-stiffness and qrl-calibrate commands, each in a "
                "process of its own, process wall time and peak memory)");
-  numbers.add_int(app, "--targets-max-cells", targets_max_cells, "--targets: leave out the cases above this N",
-                  20, 100000, false);
+  bool fracture_targets = false;
+  app.add_flag("--fracture-targets", fracture_targets,
+               "run the fracture issue's cases instead (qrl-fracture and qrl-strength commands at N = 10 and 20, "
+               "as --targets runs its own)");
+  numbers.add_int(app, "--targets-max-cells", targets_max_cells,
+                  "--targets, --fracture-targets: leave out the cases above this N", 10, 100000, false);
   numbers.add_int(app, "--repeats", repeats,
                   "--targets: the best of this many runs of each case (a case over 20 s runs once)",
                   1, 100, false);
@@ -116,7 +120,7 @@ int run(int argc, char** argv) {
                  "(an earlier build), side by side");
   numbers.add_int(app, "--baseline-max-cells", baseline_max_cells,
                   "--baseline: leave out its cases above this N (an earlier build may need far more time and memory)",
-                  20, 100000, false);
+                  10, 100000, false);
   if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-bench",
                                                           qrl::internal::kSeeHelpRanges))
     return *stop;
@@ -124,7 +128,11 @@ int run(int argc, char** argv) {
   const std::vector<std::string> solvers = qrl::internal::parse_bench_solvers(solvers_list);
   const std::vector<int> cells = qrl::internal::parse_bench_cells(cells_list, p);
   qrl::internal::check_file_options(app, {}, {"--csv"});
-  if (targets) return run_targets(targets_max_cells, baseline, baseline_max_cells, repeats, csv);
+  if (targets && fracture_targets) throw qrl::InvalidInput("--targets conflicts with --fracture-targets: run one set at a time");
+  if (targets)
+    return run_targets(qrl::internal::performance_targets(targets_max_cells), baseline, baseline_max_cells, repeats, csv);
+  if (fracture_targets)
+    return run_targets(qrl::internal::fracture_targets(targets_max_cells), baseline, baseline_max_cells, repeats, csv);
 
   std::cout << "BLAS in use: " << qrl::internal::blas_in_use() << "\n";
   std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, tol, p.c_phi0);

@@ -120,6 +120,21 @@ void read_json(const std::string& text, const std::string& file, BenchTargetRow&
                    ", nu " + or_dash(nu, fixed(nu, 5));
       return;
     }
+    if (row.target.tool == "qrl-fracture") {
+      const double strength = j.number("/strength");
+      double breaks = j.number("/breaks");  // an earlier build's JSON has only breaks_to_failure
+      if (std::isnan(breaks)) breaks = j.number("/breaks_to_failure");
+      row.error_estimate = j.number("/certificate/max_load_error");
+      row.answer = "strength " + or_dash(strength, shortest_text(strength)) + ", " +
+                   or_dash(breaks, shortest_text(breaks)) + " breaks, error " +
+                   or_dash(row.error_estimate, fmt::format("{:.1e}", row.error_estimate));
+      return;
+    }
+    if (row.target.tool == "qrl-strength") {
+      const double cv = j.number("/spread/cv_of_means"), ratio = j.number("/spread/max_over_min_of_means");
+      row.answer = "CV of the means " + or_dash(cv, fixed(100 * cv, 2)) + " %, max/min " + or_dash(ratio, fixed(ratio, 3));
+      return;
+    }
     const std::size_t realizations = j.array_size("/realizations");
     double largest = realizations == 0 ? kNaN : 0.0;
     for (std::size_t r = 0; r < realizations; ++r) {
@@ -148,6 +163,21 @@ std::vector<BenchTarget> performance_targets(int max_cells) {
       {"N = 40, 1 realization", "qrl-stiffness", with(one, {"--cells", "40"}), 40, 6, 0},
       {"N = 60, 1 realization", "qrl-stiffness", with(one, {"--cells", "60"}), 60, 45, 3072},
       {"N = 80, 1 realization", "qrl-stiffness", with(one, {"--cells", "80"}), 80, 0, 16384},
+  };
+  std::vector<BenchTarget> kept;
+  for (const auto& t : all)
+    if (t.cells <= max_cells) kept.push_back(t);
+  return kept;
+}
+
+std::vector<BenchTarget> fracture_targets(int max_cells) {
+  const std::vector<BenchTarget> all = {
+      {"N = 10 to failure, one direction", "qrl-fracture", {"--cells", "10"}, 10, 30, 0},
+      {"N = 10 to the peak, one direction", "qrl-fracture", {"--cells", "10", "--stop-at", "peak"}, 10, 0, 0},
+      {"N = 10 study, 20 directions x 5 realizations, peak", "qrl-strength",
+       {"--cells", "10", "--realizations", "5", "--random-directions", "7", "--stop-at", "peak"}, 10, 1200, 0},
+      {"N = 20 to the peak, one direction", "qrl-fracture", {"--cells", "20", "--stop-at", "peak"}, 20, 600, 8192},
+      {"N = 20 to failure, one direction", "qrl-fracture", {"--cells", "20"}, 20, 0, 0},
   };
   std::vector<BenchTarget> kept;
   for (const auto& t : all)

@@ -11,7 +11,7 @@ namespace qrl::internal {
 
 struct BenchTarget {
   std::string name;               // e.g. "N = 20, 1 realization, 2 threads"
-  std::string tool;               // "qrl-stiffness" or "qrl-calibrate"
+  std::string tool;               // "qrl-stiffness", "qrl-calibrate", "qrl-fracture" or "qrl-strength"
   std::vector<std::string> args;  // the command's options (--json and --quiet are added)
   int cells = 0;
   double target_seconds = 0;      // the issue's target wall time
@@ -22,15 +22,23 @@ struct BenchTarget {
 // realizations, qrl-calibrate --nu 0.3, N = 40, 60, 80), all bond-only, k_dev 0.67, full C.
 std::vector<BenchTarget> performance_targets(int max_cells);
 
+// The fracture issue's cases up to max_cells (issue 26): qrl-fracture at N = 10 to failure and to the
+// peak along x, the N = 10 strength study (20 directions × 5 realizations) to the peak, N = 20 to the
+// peak (≤ 8 GB) and to failure; bond-only, k_dev 0.67. An earlier build without --stop-at fails the
+// "to the peak" rows (its refusal is the row).
+std::vector<BenchTarget> fracture_targets(int max_cells);
+
 struct BenchTargetRow {
   BenchTarget target;
   std::string build;          // "this" or "baseline"
   double wall_seconds = 0;
   double peak_mb = 0;         // MiB, the child's ru_maxrss (as qrl-bench's other rows)
   double error_estimate = 0;  // the largest relative error estimate of C over the realizations
-                              // (qrl-stiffness) or over the final evaluation's (qrl-calibrate: 0);
+                              // (qrl-stiffness), over the final evaluation's (qrl-calibrate: 0),
+                              // of an event's load (qrl-fracture: /certificate/max_load_error);
                               // NaN when the JSON lacks one (an earlier build's: "–" in the table)
-  std::string answer;         // qrl-calibrate: the calibrated L_min / c_phi0 and the achieved nu
+  std::string answer;         // qrl-calibrate: the calibrated L_min / c_phi0 and the achieved nu;
+                              // qrl-fracture: strength, breaks and stop; qrl-strength: the spread
                               // ("–" for what its JSON lacks)
   std::string failure;        // "" when the command exited 0 and its JSON was read; else its exit
                               // status and stderr's tail (escaped, common/text.hpp), or what in its

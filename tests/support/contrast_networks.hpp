@@ -6,11 +6,14 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "qrl/error.hpp"
 
 #include "qrl/fracture.hpp"
+#include "qrl/lattice.hpp"
 #include "qrl/network.hpp"
+#include "support/lattices.hpp"
 
 namespace qrl::test {
 
@@ -63,6 +66,20 @@ inline void expect_same_events(const FractureResult& update, const FractureResul
   EXPECT_EQ(reference.rattlers, 0);
   EXPECT_EQ(update.stop_reason, reference.stop_reason);
   EXPECT_LE(update.max_load_error, tolerance);
+}
+
+// Both routes on the N = 3 QRL (k_dev 0.67) with every 10th bond ×1e4 and ×1e6, up to max_breaks
+// events, compared by expect_same_events; the update route's results, ×1e4 first.
+inline std::vector<FractureResult> stiff_bond_runs(long max_breaks) {
+  const Network plain = make_quasi_random_network(lattice(3, 0.67), 0);
+  std::vector<FractureResult> out;
+  for (const double factor : {1e4, 1e6}) {
+    SCOPED_TRACE("factor " + std::to_string(factor));
+    const Network network = with_stiff_bonds(plain, factor, 10);
+    out.push_back(broken(network, FractureRoute::update, max_breaks));
+    expect_same_events(out.back(), broken(network, FractureRoute::refactorize, max_breaks));
+  }
+  return out;
 }
 
 // The message of the SolverFailure (exit code 4's error) that stops the run, or "no refusal".

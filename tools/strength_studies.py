@@ -1,0 +1,129 @@
+#!/usr/bin/env python3
+"""The strength studies of data/strength/ (issue 26), run with the built qrl-strength and summarised.
+
+    python3 tools/strength_studies.py BUILD_DIR run  STUDY...   # run the named studies (skip done ones)
+    python3 tools/strength_studies.py BUILD_DIR summary           # size_effect.csv, acut.csv, PNGs
+
+Studies: N{cells}_{fcc|qrl}_{bonds|angles} (20 directions: 13 symmetry + 7 random, uniaxial stress,
+eps_c = 1e-3; FCC on 1 realization, QRL k_dev = 0.67 on 5; angles: c_phi0 = 0.5), and
+N5_qrl_bonds_acut{a} (a_cut = a, L_min = min(1.7, a)). Every run stops past the peak (qrl-strength's
+default --stop-at peak). The commands are argument vectors (no shell), the outputs
+data/strength/<study>.{csv,json,png}.
+"""
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DATA = os.path.join(HERE, "..", "data", "strength")
+
+
+def study_args(name):
+    parts = name.split("_")
+    cells = int(parts[0][1:])
+    lattice, springs = parts[1], parts[2]
+    args = ["--cells", str(cells), "--random-directions", "7"]
+    args += ["--kdev", "0"] if lattice == "fcc" else ["--kdev", "0.67"]
+    args += ["--realizations", "1" if lattice == "fcc" else "5"]
+    if springs == "angles":
+        args += ["--cphi0", "0.5"]
+    if len(parts) > 3 and parts[3].startswith("acut"):
+        a = float(parts[3][4:])
+        args += ["--acut", repr(a), "--lmin", repr(min(1.7, a))]
+    return args
+
+
+def run(build, names):
+    for name in names:
+        out = os.path.join(DATA, name)
+        if os.path.exists(out + ".json"):
+            print(name, "done already")
+            continue
+        cmd = [os.path.join(build, "qrl-strength")] + study_args(name) + [
+            "--csv", out + ".csv", "--json", out + ".json", "--plot", out + ".png", "--quiet"]
+        print(" ".join(cmd[1:]), flush=True)
+        subprocess.run(cmd, check=True)
+
+
+def spread(name):
+    with open(os.path.join(DATA, name + ".json")) as f:
+        j = json.load(f)
+    with open(os.path.join(DATA, name + ".csv")) as f:
+        runs = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    strengths = [float(r["strength"]) for r in runs]
+    mean = sum(strengths) / len(strengths)
+    sem = math.sqrt(sum((s - mean) ** 2 for s in strengths) / (len(strengths) - 1) / len(strengths))
+    s = j["spread"]
+    return {"study": name, "cells": j["lattice"]["cells"], "acut": j["lattice"]["acut"],
+            "realizations": j["realizations"], "strength_mean": mean, "strength_sem": sem,
+            "cv_of_means": s["cv_of_means"], "max_over_min_of_means": s["max_over_min_of_means"],
+            "cv_per_specimen": s["cv_per_realization"]["mean"],
+            "cv_per_specimen_sem": s["cv_per_realization"]["sem"],
+            "max_over_min_per_specimen": s["max_over_min_per_realization"]["mean"],
+            "max_over_min_per_specimen_sem": s["max_over_min_per_realization"]["sem"],
+            "wall_s": j["wall_s"]}
+
+
+def write_table(path, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        for r in rows:
+            w.writerow(r)
+
+
+def plot(path, table, x, xlabel, title):
+    # The data go to gnuplot through a file; the script names only that file (no user text).
+    dat = path + ".dat"
+    with open(dat, "w") as f:
+        for r in table:
+            f.write("{} {} {} {} {}\n".format(r[x], 100 * r["cv_per_specimen"], 100 * r["cv_per_specimen_sem"],
+                                               100 * r["cv_of_means"], r["strength_mean"]))
+    script = "\n".join([
+        "set terminal pngcairo size 900,600 font 'sans,11'",
+        "set output '{}'".format(path),
+        "set xlabel '{}'".format(xlabel),
+        "set ylabel 'spread of strength over 20 directions, CV %'",
+        "set title '{}'".format(title),
+        "set grid", "set key top right",
+        "plot '{0}' using 1:2:3 with yerrorlines lw 2 title 'one specimen (mean +- s.e. over 5)', "
+        "'{0}' using 1:4 with linespoints lw 2 title 'means over 5 realizations'".format(dat)])
+    subprocess.run(["gnuplot"], input=script, text=True, check=True)
+    os.remove(dat)
+
+
+def summary():
+    sizes = [n for n in ("N4_qrl_bonds", "N5_qrl_bonds", "N8_qrl_bonds", "N10_qrl_bonds")
+             if os.path.exists(os.path.join(DATA, n + ".json"))]
+    if sizes:
+        table = [spread(n) for n in sizes]
+        write_table(os.path.join(DATA, "size_effect.csv"), table)
+        plot(os.path.join(DATA, "size_effect.png"), table, "cells", "N (cells per side; 4 N^3 particles)",
+             "QRL k_dev = 0.67, bonds only: strength spread over directions against size")
+    acuts = sorted((n for n in os.listdir(DATA) if n.startswith("N5_qrl_bonds_acut") and n.endswith(".json")))
+    names = [n[:-5] for n in acuts]
+    if os.path.exists(os.path.join(DATA, "N5_qrl_bonds.json")):
+        names.append("N5_qrl_bonds")
+    if names:
+        table = sorted((spread(n) for n in names), key=lambda r: r["acut"])
+        write_table(os.path.join(DATA, "acut.csv"), table)
+        plot(os.path.join(DATA, "acut.png"), table, "acut", "a_cut / d",
+             "QRL N = 5, k_dev = 0.67, bonds only: strength spread over directions against a_cut")
+    for n in sizes + names:
+        r = spread(n)
+        print("{study:24} mean {strength_mean:.5g} +- {strength_sem:.2g}  CV of means {cv_of_means:.4f}  "
+              "max/min of means {max_over_min_of_means:.4f}  one specimen: CV {cv_per_specimen:.4f} +- "
+              "{cv_per_specimen_sem:.4f}, max/min {max_over_min_per_specimen:.4f} +- "
+              "{max_over_min_per_specimen_sem:.4f}  ({wall_s:.0f} s)".format(**r))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 3 or sys.argv[2] not in ("run", "summary"):
+        sys.exit(__doc__)
+    if sys.argv[2] == "run":
+        run(sys.argv[1], sys.argv[3:])
+    else:
+        summary()
