@@ -32,6 +32,7 @@ py::dict fracture_dict(const FractureResult& r) {
   d["springs_removed"] = py::array(py::cast(removed)), d["rattlers"] = py::array(py::cast(rattlers));
   d["direction"] = std::vector<double>{r.direction.x(), r.direction.y(), r.direction.z()};
   d["load_kind"] = to_string(r.load), d["route"] = r.route, d["stop_reason"] = r.stop_reason;
+  d["failed"] = fracture_failed(r.stop_reason);
   d["strength"] = r.strength, d["peak_event"] = r.peak_event, d["strain_at_peak"] = r.strain_at_peak;
   d["initial_C"] = matrix6_array(r.initial_C), d["final_C"] = matrix6_array(r.final_C);
   d["initial_modulus"] = r.initial_modulus, d["final_modulus"] = r.final_modulus;
@@ -47,12 +48,14 @@ void bind_fracture(py::module_& m) {
   m.def(
       "fracture",
       [](const Network& network, const py::object& direction, const std::string& load,
-         double break_strain, double stop_fraction, long max_breaks, const std::string& route) {
+         double break_strain, double stop_fraction, long max_breaks, const std::string& route,
+         const std::string& stop_at) {
         FractureOptions o;
         const RealArray m3 = real_array(direction, "direction", {3});
         o.direction = Eigen::Vector3d(m3.at(0), m3.at(1), m3.at(2));
         o.load = option_from<FractureLoad>(load, "load", "'stress', 'strain'");
         o.route = option_from<FractureRoute>(route, "route", "'auto', 'update', 'refactorize'");
+        o.stop_rule = option_from<FractureStopRule>(stop_at, "stop_at", "'failure', 'peak'");
         o.break_strain = break_strain, o.stop_fraction = stop_fraction, o.max_breaks = max_breaks;
         std::string why;
         if (!o.is_valid(&why)) throw InvalidInput(why);
@@ -64,7 +67,8 @@ void bind_fracture(py::module_& m) {
       },
       py::arg("network"), py::arg("direction") = std::vector<double>{1.0, 0.0, 0.0},
       py::arg("load") = "stress", py::arg("break_strain") = 1e-3, py::arg("stop_fraction") = 1e-3,
-      py::arg("max_breaks") = 1000000, py::arg("route") = "auto", R"doc(
+      py::arg("max_breaks") = 1000000, py::arg("route") = "auto",
+      py::arg("stop_at") = "failure", R"doc(
 Quasi-static brittle fracture by sequentially linear analysis, as qrl-fracture: the network is
 loaded along `direction`; the bond whose elongation strain (r - r0)/r0 under the exact relaxed
 response first reaches break_strain breaks (compression never breaks a bond; its angle springs
@@ -77,10 +81,14 @@ break_strain   critical elongation strain, 0 < eps_c < 1; default 1e-3
 stop_fraction  stop when the modulus along m < this * the initial one, 0 < f < 1; default 1e-3
 max_breaks     >= 1; default 1000000
 route          'auto' (= 'update': rank-one updates) or 'refactorize' (the reference)
+stop_at        'failure' (default) or 'peak': also stop once the peak stress is behind (the
+               modulus along m below 0.5 of the peak event's and the last 100 events' stresses
+               below 0.95 of the peak; stop_reason 'past peak'), as qrl-fracture --stop-at
 
 Returns a dict: per event (arrays) bond, i, j, load (the load factor s or e), strain_m = m.eps.m,
 stress_m = m.sigma.m (before the break), modulus (along m, before the break), springs_removed,
-rattlers; and strength (max stress_m), peak_event, strain_at_peak, stop_reason, initial_C,
+rattlers; and strength (max stress_m), peak_event, strain_at_peak, stop_reason, failed (true
+only for stop reasons 'modulus' and 'no bond in tension'), initial_C,
 final_C, initial_modulus, final_modulus, total_rattlers, max_residual, route, timings.
 )doc");
 }

@@ -33,7 +33,7 @@ int run(int argc, char** argv) {
   lattice.cells = 10;
   qrl::FractureOptions o;
   qrl::internal::NumberOptions numbers;
-  std::string network_file, direction_text = "1,0,0", load = "stress", route = "auto";
+  std::string network_file, direction_text = "1,0,0", load = "stress", route = "auto", stop_at = "failure";
   std::string csv_file, plot_file, vtk_file, json_file;
   int realization = 0;
   int max_breaks = static_cast<int>(o.max_breaks);
@@ -45,7 +45,7 @@ int run(int argc, char** argv) {
                "bond whose elongation strain (r - r0)/r0 first reaches --break-strain breaks "
                "(compression never breaks a bond; its angle springs go with it), and the damaged "
                "network is loaded again, until the modulus along m falls below --stop-fraction of "
-               "its initial value. Each state is the exact relaxed linear response; breaks are "
+               "its initial value (or, with --stop-at peak, once the peak stress is behind). Each state is the exact relaxed linear response; breaks are "
                "rank-one updates of it (--route)."};
   app.set_help_flag("-h,--help", "Print this help and exit");
   qrl::internal::add_lattice_size_options(app, numbers, lattice);
@@ -61,6 +61,7 @@ int run(int argc, char** argv) {
   qrl::internal::add_fracture_criterion_options(app, numbers, o, load);
   numbers.add_int(app, "--max-breaks", max_breaks, "stop after this many breaks", 1,
                   INT_MAX, false);
+  qrl::internal::add_stop_at_option(app, stop_at);
   app.add_option("--route", route,
                  "auto (= update), update (rank-one updates of the response and of CHOLMOD's "
                  "factor) or refactorize (a new factorisation per removed spring: the reference)")
@@ -88,6 +89,7 @@ int run(int argc, char** argv) {
   o.max_breaks = max_breaks;
   qrl::from_string(load, &o.load);  // names checked by CLI11
   qrl::from_string(route, &o.route);
+  qrl::from_string(stop_at, &o.stop_rule);
   std::string why;
   if (!o.is_valid(&why)) throw qrl::InvalidInput("--" + why);
   auto progress = [quiet](const std::string& line) {
@@ -124,8 +126,12 @@ int run(int argc, char** argv) {
                            load, r.direction.x(), r.direction.y(), r.direction.z(), o.break_strain, r.route);
   std::cout << fmt::format("  strength (max stress along m)  {:.6g} at strain {:.6g}, after {} breaks\n",
                            r.strength, r.strain_at_peak, r.peak_event + 1);
-  std::cout << fmt::format("  breaks to failure              {} (stop: {}), {} rattlers pruned\n", events,
-                           r.stop_reason, r.rattlers);
+  if (qrl::fracture_failed(r.stop_reason))
+    std::cout << fmt::format("  breaks to failure              {} (stop: {}), {} rattlers pruned\n", events,
+                             r.stop_reason, r.rattlers);
+  else
+    std::cout << fmt::format("  stopped after {} breaks ({}); not failed, {} rattlers pruned\n", events,
+                             r.stop_reason, r.rattlers);
   std::cout << fmt::format("  modulus along m                {:.6g} -> {:.6g}\n", r.initial_modulus, r.final_modulus);
   std::cout << fmt::format("  time                           {:.3f} s set-up, {:.3f} s for the events ({:.3g} s each), "
                            "largest residual {:.2g}\n",

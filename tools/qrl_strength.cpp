@@ -1,5 +1,5 @@
-// qrl-strength: the strength isotropy study. The same quasi-random lattice broken to failure by
-// sequentially linear analysis (qrl-fracture) along the 3 cube axes, the 6 face and 4 body
+// qrl-strength: the strength isotropy study. The same quasi-random lattice broken by sequentially
+// linear analysis (qrl-fracture; by default until the peak stress is behind, --stop-at) along the 3 cube axes, the 6 face and 4 body
 // diagonals and --random-directions more (uniform on the sphere, seeded), over --realizations;
 // prints strength against direction and its spread (max/min, coefficient of variation), and
 // writes the runs as CSV, a JSON summary and a PNG. A thin layer over studies/strength_study.
@@ -28,13 +28,14 @@ int run(int argc, char** argv) {
   qrl::internal::StrengthOptions o;
   o.lattice.cells = 5;
   qrl::internal::NumberOptions numbers;
-  std::string load = "stress", csv_file, json_file, plot_file;
+  std::string load = "stress", stop_at = "peak", csv_file, json_file, plot_file;
   bool quiet = false;
 
   CLI::App app{"qrl-strength: is the strength of a quasi-random lattice isotropic? Breaks the same "
-               "lattice to failure (sequentially linear analysis, as qrl-fracture) along the cube "
-               "axes <100>, face diagonals <110>, body diagonals <111> and random directions, over "
-               "realizations, and reports strength against direction and its spread."};
+               "lattice (sequentially linear analysis, as qrl-fracture; by default only until the "
+               "peak stress is behind, --stop-at) along the cube axes <100>, face diagonals <110>, "
+               "body diagonals <111> and random directions, over realizations, and reports strength "
+               "against direction and its spread."};
   app.set_help_flag("-h,--help", "Print this help and exit");
   qrl::internal::add_lattice_size_options(app, numbers, o.lattice);
   qrl::internal::add_lattice_scale_options(app, numbers, o.lattice);
@@ -47,6 +48,7 @@ int run(int argc, char** argv) {
                   0, 100000, false);
   numbers.add_uint64(app, "--direction-seed", o.direction_seed, "seed of the random directions", false);
   qrl::internal::add_fracture_criterion_options(app, numbers, o.fracture, load);
+  qrl::internal::add_stop_at_option(app, stop_at);
   qrl::internal::add_threads_option(app, numbers, o.threads);
   app.add_option("--csv", csv_file, "write every run to FILE (CSV)");
   app.add_option("--json", json_file, "write the summary to FILE (JSON)");
@@ -59,6 +61,7 @@ int run(int argc, char** argv) {
   qrl::internal::check_file_options(app, {}, {"--csv", "--json", "--plot"});
   numbers.convert();
   qrl::from_string(load, &o.fracture.load);  // names checked by CLI11
+  qrl::from_string(stop_at, &o.fracture.stop_rule);
   qrl::internal::settle_default_lmin(o.lattice, app.count("--lmin") > 0,
                                      o.lattice.a_cut, o.lattice.c_phi0 != 0);
   qrl::validate(o.lattice);
@@ -69,9 +72,9 @@ int run(int argc, char** argv) {
   if (!quiet) o.progress = [](const std::string& line) { std::cerr << "qrl-strength: " << line << std::endl; };
 
   const qrl::internal::StrengthStudy study = qrl::internal::run_strength_study(o);
-  std::cout << fmt::format("Strength by sequentially linear fracture (uniaxial {}, break strain {:g}); N = {}, "
-                           "k_dev {:g}, c_phi0 {:g}, {} realization(s), {:.1f} s\n",
-                           load, o.fracture.break_strain, o.lattice.cells, o.lattice.kdev, o.lattice.c_phi0,
+  std::cout << fmt::format("Strength by sequentially linear fracture (uniaxial {}, break strain {:g}, stop at {}); "
+                           "N = {}, k_dev {:g}, c_phi0 {:g}, {} realization(s), {:.1f} s\n",
+                           load, o.fracture.break_strain, stop_at, o.lattice.cells, o.lattice.kdev, o.lattice.c_phi0,
                            o.realizations, study.wall_seconds);
   qrl::internal::print_strength_table(std::cout, study);
   if (!csv_file.empty())

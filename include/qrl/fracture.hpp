@@ -18,7 +18,8 @@
 //     null vector H⁻¹g) are pruned with all their springs — springs that carry no load;
 //   - stop: when the modulus along m falls below stop_fraction of its initial value, when no
 //     intact bond is in tension, when a removal would make the load-bearing network lose
-//     definiteness (negative angle springs), or after max_breaks breaks.
+//     definiteness (negative angle springs), or after max_breaks breaks; with
+//     stop_rule = peak also once the peak of the stress along m is behind (FractureStopRule).
 // Modulus along m: 1/(σ̂ᵀC⁻¹σ̂) under uniaxial stress (σ̂ = m⊗m in Voigt), ĝᵀCĝ under uniaxial
 // strain (ĝ the Voigt strain of m⊗m, engineering shear).
 #include <Eigen/Core>
@@ -41,12 +42,40 @@ enum class FractureLoad { stress, strain };
 //                columns: the reference, cost of a full static solve per event.
 //   automatic    update (measured ≥ 50× cheaper per event from N = 4 up; see the README).
 enum class FractureRoute { automatic, update, refactorize };
+// When a run ends (besides max_breaks, no bond in tension and lost definiteness):
+//   failure  the modulus along m below stop_fraction of the initial one ("modulus");
+//   peak     also once the peak of the stress along m is passed ("past peak"): at the first
+//            event where BOTH (a) the modulus along m is below peak_modulus_fraction (0.5) of
+//            the modulus at the peak event (the one of the largest stress so far), and (b) the
+//            last peak_window (100) events' stresses along m are all below peak_stress_fraction
+//            (0.95) of that peak.
+// Why the peak is then behind: the stress at an event is the modulus along m times the strain
+// along m at the break, σ = M·ε. M never rises from one event to the next (removing a spring of
+// k > 0 lowers C in the Loewner order, so ĝᵀCĝ falls and σ̂ᵀC⁻¹σ̂ rises; pruned rattlers carry
+// nothing), so every later event has σ ≤ M_now·ε < peak_modulus_fraction·M_peak·ε, and beats
+// the peak σ_peak = M_peak·ε_peak only with a break strain ε > ε_peak/peak_modulus_fraction:
+// twice the peak's at 0.5. In a quasi-random lattice the break strain stays near the peak's until
+// the specimen is nearly cut (data/fracture/N10_x_events.csv, N = 10 to failure: 0.57–1.02 of
+// the peak's over events 0..4000 while M falls to 0.22 of the initial). Perfect FCC is the
+// hard case: once the most stretched bond family is broken the next one takes the load at a
+// larger strain, and the true peak can come after the stress has sagged for hundreds of events
+// (N = 5 along <100>: 1.21× the first peak, at 1.74× its strain and 0.70× its modulus) — the
+// fraction 0.9 first tried stopped 9 of the 40 perfect-FCC runs of data/strength/ before their
+// peak, 0.69 is the largest that keeps every run there and in the tests, so 0.5 has a margin
+// (it asks for a jump of the break strain to 2× where 1.45× was seen). (b) asks the envelope to
+// have stayed clear of the peak for a while too. A heuristic, not a proof (ε is not bounded a
+// priori, and negative angle springs can raise M): the README gives its check on the data. The
+// events up to the stop are those of the run to failure, bit for bit, so when no later event
+// beats the peak the strength, peak event and strain at peak are the same bits.
+enum class FractureStopRule { failure, peak };
 
-// "stress", "strain"; "auto", "update", "refactorize".
+// "stress", "strain"; "auto", "update", "refactorize"; "failure", "peak".
 const char* to_string(FractureLoad value);
 const char* to_string(FractureRoute value);
+const char* to_string(FractureStopRule value);
 bool from_string(const std::string& text, FractureLoad* value);
 bool from_string(const std::string& text, FractureRoute* value);
+bool from_string(const std::string& text, FractureStopRule* value);
 
 struct FractureOptions {
   Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // m, any nonzero length (normalised)
@@ -55,6 +84,11 @@ struct FractureOptions {
   double stop_fraction = 1e-3;  // stop when modulus_m < stop_fraction·initial; 0 < f < 1
   long max_breaks = 1000000;    // ≥ 1
   FractureRoute route = FractureRoute::automatic;
+  FractureStopRule stop_rule = FractureStopRule::failure;
+  // The peak rule's parameters (FractureStopRule; used only with stop_rule = peak):
+  double peak_modulus_fraction = 0.5;  // (a): modulus_m < this·modulus at the peak; 0 < f < 1
+  double peak_stress_fraction = 0.95;  // (b): stress_m < this·peak stress; 0 < f < 1
+  long peak_window = 100;              // (b): over the last this many events; ≥ 1
   // The relaxed state is checked at every event: the relative force residual ‖Σ k·g·δ‖ over
   // (Σ k²·|g|²·|h|²)^½ (the size of Ξ without cancellation; g = ∂q/∂x, h = ∂q/∂ε)
   // must stay below this, else the response is recomputed from a new factorisation (and a
@@ -83,7 +117,8 @@ struct FractureResult {
   Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // m, normalised
   FractureLoad load = FractureLoad::stress;
   std::string route;        // "update" or "refactorize", as run
-  std::string stop_reason;  // "modulus", "no bond in tension", "lost definiteness", "max breaks"
+  std::string stop_reason;  // "modulus", "no bond in tension", "lost definiteness", "max breaks",
+                            // "past peak"
   Matrix6d initial_C = Matrix6d::Zero(), final_C = Matrix6d::Zero();
   double initial_modulus = 0, final_modulus = 0;
   double strength = 0;         // max stress_m over the events (0 without events)
@@ -101,5 +136,13 @@ struct FractureResult {
 // qrl::UnstableLattice (the intact network is not stable), qrl::SolverFailure (the relaxed state
 // cannot be kept within residual_tolerance), qrl::Interrupted.
 FractureResult quasi_static_fracture(const Network& network, const FractureOptions& options = {});
+
+// Whether a run that stopped for `stop_reason` ended because the specimen failed: "modulus" (no
+// stiffness left along m) and "no bond in tension" (nothing left to break: the load is carried
+// by nothing that stretches). Not "max breaks" and "past peak" (stopped on purpose, the specimen
+// still stands), nor "lost definiteness": the model stops there because a removal would make the
+// network's Hessian indefinite (negative angle springs), with stiffness left along m, so the
+// specimen has not been shown to fail; its events are still those of the model up to that point.
+bool fracture_failed(const std::string& stop_reason);
 
 }  // namespace qrl

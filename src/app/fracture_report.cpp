@@ -28,11 +28,23 @@ nlohmann::json fracture_json(const FractureResult& r, const FractureOptions& o, 
       {"rattlers", "mechanisms left by a break are pruned with their springs (they carry no load)"},
       {"stop_fraction", o.stop_fraction},
       {"max_breaks", o.max_breaks},
+      {"stop_at", to_string(o.stop_rule)},
+      {"peak_rule", {{"modulus_fraction", o.peak_modulus_fraction},
+                     {"stress_fraction", o.peak_stress_fraction},
+                     {"window", o.peak_window},
+                     {"rule", "stop_at peak: stop at the first event where the modulus along m is below "
+                              "modulus_fraction of the peak event's and the last `window` events' stresses "
+                              "along m are all below stress_fraction of the peak"}}},
       {"route", r.route}};
   j["strength"] = r.strength;
   j["strain_at_peak"] = r.strain_at_peak;
   j["breaks_to_peak"] = r.peak_event + 1;
-  j["breaks_to_failure"] = events;
+  // breaks: the events run; failed: whether the run ended because the specimen failed
+  // (qrl::fracture_failed); breaks_to_failure: the events when it did, else null.
+  const bool failed = fracture_failed(r.stop_reason);
+  j["breaks"] = events;
+  j["failed"] = failed;
+  j["breaks_to_failure"] = failed ? nlohmann::json(events) : nlohmann::json(nullptr);
   j["stop_reason"] = r.stop_reason;
   j["initial_modulus"] = r.initial_modulus;
   j["final_modulus"] = r.final_modulus;

@@ -9,7 +9,8 @@
 
 namespace qrl::internal {
 
-// strength, strain at peak, breaks to peak and to failure, the stop reason, the moduli before and
+// strength, strain at peak, breaks to peak, breaks run, whether the specimen failed and the breaks
+// to failure (null when it did not), the stop reason, the moduli before and
 // after, rattlers, the model's choices (criterion, load, route), timings, and `parameters` (the
 // lattice or the network file) as given.
 nlohmann::json fracture_json(const FractureResult& result, const FractureOptions& options,

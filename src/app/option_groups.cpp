@@ -45,6 +45,16 @@ void add_fracture_criterion_options(CLI::App& app, NumberOptions& numbers, Fract
                    "0 < fraction < 1", [](double v) { return v > 0 && v < 1; }, false);
 }
 
+void add_stop_at_option(CLI::App& app, std::string& stop_at) {
+  app.add_option("--stop-at", stop_at,
+                 "failure: break until the modulus along m is below --stop-fraction of the initial "
+                 "one; peak: also stop once the peak stress is behind (the modulus along m below "
+                 "0.5 of the peak event's and the last 100 events' stresses below 0.95 of the "
+                 "peak): the same strength, in a fraction of the breaks")
+      ->check(CLI::IsMember({"failure", "peak"}))
+      ->capture_default_str();
+}
+
 void add_threads_option(CLI::App& app, NumberOptions& numbers, int& threads) {
   numbers.add_int(app, "--threads", threads, "threads in all, BLAS and OpenMP included (0: all cores)",
                   0, 4096, false);

@@ -25,6 +25,9 @@ void add_lmin_option(CLI::App& app, NumberOptions& numbers, QrlParameters& latti
 // the name ("stress" or "strain", checked by CLI11) for qrl::from_string.
 void add_fracture_criterion_options(CLI::App& app, NumberOptions& numbers, FractureOptions& fracture,
                                     std::string& load);
+// --stop-at failure|peak (qrl::FractureStopRule); `stop_at` takes the name, checked by CLI11,
+// for qrl::from_string, and its initial value is the tool's default.
+void add_stop_at_option(CLI::App& app, std::string& stop_at);
 // --threads: threads in all (0: all cores).
 void add_threads_option(CLI::App& app, NumberOptions& numbers, int& threads);
 // --cg-tol: CG's relative residual tolerance, with the accuracy it promises.

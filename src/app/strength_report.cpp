@@ -12,13 +12,14 @@ namespace qrl::internal {
 
 void write_strength_csv(std::ostream& out, const StrengthStudy& s) {
   out << "direction,label,mx,my,mz,realization,strength,strain_at_peak,breaks_to_peak,"
-         "breaks_to_failure,initial_modulus,rattlers,stop_reason,seconds\n";
+         "breaks_to_failure,initial_modulus,rattlers,stop_reason,breaks,failed,seconds\n";
   for (const StrengthRun& r : s.runs) {
     const StrengthDirection& d = s.directions[static_cast<size_t>(r.direction)];
-    out << fmt::format("{},{},{:.17g},{:.17g},{:.17g},{},{:.17g},{:.17g},{},{},{:.17g},{},{},{:.3f}\n",
+    out << fmt::format("{},{},{:.17g},{:.17g},{:.17g},{},{:.17g},{:.17g},{},{},{:.17g},{},{},{},{},{:.3f}\n",
                        r.direction, d.label, d.m.x(), d.m.y(), d.m.z(), r.realization, r.strength,
-                       r.strain_at_peak, r.breaks_to_peak, r.breaks_to_failure, r.initial_modulus,
-                       r.rattlers, r.stop_reason, r.seconds);
+                       r.strain_at_peak, r.breaks_to_peak,
+                       r.failed ? std::to_string(r.breaks_to_failure) : std::string(), r.initial_modulus,
+                       r.rattlers, r.stop_reason, r.breaks, r.failed ? "true" : "false", r.seconds);
   }
 }
 
@@ -33,6 +34,10 @@ nlohmann::json strength_json(const StrengthStudy& s) {
   j["model"] = {{"break_strain", o.fracture.break_strain},
                 {"load", to_string(o.fracture.load)},
                 {"stop_fraction", o.fracture.stop_fraction},
+                {"stop_at", to_string(o.fracture.stop_rule)},
+                {"peak_rule", {{"modulus_fraction", o.fracture.peak_modulus_fraction},
+                               {"stress_fraction", o.fracture.peak_stress_fraction},
+                               {"window", o.fracture.peak_window}}},
                 {"strength", "the largest stress along m over the events (sequentially linear)"}};
   nlohmann::json directions = nlohmann::json::array();
   for (size_t d = 0; d < s.directions.size(); ++d)
@@ -42,6 +47,14 @@ nlohmann::json strength_json(const StrengthStudy& s) {
                           {"strength_sem", s.by_direction[d].sem},
                           {"modulus_mean", s.modulus_by_direction[d].mean}});
   j["directions"] = directions;
+  // How the runs ended: the count per stop reason, and how many failed (qrl::fracture_failed).
+  nlohmann::json reasons = nlohmann::json::object();
+  long failed = 0;
+  for (const StrengthRun& r : s.runs) {
+    reasons[r.stop_reason] = reasons.value(r.stop_reason, 0L) + 1;
+    failed += r.failed ? 1 : 0;
+  }
+  j["stops"] = {{"runs", s.runs.size()}, {"failed", failed}, {"stop_reasons", reasons}};
   j["spread"] = {{"max_over_min_of_means", s.max_over_min},
                  {"cv_of_means", s.cv},
                  {"max_over_min_per_realization", {{"mean", s.realization_max_over_min.mean}, {"sem", s.realization_max_over_min.sem}}},

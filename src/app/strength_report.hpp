@@ -11,7 +11,9 @@
 namespace qrl::internal {
 
 // direction,label,mx,my,mz,realization,strength,strain_at_peak,breaks_to_peak,breaks_to_failure,
-// initial_modulus,rattlers,stop_reason,seconds (round-trip precision).
+// initial_modulus,rattlers,stop_reason,breaks,failed,seconds (round-trip precision);
+// breaks_to_failure is empty when the run did not fail (failed = false: it stopped at
+// "max breaks" or "past peak", or on "lost definiteness"), breaks the events run.
 void write_strength_csv(std::ostream& out, const StrengthStudy& study);
 nlohmann::json strength_json(const StrengthStudy& study);
 void print_strength_table(std::ostream& out, const StrengthStudy& study);

@@ -80,6 +80,23 @@ const std::pair<FractureLoad, const char*> kLoads[] = {{FractureLoad::stress, "s
 const std::pair<FractureRoute, const char*> kRoutes[] = {{FractureRoute::automatic, "auto"},
                                                            {FractureRoute::update, "update"},
                                                            {FractureRoute::refactorize, "refactorize"}};
+const std::pair<FractureStopRule, const char*> kStopRules[] = {{FractureStopRule::failure, "failure"},
+                                                                 {FractureStopRule::peak, "peak"}};
+
+// The peak rule (FractureStopRule::peak, qrl/fracture.hpp): before the next break, with the
+// modulus along m now `modulus` (user units, as FractureEvent::modulus), whether (a) it is below
+// peak_modulus_fraction of the peak event's and (b) the last peak_window events' stresses are
+// all below peak_stress_fraction of the peak.
+bool past_peak(const FractureResult& result, double modulus, const FractureOptions& options) {
+  const auto& events = result.events;
+  if (result.peak_event < 0 || static_cast<long>(events.size()) < options.peak_window) return false;
+  if (!(modulus < options.peak_modulus_fraction * events[static_cast<size_t>(result.peak_event)].modulus))
+    return false;
+  const double ceiling = options.peak_stress_fraction * result.strength;
+  for (size_t k = events.size() - static_cast<size_t>(options.peak_window); k < events.size(); ++k)
+    if (!(events[k].stress_m < ceiling)) return false;
+  return true;
+}
 
 // σ̂ = m⊗m as a Voigt stress, ĝ = m⊗m as a Voigt strain (engineering shear: doubled off-diagonal).
 Vector6 stress_of(const Eigen::Vector3d& m) {
@@ -377,6 +394,10 @@ FractureResult Fracture::run() {
       result.stop_reason = "max breaks";
       break;
     }
+    if (options_.stop_rule == FractureStopRule::peak && past_peak(result, now * to_user, options_)) {
+      result.stop_reason = "past peak";
+      break;
+    }
     // The bond reaching ε_c first: strain per unit load t_b = w_bᵀê / r0_b.
     long next = -1;
     double lowest = std::numeric_limits<double>::infinity();
@@ -463,6 +484,12 @@ const char* to_string(FractureLoad value) { return name_of(kLoads, value); }
 const char* to_string(FractureRoute value) { return name_of(kRoutes, value); }
 bool from_string(const std::string& text, FractureLoad* value) { return value_of(kLoads, text, value); }
 bool from_string(const std::string& text, FractureRoute* value) { return value_of(kRoutes, text, value); }
+const char* to_string(FractureStopRule value) { return name_of(kStopRules, value); }
+bool from_string(const std::string& text, FractureStopRule* value) { return value_of(kStopRules, text, value); }
+
+bool fracture_failed(const std::string& stop_reason) {
+  return stop_reason == "modulus" || stop_reason == "no bond in tension";
+}
 
 bool FractureOptions::is_valid(std::string* why) const {
   auto fail = [why](const std::string& text) {
@@ -482,6 +509,16 @@ bool FractureOptions::is_valid(std::string* why) const {
   if (!(residual_tolerance > 0 && residual_tolerance < 1))
     return fail("residual_tolerance = " + internal::significant(residual_tolerance, 6) +
                 " is out of range: allowed is 0 < residual_tolerance < 1");
+  if (stop_rule != FractureStopRule::failure && stop_rule != FractureStopRule::peak)
+    return fail("stop_rule = " + std::to_string(static_cast<int>(stop_rule)) + " is not a rule: allowed is failure or peak");
+  if (!(peak_modulus_fraction > 0 && peak_modulus_fraction < 1))
+    return fail("peak_modulus_fraction = " + internal::significant(peak_modulus_fraction, 6) +
+                " is out of range: allowed is 0 < peak_modulus_fraction < 1");
+  if (!(peak_stress_fraction > 0 && peak_stress_fraction < 1))
+    return fail("peak_stress_fraction = " + internal::significant(peak_stress_fraction, 6) +
+                " is out of range: allowed is 0 < peak_stress_fraction < 1");
+  if (peak_window < 1)
+    return fail("peak_window = " + std::to_string(peak_window) + " is out of range: allowed is >= 1");
   return true;
 }
 

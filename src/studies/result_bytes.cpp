@@ -13,7 +13,8 @@ void each_realization_field(Realization& r, Field&& f) {
 template <class Run, class Field>
 void each_run_field(Run& r, Field&& f) {
   f(r.direction), f(r.realization), f(r.strength), f(r.strain_at_peak), f(r.initial_modulus);
-  f(r.breaks_to_peak), f(r.breaks_to_failure), f(r.rattlers), f(r.stop_reason), f(r.seconds);
+  f(r.breaks_to_peak), f(r.breaks), f(r.failed), f(r.breaks_to_failure), f(r.rattlers), f(r.stop_reason);
+  f(r.seconds);
 }
 
 }  // namespace

@@ -75,7 +75,8 @@ StrengthStudy run_strength_study(const StrengthOptions& options) {
     StrengthRun& run = study.runs[static_cast<size_t>(k)];
     run.direction = d, run.realization = r, run.strength = f.strength;
     run.strain_at_peak = f.strain_at_peak, run.initial_modulus = f.initial_modulus;
-    run.breaks_to_peak = f.peak_event + 1, run.breaks_to_failure = static_cast<long>(f.events.size());
+    run.breaks_to_peak = f.peak_event + 1, run.breaks = static_cast<long>(f.events.size());
+    run.failed = fracture_failed(f.stop_reason), run.breaks_to_failure = run.failed ? run.breaks : -1;
     run.rattlers = f.rattlers, run.stop_reason = f.stop_reason, run.seconds = f.wall_seconds;
     if (options.progress) {
       const std::lock_guard<std::mutex> lock(progress_mutex);

@@ -1,6 +1,6 @@
 #pragma once
-// The strength isotropy study (qrl-strength): one lattice broken to failure (qrl/fracture.hpp)
-// along many directions, over realizations, and the spread of the strength over directions.
+// The strength isotropy study (qrl-strength): one lattice broken (qrl/fracture.hpp; to failure,
+// or with FractureStopRule::peak until the peak is behind) along many directions, over realizations, and the spread of the strength over directions.
 //
 // Directions: the 3 cube axes <100>, the 6 face diagonals <110>, the 4 body diagonals <111>
 // (m and −m are the same uniaxial load), then `random_directions` uniform on the sphere
@@ -31,7 +31,7 @@ struct StrengthOptions {
   int realizations = 5;                 // ≥ 1
   int random_directions = 7;            // ≥ 0
   std::uint64_t direction_seed = 1;
-  FractureOptions fracture;             // direction ignored: set per run
+  FractureOptions fracture;             // direction ignored: set per run (stop_rule: the caller's)
   int threads = 0;                      // workers over (realization, direction) pairs; 0: all cores
   std::function<void(const std::string&)> progress;  // serialized; may be empty
 };
@@ -39,7 +39,10 @@ struct StrengthOptions {
 struct StrengthRun {
   int direction = 0, realization = 0;
   double strength = 0, strain_at_peak = 0, initial_modulus = 0;
-  long breaks_to_peak = 0, breaks_to_failure = 0;
+  long breaks_to_peak = 0;
+  long breaks = 0;              // the events run
+  bool failed = false;          // the run ended because the specimen failed (qrl::fracture_failed)
+  long breaks_to_failure = -1;  // = breaks when failed, else -1 (not known: the run stopped before)
   int rattlers = 0;
   std::string stop_reason;
   double seconds = 0;

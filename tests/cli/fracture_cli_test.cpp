@@ -61,6 +61,44 @@ TEST(FractureTool, WritesEveryOutput) {
   EXPECT_EQ(read(dir / "curve.png").substr(1, 3), "PNG");
 }
 
+// Issue 26: a run stopped by --max-breaks has not failed, and says so: the text "not failed"
+// instead of "breaks to failure", and the JSON failed = false, breaks = 5, breaks_to_failure null.
+TEST(FractureTool, MaxBreaksIsNotFailure) {
+  TempDir dir;
+  const Outcome o = run(dir, kFracture, {"--cells", "3", "--max-breaks", "5", "--json", "s.json", "--quiet"});
+  ASSERT_TRUE(o.exited && o.exit_code == 0) << o.describe();
+  EXPECT_NE(o.out.find("stopped after 5 breaks (max breaks); not failed"), std::string::npos) << o.out;
+  EXPECT_EQ(o.out.find("breaks to failure"), std::string::npos) << o.out;
+  const auto j = nlohmann::json::parse(read(dir / "s.json"));
+  EXPECT_EQ(j["stop_reason"], "max breaks");
+  EXPECT_EQ(j["failed"], false);
+  EXPECT_EQ(j["breaks"].get<long>(), 5);
+  EXPECT_TRUE(j["breaks_to_failure"].is_null()) << j["breaks_to_failure"];
+  EXPECT_EQ(j["model"]["stop_at"], "failure");
+}
+
+// --stop-at peak: the strength of the run to failure, bit for bit (%.17g in the JSON), in fewer
+// breaks, "past peak" and not failed; the run to failure says failed, with breaks_to_failure.
+TEST(FractureTool, StopAtPeakGivesTheStrengthOfTheRunToFailure) {
+  TempDir dir;
+  for (const std::string rule : {"failure", "peak"}) {
+    const Outcome o = run(dir, kFracture, {"--cells", "3", "--direction", "1,2,0.5", "--stop-at", rule,
+                                           "--json", rule + ".json", "--quiet"});
+    ASSERT_TRUE(o.exited && o.exit_code == 0) << o.describe();
+  }
+  const auto failure = nlohmann::json::parse(read(dir / "failure.json"));
+  const auto peak = nlohmann::json::parse(read(dir / "peak.json"));
+  EXPECT_EQ(failure["failed"], true);
+  EXPECT_EQ(failure["breaks_to_failure"].get<long>(), failure["breaks"].get<long>());
+  EXPECT_EQ(peak["stop_reason"], "past peak");
+  EXPECT_EQ(peak["failed"], false);
+  EXPECT_TRUE(peak["breaks_to_failure"].is_null());
+  EXPECT_EQ(peak["model"]["stop_at"], "peak");
+  EXPECT_EQ(peak["strength"].get<double>(), failure["strength"].get<double>());
+  EXPECT_EQ(peak["breaks_to_peak"].get<long>(), failure["breaks_to_peak"].get<long>());
+  EXPECT_LT(peak["breaks"].get<long>(), failure["breaks"].get<long>());
+}
+
 TEST(FractureTool, RoutesPrintTheSameEvents) {
   TempDir dir;
   for (const std::string route : {"update", "refactorize"}) {
@@ -97,6 +135,8 @@ TEST(FractureTool, RefusesBadInput) {
   expect_refused(kFracture, {"--max-breaks", "0"}, "--max-breaks = '0' is out of range");
   expect_refused(kFracture, {"--load", "shear"}, "--load");
   expect_refused(kFracture, {"--route", "guess"}, "--route");
+  expect_refused(kFracture, {"--stop-at", "crack"}, "--stop-at");
+  expect_refused(kStrength, {"--stop-at", "crack"}, "--stop-at");
   expect_refused(kFracture, {"--network", "absent.qrl"}, "absent.qrl");
   expect_refused(kFracture, {"--csv", "a.csv", "--json", "a.csv"}, "a.csv");
   expect_refused(kFracture, {"--cells", "1"}, "cells");
@@ -148,6 +188,26 @@ TEST(StrengthTool, ReportsTheSpreadOverDirections) {
   std::istringstream lines(read(dir / "s.csv"));
   for (std::string line; std::getline(lines, line);) ++rows;
   EXPECT_EQ(rows, 28);  // 14 directions x 2 realizations
+  // Issue 26: the default --stop-at peak; the CSV keeps its columns and adds breaks and failed
+  // before seconds; breaks_to_failure is empty when the run did not fail.
+  EXPECT_EQ(j["model"]["stop_at"], "peak");
+  EXPECT_EQ(j["stops"]["runs"].get<long>(), 28);
+  std::istringstream table(read(dir / "s.csv"));
+  std::string header, first;
+  std::getline(table, header);
+  std::getline(table, first);
+  EXPECT_EQ(header, "direction,label,mx,my,mz,realization,strength,strain_at_peak,breaks_to_peak,"
+                    "breaks_to_failure,initial_modulus,rattlers,stop_reason,breaks,failed,seconds");
+  std::vector<std::string> cells;
+  std::stringstream fields(first);
+  for (std::string cell; std::getline(fields, cell, ',');) cells.push_back(cell);
+  ASSERT_EQ(cells.size(), 16u) << first;
+  const bool failed = cells[14] == "true";
+  EXPECT_EQ(failed, cells[12] == "modulus" || cells[12] == "no bond in tension") << first;
+  EXPECT_EQ(cells[9].empty(), !failed) << first;
+  if (failed) {
+    EXPECT_EQ(cells[9], cells[13]) << first;
+  }
 }
 
 TEST(StrengthTool, GivesTheSameBitsOnAnyThreadCount) {

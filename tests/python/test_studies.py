@@ -168,3 +168,12 @@ def test_fracture_equals_the_tool(tmp_path):
         qrl.fracture(net, direction=[0, 0, 0])
     with pytest.raises(qrl.InvalidInput, match="load"):
         qrl.fracture(net, load="shear")
+    # Issue 26: max breaks is not failure; stop_at="peak" keeps the strength of the run to failure.
+    assert r["failed"] is False
+    failure = qrl.fracture(net, direction=[1, 1, 0])
+    peak = qrl.fracture(net, direction=[1, 1, 0], stop_at="peak")
+    assert failure["failed"] is True and peak["stop_reason"] == "past peak" and peak["failed"] is False
+    assert peak["strength"] == failure["strength"] and peak["peak_event"] == failure["peak_event"]
+    assert len(peak["bond"]) < len(failure["bond"])
+    with pytest.raises(qrl.InvalidInput, match="stop_at"):
+        qrl.fracture(net, stop_at="crack")

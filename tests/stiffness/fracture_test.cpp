@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <ostream>
 #include <string>
 #include <utility>
 
@@ -145,6 +146,90 @@ TEST(Fracture, BreaksToFailureAndStopsOnTheModulus) {
   for (size_t k = 1; k < r.events.size(); ++k) EXPECT_LE(r.events[k].modulus, r.events[k - 1].modulus * (1 + 1e-12));
 }
 
+// The peak rule (FractureStopRule::peak) against the run to failure: the events up to the stop
+// are the same computation, so when no later event beats the peak the strength, the peak event
+// and the strain at peak are the same bits, and the run is shorter.
+struct PeakCase {
+  const char* name;
+  int cells;
+  double kdev, cphi0;
+};
+
+void PrintTo(const PeakCase& c, std::ostream* os) {
+  *os << c.name << " (N = " << c.cells << ", k_dev " << c.kdev << ", c_phi0 = " << c.cphi0 << ")";
+}
+
+class PeakRule : public ::testing::TestWithParam<PeakCase> {};
+
+TEST_P(PeakRule, GivesTheStrengthOfTheRunToFailureBitForBit) {
+  const PeakCase c = GetParam();
+  const qrl::Network network = qrl::make_quasi_random_network(qrl::test::lattice(c.cells, c.kdev, c.cphi0), 0);
+  for (const Eigen::Vector3d& m : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(1, 2, 0.5)}) {
+    qrl::FractureOptions options;
+    options.direction = m;
+    const qrl::FractureResult failure = qrl::quasi_static_fracture(network, options);
+    options.stop_rule = qrl::FractureStopRule::peak;
+    const qrl::FractureResult peak = qrl::quasi_static_fracture(network, options);
+    EXPECT_TRUE(qrl::fracture_failed(failure.stop_reason)) << failure.stop_reason;
+    EXPECT_EQ(peak.stop_reason, "past peak") << m.transpose();
+    EXPECT_FALSE(qrl::fracture_failed(peak.stop_reason));
+    EXPECT_EQ(peak.strength, failure.strength) << m.transpose();
+    EXPECT_EQ(peak.peak_event, failure.peak_event) << m.transpose();
+    EXPECT_EQ(peak.strain_at_peak, failure.strain_at_peak) << m.transpose();
+    ASSERT_LT(peak.events.size(), failure.events.size()) << m.transpose();
+    // The rule as documented at the stop: the peak is at least peak_window events back, and the
+    // modulus now is below 0.9 of the peak event's.
+    ASSERT_GE(static_cast<long>(peak.events.size()), options.peak_window);
+    EXPECT_LE(peak.peak_event, static_cast<long>(peak.events.size()) - options.peak_window - 1);
+    const qrl::FractureEvent& next = failure.events[peak.events.size()];  // the first event not run
+    EXPECT_LT(next.modulus, options.peak_modulus_fraction * failure.events[static_cast<size_t>(failure.peak_event)].modulus);
+    for (size_t k = 0; k < peak.events.size(); ++k) ASSERT_EQ(peak.events[k].bond, failure.events[k].bond) << k;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Fracture, PeakRule,
+                         ::testing::Values(PeakCase{"QRL", 3, 0.67, 0.0}, PeakCase{"QRL", 3, 0.67, 0.5},
+                                           PeakCase{"QRL", 4, 0.67, 0.0}, PeakCase{"QRL", 4, 0.67, 0.5},
+                                           PeakCase{"FCC", 3, 0.0, 0.0}, PeakCase{"FCC", 3, 0.0, 0.5},
+                                           PeakCase{"FCC", 4, 0.0, 0.0}, PeakCase{"FCC", 4, 0.0, 0.5}));
+
+// Why peak_modulus_fraction is 0.5, not 0.9: perfect FCC along <100> (N = 4) sags for hundreds
+// of events after its first peak while one bond family breaks, then the next family rises to
+// 1.21x that peak; at 0.9 the rule stops in the sag, at the default it waits.
+TEST(Fracture, PeakRuleWaitsOutTheSagOfPerfectFcc) {
+  const qrl::Network network = qrl::make_quasi_random_network(qrl::test::lattice(4, 0.0), 0);
+  qrl::FractureOptions options;
+  const qrl::FractureResult failure = qrl::quasi_static_fracture(network, options);
+  options.stop_rule = qrl::FractureStopRule::peak;
+  options.peak_modulus_fraction = 0.9;
+  const qrl::FractureResult early = qrl::quasi_static_fracture(network, options);
+  EXPECT_EQ(early.stop_reason, "past peak");
+  EXPECT_EQ(early.peak_event, 0);
+  EXPECT_GT(failure.strength, 1.2 * early.strength);
+  options.peak_modulus_fraction = qrl::FractureOptions().peak_modulus_fraction;
+  const qrl::FractureResult peak = qrl::quasi_static_fracture(network, options);
+  EXPECT_EQ(peak.stop_reason, "past peak");
+  EXPECT_EQ(peak.strength, failure.strength);
+  EXPECT_EQ(peak.peak_event, failure.peak_event);
+}
+
+TEST(Fracture, StopReasonsSayWhetherTheSpecimenFailed) {
+  EXPECT_TRUE(qrl::fracture_failed("modulus"));
+  EXPECT_TRUE(qrl::fracture_failed("no bond in tension"));
+  EXPECT_FALSE(qrl::fracture_failed("max breaks"));
+  EXPECT_FALSE(qrl::fracture_failed("past peak"));
+  EXPECT_FALSE(qrl::fracture_failed("lost definiteness"));
+  qrl::FractureStopRule rule;
+  ASSERT_TRUE(qrl::from_string("peak", &rule));
+  EXPECT_EQ(rule, qrl::FractureStopRule::peak);
+  ASSERT_TRUE(qrl::from_string("failure", &rule));
+  EXPECT_EQ(rule, qrl::FractureStopRule::failure);
+  EXPECT_STREQ(qrl::to_string(qrl::FractureStopRule::peak), "peak");
+  EXPECT_STREQ(qrl::to_string(qrl::FractureStopRule::failure), "failure");
+  EXPECT_FALSE(qrl::from_string("peaks", &rule));
+  EXPECT_EQ(qrl::FractureOptions().stop_rule, qrl::FractureStopRule::failure);
+}
+
 TEST(Fracture, PrunesAMechanismAndItsSpringsCarryNoLoad) {
   // A bond under tension is always part of a state of self-stress, so breaking one never leaves
   // a mechanism by itself; its angle springs can. Nearest-neighbour FCC plus one particle p held
@@ -246,6 +331,13 @@ TEST(Fracture, RefusesBadOptions) {
   refused([](qrl::FractureOptions& o) { o.break_strain = 1; }, "break_strain");
   refused([](qrl::FractureOptions& o) { o.stop_fraction = 1.5; }, "stop_fraction");
   refused([](qrl::FractureOptions& o) { o.max_breaks = 0; }, "max_breaks");
+  refused([](qrl::FractureOptions& o) { o.peak_modulus_fraction = 0; }, "peak_modulus_fraction = 0 is out of range: allowed is 0 < peak_modulus_fraction < 1");
+  refused([](qrl::FractureOptions& o) { o.peak_modulus_fraction = 1; }, "peak_modulus_fraction");
+  refused([](qrl::FractureOptions& o) { o.peak_modulus_fraction = NAN; }, "peak_modulus_fraction");
+  refused([](qrl::FractureOptions& o) { o.peak_stress_fraction = -0.5; }, "peak_stress_fraction = -0.5 is out of range: allowed is 0 < peak_stress_fraction < 1");
+  refused([](qrl::FractureOptions& o) { o.peak_stress_fraction = 1; }, "peak_stress_fraction");
+  refused([](qrl::FractureOptions& o) { o.peak_window = 0; }, "peak_window = 0 is out of range: allowed is >= 1");
+  refused([](qrl::FractureOptions& o) { o.stop_rule = static_cast<qrl::FractureStopRule>(7); }, "stop_rule");
   qrl::FractureLoad load;
   EXPECT_FALSE(qrl::from_string("shear", &load));
   qrl::FractureRoute route;
