@@ -110,6 +110,8 @@ int run(int argc, char** argv) {
   app.add_flag("--fracture-targets", fracture_targets,
                "run the fracture issue's cases instead (qrl-fracture and qrl-strength commands at N = 10 and 20, "
                "as --targets runs its own)");
+  std::string only;
+  app.add_option("--only", only, "--targets, --fracture-targets: run only the cases whose name contains TEXT");
   numbers.add_int(app, "--targets-max-cells", targets_max_cells,
                   "--targets, --fracture-targets: leave out the cases above this N", 10, 100000, false);
   numbers.add_int(app, "--repeats", repeats,
@@ -129,10 +131,14 @@ int run(int argc, char** argv) {
   const std::vector<int> cells = qrl::internal::parse_bench_cells(cells_list, p);
   qrl::internal::check_file_options(app, {}, {"--csv"});
   if (targets && fracture_targets) throw qrl::InvalidInput("--targets conflicts with --fracture-targets: run one set at a time");
-  if (targets)
-    return run_targets(qrl::internal::performance_targets(targets_max_cells), baseline, baseline_max_cells, repeats, csv);
-  if (fracture_targets)
-    return run_targets(qrl::internal::fracture_targets(targets_max_cells), baseline, baseline_max_cells, repeats, csv);
+  if (targets || fracture_targets) {
+    std::vector<qrl::internal::BenchTarget> cases;
+    for (const auto& t : targets ? qrl::internal::performance_targets(targets_max_cells)
+                                 : qrl::internal::fracture_targets(targets_max_cells))
+      if (t.name.find(only) != std::string::npos) cases.push_back(t);
+    if (cases.empty()) throw qrl::InvalidInput("--only '" + only + "': no case's name contains it");
+    return run_targets(cases, baseline, baseline_max_cells, repeats, csv);
+  }
 
   std::cout << "BLAS in use: " << qrl::internal::blas_in_use() << "\n";
   std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, tol, p.c_phi0);

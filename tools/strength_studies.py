@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The strength studies of data/strength/ (issue 26), run with the built qrl-strength and summarised.
 
-    python3 tools/strength_studies.py BUILD_DIR run  STUDY...   # run the named studies (skip done ones)
+    python3 tools/strength_studies.py BUILD_DIR run  STUDY[:R]...  # run the named studies (skip done ones),
+                                                                   # R realizations instead of the default
     python3 tools/strength_studies.py BUILD_DIR summary           # size_effect.csv, acut.csv, PNGs
 
 Studies: N{cells}_{fcc|qrl}_{bonds|angles} (20 directions: 13 symmetry + 7 random, uniaxial stress,
@@ -37,12 +38,16 @@ def study_args(name):
 
 
 def run(build, names):
-    for name in names:
+    for given in names:
+        name, _, realizations = given.partition(":")
         out = os.path.join(DATA, name)
         if os.path.exists(out + ".json"):
             print(name, "done already")
             continue
-        cmd = [os.path.join(build, "qrl-strength")] + study_args(name) + [
+        args = study_args(name)
+        if realizations:
+            args[args.index("--realizations") + 1] = realizations
+        cmd = [os.path.join(build, "qrl-strength")] + args + [
             "--csv", out + ".csv", "--json", out + ".json", "--plot", out + ".png", "--quiet"]
         print(" ".join(cmd[1:]), flush=True)
         subprocess.run(cmd, check=True)
@@ -81,16 +86,18 @@ def plot(path, table, x, xlabel, title):
     with open(dat, "w") as f:
         for r in table:
             f.write("{} {} {} {} {}\n".format(r[x], 100 * r["cv_per_specimen"], 100 * r["cv_per_specimen_sem"],
-                                               100 * r["cv_of_means"], r["strength_mean"]))
+                                               100 * r["cv_of_means"],
+                                               100 * r["cv_per_specimen"] / math.sqrt(r["realizations"])))
     script = "\n".join([
-        "set terminal pngcairo size 900,600 font 'sans,11'",
+        "set terminal pngcairo size 900,600 font 'sans,11' noenhanced",
         "set output '{}'".format(path),
         "set xlabel '{}'".format(xlabel),
         "set ylabel 'spread of strength over 20 directions, CV %'",
         "set title '{}'".format(title),
-        "set grid", "set key top right",
-        "plot '{0}' using 1:2:3 with yerrorlines lw 2 title 'one specimen (mean +- s.e. over 5)', "
-        "'{0}' using 1:4 with linespoints lw 2 title 'means over 5 realizations'".format(dat)])
+        "set grid", "set key top right", "set offsets graph 0.05, graph 0.05, graph 0.1, 0",
+        "plot '{0}' using 1:2:3 with yerrorlines lw 2 title 'one specimen (mean +- s.e. over the realizations)', "
+        "'{0}' using 1:4 with linespoints lw 2 title 'means over the realizations', "
+        "'{0}' using 1:5 with lines dt 2 lw 2 title 'one specimen / sqrt(realizations): scatter alone'".format(dat)])
     subprocess.run(["gnuplot"], input=script, text=True, check=True)
     os.remove(dat)
 
