@@ -53,6 +53,28 @@ def run(build, names):
         subprocess.run(cmd, check=True)
 
 
+def family(label):
+    """'100', '110', '111' (the symmetry directions by their nonzero components) or 'random'."""
+    if label.startswith("random"):
+        return "random"
+    return {1: "100", 2: "110", 3: "111"}[label.replace("-", "").count("1")]
+
+
+def paired(runs, a, b):
+    """Per realization, family a's mean strength minus family b's over the specimen's mean; then
+    mean and standard error over the realizations (nan with one): the anisotropy free of the
+    specimen-to-specimen scatter."""
+    d = []
+    for r in sorted(set(run["realization"] for run in runs)):
+        own = [run for run in runs if run["realization"] == r]
+        mean = lambda f: sum(float(x["strength"]) for x in own if f(x)) / sum(1 for x in own if f(x))
+        d.append((mean(lambda x: family(x["label"]) == a) - mean(lambda x: family(x["label"]) == b)) /
+                 mean(lambda x: True))
+    m = sum(d) / len(d)
+    se = math.sqrt(sum((x - m) ** 2 for x in d) / (len(d) - 1) / len(d)) if len(d) > 1 else float("nan")
+    return m, se
+
+
 def spread(name):
     with open(os.path.join(DATA, name + ".json")) as f:
         j = json.load(f)
@@ -69,6 +91,8 @@ def spread(name):
             "cv_per_specimen_sem": s["cv_per_realization"]["sem"],
             "max_over_min_per_specimen": s["max_over_min_per_realization"]["mean"],
             "max_over_min_per_specimen_sem": s["max_over_min_per_realization"]["sem"],
+            "paired_100_110": paired(runs, "100", "110")[0], "paired_100_110_sem": paired(runs, "100", "110")[1],
+            "paired_100_111": paired(runs, "100", "111")[0], "paired_100_111_sem": paired(runs, "100", "111")[1],
             "wall_s": j["wall_s"]}
 
 
@@ -124,7 +148,8 @@ def summary():
         print("{study:24} mean {strength_mean:.5g} +- {strength_sem:.2g}  CV of means {cv_of_means:.4f}  "
               "max/min of means {max_over_min_of_means:.4f}  one specimen: CV {cv_per_specimen:.4f} +- "
               "{cv_per_specimen_sem:.4f}, max/min {max_over_min_per_specimen:.4f} +- "
-              "{max_over_min_per_specimen_sem:.4f}  ({wall_s:.0f} s)".format(**r))
+              "{max_over_min_per_specimen_sem:.4f}  paired 100-110 {paired_100_110:+.4f} +- {paired_100_110_sem:.4f}, "
+              "100-111 {paired_100_111:+.4f} +- {paired_100_111_sem:.4f}  ({wall_s:.0f} s)".format(**r))
 
 
 if __name__ == "__main__":
