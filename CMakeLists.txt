@@ -3,8 +3,9 @@ project(qrl VERSION 0.1.0 LANGUAGES CXX)
 
 # qrl: effective elastic stiffness of quasi-random lattices and periodic spring networks.
 # The library is built as one static library per layer, with one direction of flow (geometry ->
-# network -> mechanics -> linalg -> stiffness -> studies -> io; elasticity, the moduli of a C,
-# beside them), and exported as the single target qrl::qrl.
+# network -> mechanics -> stiffness -> studies -> io; linalg, the matrices and solvers, parallel,
+# the MPI ranks, and elasticity, the moduli of a C, beside them: each needs only common), and
+# exported as the single target qrl::qrl.
 # The command-line tools add an application layer on top (src/app, qrl_app: option parsing,
 # output-file checks, main(), plots, reports), which is neither installed nor part of qrl::qrl, so
 # that the installed library does not depend on CLI11.
@@ -54,7 +55,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Ceres REQUIRED)
 
 # Beyond one machine (issue 17), both optional and found when installed (tools/setup.sh installs
-# them): MPI spreads a study's independent solves over ranks (linalg/ranks, studies/indexed_runs);
+# them): MPI spreads a study's independent solves over ranks (parallel/ranks, studies/indexed_runs);
 # PETSc solves one lattice across ranks (--solver petsc, the module qrl_petsc below). Without
 # them every tool works on one process as before, and --solver petsc is refused with a message.
 option(QRL_MPI "Use MPI when it is found" ON)
@@ -105,20 +106,23 @@ qrl_stage(network qrl_geometry)
 if(TARGET qrl_network)
   target_link_libraries(qrl_network PRIVATE OpenMP::OpenMP_CXX)
 endif()
-qrl_stage(mechanics qrl_network)
+# linalg (the block Hessian, block CG, preconditioners, CHOLMOD) depends on common alone, so
+# mechanics assembles straight into its block matrix; so does parallel (the MPI ranks of a run).
+qrl_stage(linalg)
+if(TARGET qrl_linalg)
+  target_link_libraries(qrl_linalg PRIVATE qrl_cholmod OpenMP::OpenMP_CXX)
+endif()
+qrl_stage(parallel)
+if(TARGET qrl_parallel AND QRL_WITH_MPI)
+  target_link_libraries(qrl_parallel PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(qrl_parallel PRIVATE QRL_HAVE_MPI)
+endif()
+qrl_stage(mechanics qrl_network qrl_linalg)
 if(TARGET qrl_mechanics)
   target_link_libraries(qrl_mechanics PRIVATE OpenMP::OpenMP_CXX)
 endif()
 qrl_stage(elasticity)
-qrl_stage(linalg qrl_mechanics)
-if(TARGET qrl_linalg)
-  target_link_libraries(qrl_linalg PRIVATE qrl_cholmod OpenMP::OpenMP_CXX)
-endif()
-if(TARGET qrl_linalg AND QRL_WITH_MPI)
-  target_link_libraries(qrl_linalg PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(qrl_linalg PRIVATE QRL_HAVE_MPI)
-endif()
-qrl_stage(stiffness qrl_linalg qrl_elasticity Threads::Threads)
+qrl_stage(stiffness qrl_mechanics qrl_linalg qrl_parallel qrl_elasticity Threads::Threads)
 if(TARGET qrl_stiffness)
   target_link_libraries(qrl_stiffness PRIVATE qrl_cholmod Ceres::ceres OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
 endif()
@@ -145,7 +149,7 @@ endif()
 qrl_stage(io qrl_studies fmt::fmt)
 
 add_library(qrl INTERFACE)
-target_link_libraries(qrl INTERFACE qrl_geometry qrl_network qrl_mechanics qrl_linalg qrl_elasticity qrl_stiffness qrl_studies qrl_io)
+target_link_libraries(qrl INTERFACE qrl_geometry qrl_network qrl_mechanics qrl_linalg qrl_parallel qrl_elasticity qrl_stiffness qrl_studies qrl_io)
 add_library(qrl::qrl ALIAS qrl)
 
 # The application layer of the tools (and of the tests and fuzz targets that check it).

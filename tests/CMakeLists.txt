@@ -35,6 +35,11 @@ foreach(src ${test_sources})
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# linalg's block CG test sets the OpenMP thread count itself (one and two threads, the same bits).
+if(TARGET block_cg_test)
+  target_link_libraries(block_cg_test PRIVATE OpenMP::OpenMP_CXX)
+endif()
+
 # The independent network checker (tools/check_network.py) tests itself against hand-made lattices.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)

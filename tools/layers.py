@@ -7,9 +7,11 @@
   tools/layers.py --check --compare docs/layers.gp   also fail when the picture is not the tree's
 
 The order (one direction of flow, conventions of the README's "How it works"):
-  common → geometry → network → mechanics → linalg → stiffness → studies → io → app
-with elasticity (moduli of a C; depends on common only) beside the chain: any layer above common
-may use it. src/<layer>/ includes "<other layer>/..." only from layers below it; the library layers
+  common → geometry → network → mechanics → stiffness → studies → io → app
+with three layers beside the chain that depend on common only, so that any layer above common may
+use them: parallel (the MPI ranks of a run, shared by stiffness, studies and the tools), linalg (the
+block Hessian, block CG, preconditioners, CHOLMOD: mechanics assembles into its matrix, stiffness
+solves with it) and elasticity (moduli of a C). src/<layer>/ includes "<other layer>/..." only from layers below it; the library layers
 never include app/ or the command-line and JSON libraries (CLI11, nlohmann), which only the
 application layer (not installed) and the tools use. The Python bindings (python/) use the public
 headers only, as any program linking the installed library would. Public headers (include/qrl/) are the API
@@ -23,16 +25,19 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-CHAIN = ["common", "geometry", "network", "mechanics", "linalg", "stiffness", "studies", "io", "app"]
-BESIDE = "elasticity"
+CHAIN = ["common", "geometry", "network", "mechanics", "stiffness", "studies", "io", "app"]
+# The layers beside the chain, each with the row of the picture its box is drawn beside.
+BESIDE = {"parallel": "geometry", "linalg": "mechanics", "elasticity": "studies"}
 LEVEL = {name: i for i, name in enumerate(CHAIN)}
-LEVEL[BESIDE] = 0.5  # above common, below everything else
+for _side in BESIDE:
+    LEVEL[_side] = 0.5  # above common, below everything else; neither uses the other
 ROLE = {
     "common": "timings and number text (header only)",
     "geometry": "FCC sites, displacement sampler, random streams",
     "network": "Network as plain data, validation, the network file, spring connection",
     "mechanics": "each spring kind's terms; energy, forces, virial; H, Ξ, B at the reference",
-    "linalg": "block CG, preconditioners, CHOLMOD, MPI ranks",
+    "linalg": "block Hessian, block CG, preconditioners, CHOLMOD",
+    "parallel": "the MPI ranks of a run (trivial without MPI)",
     "stiffness": "static C with its error estimate, also across ranks; dynamic, nonlinear, finite-strain checks",
     "studies": "realizations in parallel, sweeps, calibration and the tools' studies",
     "io": "the network file of a run, exporters (LAMMPS, XYZ, VTK), study tables",
@@ -187,17 +192,16 @@ def layer_edges(found):
 
 
 def picture(found):
-    """The gnuplot script of the picture: the chain top to bottom, elasticity beside it, the tools
+    """The gnuplot script of the picture: the chain top to bottom, parallel, linalg and elasticity beside it, the tools
     under app, each box with its role, units (file stems) and public headers, and on the left an
     arrow from each row to the next (the direction of flow); each box says which layers it uses. Only the tree's own names reach
     gnuplot, each checked to be a plain identifier and quoted."""
-    width, left, box_w, side_w = 1100, 170, 640, 230
+    width, left, box_w, side_w = 1240, 170, 640, 390
     row_h, gap = 92, 22
     rows = CHAIN + ["tools"]
     y_of = {name: 40 + i * (row_h + gap) for i, name in enumerate(rows)}
     height = y_of["tools"] + row_h + 40
     side_x = left + box_w + 30
-    side_y0, side_y1 = y_of["mechanics"], y_of["mechanics"] + row_h
 
     def plain(text):
         if not re.fullmatch(r"[A-Za-z0-9_ ,.:;()/+=→ΞΣηνκ'·-]*", text):
@@ -255,7 +259,7 @@ def picture(found):
         pub = headers(name)
         if pub:
             lines += wrap(["public: " + pub[0]] + pub[1:], chars)
-        used = sorted((t for u, t in edges if u == name), key=lambda t: LEVEL[t])
+        used = sorted((t for u, t in edges if u == name), key=lambda t: (LEVEL[t], t))
         if used:
             lines += wrap(["uses: " + used[0]] + used[1:], chars)
         for k, text in enumerate(lines[: int((h - 26) // 12)]):
@@ -266,16 +270,18 @@ def picture(found):
           "flow from top to bottom, no include upward)", 20, 20, 11)
     for name in rows:
         box(left, y_of[name], box_w, row_h, name, dashed=name == "app")
-    box(side_x, side_y0, side_w, side_y1 - side_y0, BESIDE)
+    for side, row in BESIDE.items():
+        box(side_x, y_of[row], side_w, row_h, side)
 
     # The direction of flow: an arrow from each row to the next (what each layer uses is in its box).
     for upper, lower in zip(rows, rows[1:]):
         x = left + box_w / 2
         out.append(f'set arrow from {x},{y_of[upper] + row_h} to {x},{y_of[lower]} head size 7,25 '
                    'filled lc rgb "#2b5d8a" lw 1.5')
-    users = sorted(u for u, t in edges if t == BESIDE)
-    for k, text in enumerate(wrap(["used by: " + users[0]] + users[1:], int(side_w / 6.6))):
-        label(text, side_x, side_y1 + 16 + 12 * k, 9, colour="#555555")
+    for side, row in BESIDE.items():
+        users = sorted(u for u, t in edges if t == side)
+        for k, text in enumerate(wrap(["used by: " + users[0]] + users[1:], int(side_w / 6.6))):
+            label(text, side_x, y_of[row] + row_h + 12 + 10 * k, 8, colour="#555555")
     out.append("plot NaN notitle")
     return "\n".join(out) + "\n"
 

@@ -19,7 +19,7 @@
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
 #include "app/tool_main.hpp"
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 #include "qrl/calibration.hpp"
 #include "qrl/error.hpp"
 #include "common/text.hpp"

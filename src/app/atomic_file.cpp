@@ -22,7 +22,7 @@
 
 #include "app/child_process.hpp"
 #include "app/gnuplot.hpp"
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {

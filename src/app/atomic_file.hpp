@@ -4,7 +4,7 @@
 // What is not a regular file is never replaced by one: a symbolic link stays a link (the file it
 // points to is written), a character device or FIFO (/dev/null, a named pipe) is written in place,
 // a directory or anything else is refused.
-// Under MPI (linalg/ranks.hpp) only rank 0 writes; on the other ranks a write does nothing.
+// Under MPI (parallel/ranks.hpp) only rank 0 writes; on the other ranks a write does nothing.
 #include <functional>
 #include <iosfwd>
 #include <string>

@@ -16,7 +16,7 @@
 #include "app/atomic_file.hpp"
 #include "app/child_process.hpp"
 #include "common/text.hpp"
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {

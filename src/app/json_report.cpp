@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "app/table.hpp"
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 
 namespace qrl::internal {
 

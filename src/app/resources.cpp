@@ -13,7 +13,7 @@
 #include <string>
 #include <thread>
 
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 

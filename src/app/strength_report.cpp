@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "app/gnuplot.hpp"
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 #include "qrl/fracture.hpp"
 
 namespace qrl::internal {

@@ -17,7 +17,7 @@
 
 #include "app/atomic_file.hpp"
 #include "app/resources.hpp"
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {
@@ -118,7 +118,7 @@ int tool_main(const char* name, int (*run)(int, char**), int argc, char** argv) 
   const RankSession ranks(&argc, &argv);
   const int error_fd = quiet_unless_root();
   // Says "<name>: <kind><what>" and gives the exit code. Under MPI an error that every rank raised
-  // together (Shared, linalg/ranks.hpp, or any that every rank reaches within kFailureWaitSeconds:
+  // together (Shared, parallel/ranks.hpp, or any that every rank reaches within kFailureWaitSeconds:
   // a refusal of the command line or of the memory estimate) is said by rank 0 only (the others'
   // standard error is /dev/null); an error of this rank alone is said by it, and stops the other
   // ranks, which could be waiting for it in a collective call, with the same exit code.

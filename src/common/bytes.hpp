@@ -1,6 +1,6 @@
 #pragma once
 // Plain values to bytes and back, for results that travel between MPI ranks of the same build
-// (linalg/ranks.hpp): native byte order and widths, no versioning, bits kept exactly.
+// (parallel/ranks.hpp): native byte order and widths, no versioning, bits kept exactly.
 #include <cstring>
 #include <stdexcept>
 #include <string>

@@ -9,7 +9,7 @@
 
 #include "qrl/error.hpp"
 
-#include "mechanics/block_sparse.hpp"
+#include "linalg/block_sparse.hpp"
 #include "linalg/preconditioner.hpp"
 
 namespace qrl::internal {

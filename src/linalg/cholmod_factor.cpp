@@ -234,9 +234,18 @@ void CholmodFactor::modify(const std::vector<std::pair<int, double>>& entries, b
   column.packed = 1;
   const OpenMpThreadCap cap;
   const int ok = cholmod_updown(update ? 1 : 0, &column, L, &c);
-  if (c.status == CHOLMOD_NOT_POSDEF)
-    throw UnstableLattice("the Hessian is not positive definite after a rank-one downdate");
   if (!ok || c.status < CHOLMOD_OK) throw_failure("rank-one modification", c.status, L->n);
+  // cholmod_updown does not flag a downdate that leaves A indefinite (it computes an LDLᵀ with a
+  // pivot ≤ 0 and says CHOLMOD_OK: tests/linalg/cholmod_factor_test.cpp): A is positive definite
+  // exactly when every pivot D_j, the first entry of column j of the simplicial LDLᵀ factor it
+  // leaves, is positive. O(n), against the downdate's O(reach · column).
+  bool definite = c.status != CHOLMOD_NOT_POSDEF;
+  if (!update && L->is_super == 0 && L->is_ll == 0) {
+    const int* Lp = static_cast<const int*>(L->p);
+    const double* Lx = static_cast<const double*>(L->x);
+    for (int j = 0; j < n && definite; ++j) definite = Lx[Lp[j]] > 0;
+  }
+  if (!definite) throw UnstableLattice("the Hessian is not positive definite after a rank-one downdate");
 }
 
 Eigen::MatrixXd CholmodFactor::solve_with(const Eigen::MatrixXd& rhs, void* workspace) const {

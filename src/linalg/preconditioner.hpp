@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "mechanics/block_sparse.hpp"
+#include "linalg/block_sparse.hpp"
 #include "linalg/cholmod_factor.hpp"
 
 namespace qrl::internal {

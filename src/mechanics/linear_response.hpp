@@ -8,7 +8,7 @@
 #include <Eigen/SparseCore>
 #include <vector>
 
-#include "mechanics/block_sparse.hpp"
+#include "linalg/block_sparse.hpp"
 #include "mechanics/spring_system.hpp"
 
 namespace qrl::internal {

@@ -9,7 +9,7 @@
 #include <mutex>
 #include <string>
 
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 #include "qrl/error.hpp"
 
 namespace qrl::internal {

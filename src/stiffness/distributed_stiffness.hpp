@@ -8,7 +8,7 @@
 // (PCGAMG), and C evaluated in the energy form (mechanics' relaxed_stiffness over each rank's owned
 // springs, summed over the ranks in rank order), with the serial path's error evidence. PETSc is
 // in a module of its own, loaded on the first call (stiffness/petsc_module/), which registers the
-// module's PetscFinalize with run_before_mpi_ends (linalg/ranks.hpp): RankSession's end runs it.
+// module's PetscFinalize with run_before_mpi_ends (parallel/ranks.hpp): RankSession's end runs it.
 
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"

@@ -8,7 +8,7 @@
 #include <tuple>
 #include <utility>
 
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 
 namespace qrl::internal {
 

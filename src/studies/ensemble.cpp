@@ -30,7 +30,7 @@ RealizationResult solve_one(const Network& network, const StaticOptions& options
   return r;
 }
 
-// Throws E(message), marked Shared when `original` was (linalg/ranks.hpp).
+// Throws E(message), marked Shared when `original` was (parallel/ranks.hpp).
 template <class E>
 [[noreturn]] void throw_like(const E& original, const std::string& message) {
   if (dynamic_cast<const internal::SharedAcrossRanks*>(&original)) throw internal::Shared<E>(message);

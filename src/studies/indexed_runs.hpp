@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "common/bytes.hpp"
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 #include "qrl/ensemble.hpp"
 #include "qrl/error.hpp"
 
@@ -50,7 +50,7 @@ std::vector<std::exception_ptr> run_indexed(int count, int threads, Work work) {
 }
 
 // An index's failure as bytes (its kind and message) and back, as the same kind of qrl error marked
-// Shared (linalg/ranks.hpp): after the gather every rank holds it and throws it alike.
+// Shared (parallel/ranks.hpp): after the gather every rank holds it and throws it alike.
 enum class FailureKind : int { invalid_input = 1, unstable_lattice, solver_failure, interrupted, out_of_memory, other };
 
 inline void put_failure(ByteWriter& out, const std::exception_ptr& error) {
@@ -91,7 +91,7 @@ inline std::exception_ptr get_failure(ByteReader& in) {
   return std::make_exception_ptr(Shared<Error>(message));
 }
 
-// run_indexed spread over the MPI ranks (linalg/ranks.hpp): rank r runs the indices k with
+// run_indexed spread over the MPI ranks (parallel/ranks.hpp): rank r runs the indices k with
 // k mod P = r, on its own threads; then every rank's results are gathered on every rank, so that
 // all of them go on with the whole study (a calibration's next step, the summaries) and any rank
 // could write it. pack(k, writer) writes index k's result, unpack(k, reader) reads it into place,

@@ -168,7 +168,7 @@ INSTANTIATE_TEST_SUITE_P(
              true}),
     [](const ::testing::TestParamInfo<Path>& info) { return std::string(info.param.name); });
 
-// Above 8192 particles the sparse products of CG run in OpenMP threads (mechanics/block_sparse.cpp):
+// Above 8192 particles the sparse products of CG run in OpenMP threads (linalg/block_sparse.cpp):
 // N = 13 (8788 particles), one realization, with one and two OpenMP threads.
 TEST(SameResults, WithThreadedSparseProducts) {
   const std::vector<std::string> args = {"--cells", "13", "--realizations", "1", "--kdev", "0.6",

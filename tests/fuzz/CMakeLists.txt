@@ -16,12 +16,12 @@ target_link_libraries(fuzz_network_reader PRIVATE qrl_network)
 # Only the parsing layer of src/app: qrl-stiffness's option table (stiffness_options.cpp and the
 # shared option_groups.cpp), cli_numbers.cpp, the output-name checks (output_paths.cpp, with the atomic writer, child-process
 # and plot-folder pieces its signal handler calls, and the rank query by which only rank 0 writes:
-# linalg/ranks.cpp, here without MPI, as .ci/run builds it) and validate() of the lattice
+# parallel/ranks.cpp, here without MPI, as .ci/run builds it) and validate() of the lattice
 # (qrl_geometry), not all of qrl_app with the solvers behind it.
 target_sources(fuzz_cli_options PRIVATE
   ${PROJECT_SOURCE_DIR}/src/app/stiffness_options.cpp ${PROJECT_SOURCE_DIR}/src/app/option_groups.cpp
   ${PROJECT_SOURCE_DIR}/src/app/cli_numbers.cpp ${PROJECT_SOURCE_DIR}/src/app/output_paths.cpp
   ${PROJECT_SOURCE_DIR}/src/app/atomic_file.cpp ${PROJECT_SOURCE_DIR}/src/app/child_process.cpp
-  ${PROJECT_SOURCE_DIR}/src/app/gnuplot.cpp ${PROJECT_SOURCE_DIR}/src/linalg/ranks.cpp)
+  ${PROJECT_SOURCE_DIR}/src/app/gnuplot.cpp ${PROJECT_SOURCE_DIR}/src/parallel/ranks.cpp)
 target_link_libraries(fuzz_cli_options PRIVATE qrl_geometry CLI11::CLI11)
 add_custom_target(fuzz DEPENDS fuzz_network_reader fuzz_cli_options)

@@ -10,7 +10,7 @@
 #include <tuple>
 #include <vector>
 
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 #include "qrl/elasticity.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"

@@ -15,7 +15,7 @@
 
 #include "common/text.hpp"
 #include "linalg/cholmod_factor.hpp"
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 #include "mechanics/linear_response.hpp"
 #include "mechanics/spring_system.hpp"
 #include "qrl/error.hpp"
@@ -30,7 +30,7 @@ namespace {
 
 // PETSc reports errors by code; each call's code becomes an exception naming the call. (Not marked
 // Shared: a call may fail on one rank only. Every refusal below that rests on values reduced over
-// the ranks is raised by all of them together and is thrown as Shared<E>, linalg/ranks.hpp.)
+// the ranks is raised by all of them together and is thrown as Shared<E>, parallel/ranks.hpp.)
 void check(PetscErrorCode code, const char* call) {
   if (code == 0) return;
   const char* text = nullptr;

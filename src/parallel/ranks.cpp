@@ -1,4 +1,4 @@
-#include "linalg/ranks.hpp"
+#include "parallel/ranks.hpp"
 
 #include <algorithm>
 #include <chrono>

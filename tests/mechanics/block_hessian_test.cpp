@@ -1,7 +1,8 @@
-// The block Hessian (mechanics/block_sparse.hpp): its products against a dense product of the
-// same blocks, the AVX2 loop against the baseline bit for bit, the rank-one bond blocks against
-// the general form, and its upper triangle for CHOLMOD against the dense matrix.
-#include "mechanics/block_sparse.hpp"
+// The Hessian that mechanics assembles into linalg's block matrix (linalg/block_sparse.hpp): its
+// products against a dense product of the same blocks, the AVX2 loop against the baseline bit for
+// bit, the rank-one bond blocks against the general form, and its upper triangle for CHOLMOD
+// against the dense matrix.
+#include "linalg/block_sparse.hpp"
 
 #include <gtest/gtest.h>
 

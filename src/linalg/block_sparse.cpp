@@ -1,4 +1,4 @@
-#include "mechanics/block_sparse.hpp"
+#include "linalg/block_sparse.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -85,6 +85,20 @@ void multiply_fixed(int block_rows, const Pattern& A, const double* x, double* y
   multiply_baseline<M>(block_rows, A, x, y);
 }
 
+// Whether start/columns are CSR rows of `rows` block rows: start from 0, non-decreasing, ending at
+// columns.size(), and each row's columns strictly ascending within [0, rows).
+bool well_formed(const std::vector<int>& start, const std::vector<int>& columns, int rows) {
+  if (start.size() != size_t(rows) + 1 || start.front() != 0 || start.back() != static_cast<int>(columns.size()))
+    return false;
+  for (size_t b = 0; b + 1 < start.size(); ++b) {
+    if (start[b] > start[b + 1]) return false;
+    for (int p = start[b]; p < start[b + 1]; ++p)
+      if (columns[size_t(p)] < 0 || columns[size_t(p)] >= rows || (p > start[b] && columns[size_t(p) - 1] >= columns[size_t(p)]))
+        return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 BlockSparse3::BlockSparse3(std::vector<int> row_start, std::vector<int> columns, std::vector<int> bond_start,
@@ -93,15 +107,17 @@ BlockSparse3::BlockSparse3(std::vector<int> row_start, std::vector<int> columns,
       row_start_(std::move(row_start)),
       column_(std::move(columns)),
       value_(9 * column_.size(), 0.0),
-      diagonal_(size_t(block_rows_), -1),
+      diagonal_(size_t(std::max(block_rows_, 0)), -1),
       bond_start_(std::move(bond_start)),
       bond_column_(std::move(bond_columns)) {
   if (bond_start_.empty()) bond_start_.assign(size_t(block_rows_) + 1, 0);
-  if (bond_start_.size() != row_start_.size() || bond_start_.back() != static_cast<int>(bond_column_.size()))
-    throw std::logic_error("BlockSparse3: the bond block pattern does not match the rows");
+  if (block_rows_ < 0 || bond_start_.size() != row_start_.size() ||
+      !well_formed(row_start_, column_, block_rows_) || !well_formed(bond_start_, bond_column_, block_rows_))
+    throw std::logic_error("BlockSparse3: the block pattern is not rows of ascending, distinct columns in range");
   bond_value_.assign(3 * bond_column_.size(), 0.0);
   for (int b = 0; b < block_rows_; ++b) {
     diagonal_[size_t(b)] = static_cast<int>(position(b, b));
+    if (diagonal_[size_t(b)] < 0) throw std::logic_error("BlockSparse3: block row " + std::to_string(b) + " has no diagonal block");
     for (int q = bond_start_[size_t(b)]; q < bond_start_[size_t(b) + 1]; ++q)
       if (bond_column_[size_t(q)] == b || position(b, bond_column_[size_t(q)]) >= 0)
         throw std::logic_error("BlockSparse3: a bond block on the diagonal or among the general blocks");
