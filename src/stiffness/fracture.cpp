@@ -384,7 +384,16 @@ class Fracture {
     std::vector<std::pair<int, double>> c;
     const double root = std::sqrt(std::abs(sp.stiffness));
     for (const auto& [r, v] : gradient_entries(s)) c.emplace_back(r, root * v);
-    factor_->modify(c, sp.stiffness < 0);  // removing k < 0 raises H: an update
+    try {
+      factor_->modify(c, sp.stiffness < 0);  // removing k < 0 raises H: an update
+    } catch (const UnstableLattice&) {
+      // A pivot ≤ 0 in the downdated factor where d (decided on a fresh factor when small) says
+      // H' is definite: the downdate's round-off. Start afresh; a fresh factorisation that fails
+      // too is a true instability, reported as such.
+      factorize();
+      ++refreshes_;
+      return true;
+    }
     fresh_ = false;
     return true;
   }
