@@ -84,6 +84,7 @@ def spread(name):
     mean = sum(strengths) / len(strengths)
     sem = math.sqrt(sum((s - mean) ** 2 for s in strengths) / (len(strengths) - 1) / len(strengths))
     s = j["spread"]
+    d110, d111 = paired(runs, "100", "110"), paired(runs, "100", "111")
     return {"study": name, "cells": j["lattice"]["cells"], "acut": j["lattice"]["acut"],
             "realizations": j["realizations"], "strength_mean": mean, "strength_sem": sem,
             "cv_of_means": s["cv_of_means"], "max_over_min_of_means": s["max_over_min_of_means"],
@@ -91,8 +92,8 @@ def spread(name):
             "cv_per_specimen_sem": s["cv_per_realization"]["sem"],
             "max_over_min_per_specimen": s["max_over_min_per_realization"]["mean"],
             "max_over_min_per_specimen_sem": s["max_over_min_per_realization"]["sem"],
-            "paired_100_110": paired(runs, "100", "110")[0], "paired_100_110_sem": paired(runs, "100", "110")[1],
-            "paired_100_111": paired(runs, "100", "111")[0], "paired_100_111_sem": paired(runs, "100", "111")[1],
+            "paired_100_110": d110[0], "paired_100_110_sem": d110[1],
+            "paired_100_111": d111[0], "paired_100_111_sem": d111[1],
             "wall_s": j["wall_s"]}
 
 

@@ -17,9 +17,7 @@
 namespace qrl::internal {
 namespace {
 
-Eigen::MatrixXd random_matrix(Eigen::Index rows, Eigen::Index columns, unsigned long seed) {
-  return test::random_columns(rows, columns, seed);
-}
+using test::random_columns;
 
 // The forward error of a backward-stable solve: ‖x − x̂‖/‖x‖ ≤ c·n·u·κ(A) (Cholesky, Higham
 // ch. 10, with c a small constant); c = 10 here, against the dense solution, which is bounded so
@@ -37,7 +35,7 @@ void expect_solves(const CholmodFactor& factor, const Eigen::MatrixXd& A, const 
 
 TEST(CholmodFactor, SolvesAsTheDenseFactorWithEitherOrdering) {
   const test::SpringBlocks m = test::spring_blocks({});
-  const Eigen::MatrixXd B = random_matrix(m.dense.rows(), 3, 1);
+  const Eigen::MatrixXd B = random_columns(m.dense.rows(), 3, 1);
   for (Ordering ordering : {Ordering::metis, Ordering::amd}) {
     const CholmodFactor factor(m.H.upper(), ordering);
     expect_solves(factor, m.dense, B);
@@ -52,13 +50,13 @@ TEST(CholmodFactor, SolvesUnderStiffnessContrast) {
   options.contrast = 1e6;
   const test::SpringBlocks m = test::spring_blocks(options);
   const CholmodFactor factor(m.H.upper(), Ordering::metis);
-  expect_solves(factor, m.dense, random_matrix(m.dense.rows(), 2, 2));
+  expect_solves(factor, m.dense, random_columns(m.dense.rows(), 2, 2));
 }
 
 TEST(CholmodFactor, TheTwoHalvesSolveGivesEachHalfsBits) {
   const test::SpringBlocks m = test::spring_blocks({});
   const CholmodFactor factor(m.H.upper(), Ordering::metis);
-  const Eigen::MatrixXd B = random_matrix(m.dense.rows(), 5, 3);
+  const Eigen::MatrixXd B = random_columns(m.dense.rows(), 5, 3);
   const Eigen::MatrixXd both = factor.solve_in_halves(B);
   const Eigen::MatrixXd first = factor.solve(B.leftCols(2)), second = factor.solve(B.rightCols(3));
   EXPECT_EQ(0, std::memcmp(both.leftCols(2).data(), first.data(), sizeof(double) * size_t(first.size())));
@@ -82,7 +80,7 @@ TEST(CholmodFactor, RankOneDowndatesAndUpdatesSolveAsTheModifiedMatrix) {
   const test::SpringBlocks m = test::spring_blocks({});
   CholmodFactor factor(m.H.upper(), Ordering::metis);
   Eigen::MatrixXd A = m.dense;
-  const Eigen::MatrixXd B = random_matrix(A.rows(), 2, 4);
+  const Eigen::MatrixXd B = random_columns(A.rows(), 2, 4);
   // Two downdates, then an update. Each downdate takes at most k·|g|² = 2k = 0.02 off an
   // eigenvalue, and the ground springs keep every eigenvalue ≥ 0.05: A stays positive definite.
   const auto first = spring_column(3, 4, 0.01, Eigen::Vector3d(1, 2, 2) / 3);
