@@ -31,7 +31,7 @@ py::dict fracture_dict(const FractureResult& r) {
   d["stress_m"] = vector_array(stress), d["modulus"] = vector_array(modulus);
   d["springs_removed"] = py::array(py::cast(removed)), d["rattlers"] = py::array(py::cast(rattlers));
   d["direction"] = std::vector<double>{r.direction.x(), r.direction.y(), r.direction.z()};
-  d["load_kind"] = to_string(r.load), d["route"] = r.route, d["stop_reason"] = r.stop_reason;
+  d["load_kind"] = to_string(r.load), d["route"] = to_string(r.route), d["stop_reason"] = to_string(r.stop_reason);
   d["failed"] = fracture_failed(r.stop_reason);
   d["strength"] = r.strength, d["peak_event"] = r.peak_event, d["strain_at_peak"] = r.strain_at_peak;
   d["initial_C"] = matrix6_array(r.initial_C), d["final_C"] = matrix6_array(r.final_C);

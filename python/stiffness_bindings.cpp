@@ -46,7 +46,8 @@ void bind_stiffness(py::module_& m) {
                                         "How C was obtained and how accurate it is (see qrl/stiffness.hpp).")
       .def_readonly("relaxed", &StiffnessDiagnostics::relaxed, "False when C is the Born term (no relaxation)")
       .def_readonly("solver", &StiffnessDiagnostics::solver, "'cholmod', 'cg' or 'none'")
-      .def_readonly("stability", &StiffnessDiagnostics::stability,
+      .def_property_readonly(
+          "stability", [](const StiffnessDiagnostics& d) { return std::string(to_string(d.stability)); },
                     "'cholesky' (proven), 'construction' or 'cg-curvature' (necessary condition only)")
       .def_readonly("residual", &StiffnessDiagnostics::residual, "||HU - Xi||_F / ||Xi||_F")
       .def_readonly("rcond", &StiffnessDiagnostics::rcond, "CHOLMOD's reciprocal condition estimate (NaN for CG)")

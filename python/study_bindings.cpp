@@ -67,7 +67,7 @@ py::dict ensemble_dict(const EnsembleResult& r) {
     error.push_back(one.stiffness.diagnostics.error_estimate);
     particles.push_back(one.particles), bonds.push_back(one.bonds), angles.push_back(one.angles);
     solver.push_back(one.stiffness.diagnostics.solver);
-    stability.push_back(one.stiffness.diagnostics.stability);
+    stability.push_back(to_string(one.stiffness.diagnostics.stability));
   }
   d["error_estimate"] = vector_array(error);
   d["particles"] = py::array(py::cast(particles)), d["bonds"] = py::array(py::cast(bonds));

@@ -123,15 +123,15 @@ int run(int argc, char** argv) {
   const long events = static_cast<long>(r.events.size());
   std::cout << fmt::format("Fracture by sequentially linear analysis, uniaxial {} along ({:.4g}, {:.4g}, {:.4g}), "
                            "break strain {:g}, route {}\n",
-                           load, r.direction.x(), r.direction.y(), r.direction.z(), o.break_strain, r.route);
+                           load, r.direction.x(), r.direction.y(), r.direction.z(), o.break_strain, qrl::to_string(r.route));
   std::cout << fmt::format("  strength (max stress along m)  {:.6g} at strain {:.6g}, after {} breaks\n",
                            r.strength, r.strain_at_peak, r.peak_event + 1);
   if (qrl::fracture_failed(r.stop_reason))
     std::cout << fmt::format("  breaks to failure              {} (stop: {}), {} rattlers pruned\n", events,
-                             r.stop_reason, r.rattlers);
+                             qrl::to_string(r.stop_reason), r.rattlers);
   else
     std::cout << fmt::format("  stopped after {} breaks ({}); not failed, {} rattlers pruned\n", events,
-                             r.stop_reason, r.rattlers);
+                             qrl::to_string(r.stop_reason), r.rattlers);
   std::cout << fmt::format("  modulus along m                {:.6g} -> {:.6g}\n", r.initial_modulus, r.final_modulus);
   std::cout << fmt::format("  time                           {:.3f} s set-up, {:.3f} s for the events ({:.3g} s each), "
                            "largest residual {:.2g}\n",

@@ -56,6 +56,11 @@ struct CalibrationOptions {
 
   // Called with a one-line message after every evaluation; may be empty.
   std::function<void(const std::string&)> progress;
+
+  // Checked by calibrate before any work: false, with the option, its value and the allowed range
+  // in *why (when given), for an invalid lattice (as calibrated: without angle springs), target,
+  // bracket, tolerance or solver option.
+  bool is_valid(std::string* why = nullptr) const;
 };
 
 // One ensemble solve of the calibration.

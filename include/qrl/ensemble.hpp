@@ -21,6 +21,11 @@ struct EnsembleOptions {
   int threads = 0;
   // Called (serialized) with a one-line message as each realization finishes; may be empty.
   std::function<void(const std::string&)> progress;
+
+  // Checked by run_ensemble before any work: false, with the option, its value and the allowed
+  // range in *why (when given), for an invalid lattice, realizations < 1, threads < 0 or invalid
+  // solver options.
+  bool is_valid(std::string* why = nullptr) const;
 };
 
 struct RealizationResult {

@@ -68,14 +68,26 @@ enum class FractureRoute { automatic, update, refactorize };
 // events up to the stop are those of the run to failure, bit for bit, so when no later event
 // beats the peak the strength, peak event and strain at peak are the same bits.
 enum class FractureStopRule { failure, peak };
+// Why a run ended (FractureResult::stop_reason):
+//   modulus             the modulus along m fell below stop_fraction of the initial one;
+//   no_bond_in_tension  nothing left to break: no intact bond stretches under the load;
+//   lost_definiteness   the next removal would make the Hessian indefinite (negative angle
+//                       springs): the model ends there, with stiffness left along m;
+//   max_breaks          max_breaks events were run;
+//   past_peak           the peak rule (stop_rule = peak) found the peak behind.
+enum class FractureStop { modulus, no_bond_in_tension, lost_definiteness, max_breaks, past_peak };
 
-// "stress", "strain"; "auto", "update", "refactorize"; "failure", "peak".
+// "stress", "strain"; "auto", "update", "refactorize"; "failure", "peak"; "modulus",
+// "no bond in tension", "lost definiteness", "max breaks", "past peak" (as the JSON and CSV spell
+// them). from_string returns false (and leaves *value alone) for any other text.
 const char* to_string(FractureLoad value);
 const char* to_string(FractureRoute value);
 const char* to_string(FractureStopRule value);
+const char* to_string(FractureStop value);
 bool from_string(const std::string& text, FractureLoad* value);
 bool from_string(const std::string& text, FractureRoute* value);
 bool from_string(const std::string& text, FractureStopRule* value);
+bool from_string(const std::string& text, FractureStop* value);
 
 struct FractureOptions {
   Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // m, any nonzero length (normalised)
@@ -127,9 +139,8 @@ struct FractureResult {
   std::vector<FractureEvent> events;
   Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // m, normalised
   FractureLoad load = FractureLoad::stress;
-  std::string route;        // "update" or "refactorize", as run
-  std::string stop_reason;  // "modulus", "no bond in tension", "lost definiteness", "max breaks",
-                            // "past peak"
+  FractureRoute route = FractureRoute::update;  // as run: update or refactorize (never automatic)
+  FractureStop stop_reason = FractureStop::max_breaks;
   Matrix6d initial_C = Matrix6d::Zero(), final_C = Matrix6d::Zero();
   double initial_modulus = 0, final_modulus = 0;
   double strength = 0;         // max stress_m over the events (0 without events)
@@ -152,12 +163,12 @@ struct FractureResult {
 // cannot be kept within residual_tolerance), qrl::Interrupted.
 FractureResult quasi_static_fracture(const Network& network, const FractureOptions& options = {});
 
-// Whether a run that stopped for `stop_reason` ended because the specimen failed: "modulus" (no
-// stiffness left along m) and "no bond in tension" (nothing left to break: the load is carried
-// by nothing that stretches). Not "max breaks" and "past peak" (stopped on purpose, the specimen
-// still stands), nor "lost definiteness": the model stops there because a removal would make the
+// Whether a run that stopped for `stop_reason` ended because the specimen failed: modulus (no
+// stiffness left along m) and no_bond_in_tension (nothing left to break: the load is carried
+// by nothing that stretches). Not max_breaks and past_peak (stopped on purpose, the specimen
+// still stands), nor lost_definiteness: the model stops there because a removal would make the
 // network's Hessian indefinite (negative angle springs), with stiffness left along m, so the
 // specimen has not been shown to fail; its events are still those of the model up to that point.
-bool fracture_failed(const std::string& stop_reason);
+bool fracture_failed(FractureStop stop_reason);
 
 }  // namespace qrl

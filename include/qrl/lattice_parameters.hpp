@@ -4,6 +4,7 @@
 // qrl/lattice.hpp, which adds the springs that join the sites into a network.
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "qrl/error.hpp"  // InterruptCheck
@@ -20,6 +21,10 @@ struct QrlParameters {
   double c_phi0 = 0.0;     // angular stiffness in units of c_L·d², any finite real; 0 = no angles
   double L_min = 1.7;      // angle-shell lower bound in units of d, 0 ≤ L_min ≤ a_cut
   std::uint64_t seed = 1;  // realization r draws from a stream derived from (seed, r)
+
+  // False, with the first parameter outside its allowed range, its value and the range in *why
+  // (when given); validate() throws that message as qrl::InvalidInput.
+  bool is_valid(std::string* why = nullptr) const;
 };
 
 // Throws qrl::InvalidInput naming the first parameter outside its allowed range.

@@ -41,17 +41,29 @@ enum class CgPreconditioner {
   jacobi,        // the diagonal alone (for comparison)
 };
 
+// How the stability of H was established (StiffnessDiagnostics::stability):
+enum class Stability {
+  cholesky,      // H positive definite, proven by the factorisation
+  construction,  // every stiffness ≥ 0, so H = Σ k·g⊗g is positive semi-definite, and no particle
+                 // is under-coordinated; CG converged
+  cg_curvature,  // negative stiffnesses, CG met no direction of non-positive curvature: a
+                 // necessary condition only (use the cholmod solver for proof)
+  not_examined,  // the cross-checks (dynamic relaxation, nonlinear minimisation) do not examine it
+};
+
 // Names as the command line and the JSON spell them: "all", "cubic"; "auto", "cholmod", "cg", "petsc";
-// "two-level", "block-jacobi", "jacobi"; "metis", "amd". from_string returns false (and leaves
-// *value alone) for any other text.
+// "two-level", "block-jacobi", "jacobi"; "metis", "amd"; "cholesky", "construction", "cg-curvature"
+// and "" (not_examined). from_string returns false (and leaves *value alone) for any other text.
 const char* to_string(Components value);
 const char* to_string(LinearSolver value);
 const char* to_string(CgPreconditioner value);
 const char* to_string(Ordering value);
+const char* to_string(Stability value);
 bool from_string(const std::string& text, Components* value);
 bool from_string(const std::string& text, LinearSolver* value);
 bool from_string(const std::string& text, CgPreconditioner* value);
 bool from_string(const std::string& text, Ordering* value);
+bool from_string(const std::string& text, Stability* value);
 
 struct StaticOptions {
   Components components = Components::all;
@@ -90,13 +102,7 @@ struct StaticOptions {
 struct StiffnessDiagnostics {
   bool relaxed = true;      // false when Ξ vanished (inversion-symmetric lattice): C = Born term
   std::string solver;       // "cholmod", "cg", "petsc" or "none"
-  // How the stability of H was established:
-  //   "cholesky"       H positive definite, proven by the factorisation;
-  //   "construction"   every stiffness ≥ 0, so H = Σ k·g⊗g is positive semi-definite, and no
-  //                    particle is under-coordinated; CG converged;
-  //   "cg-curvature"   negative stiffnesses, CG met no direction of non-positive curvature: a
-  //                    necessary condition only (use the cholmod solver for proof).
-  std::string stability;
+  Stability stability = Stability::not_examined;  // how the stability of H was established
   double residual = 0;      // ‖HU − Ξ‖_F / ‖Ξ‖_F (0 when not relaxed)
   double rcond = 0;         // CHOLMOD's reciprocal condition estimate (NaN for CG)
   double min_eigenvalue_C = 0;  // NaN when C is not complete (Components::cubic)

@@ -54,6 +54,12 @@ struct SweepOptions {
   bool stop_on_unstable = false;  // stop after the first point that is not stable
   // Called (serialized) with a one-line message as each point starts and finishes; may be empty.
   std::function<void(const std::string&)> progress;
+
+  // Checked by run_sweep before any work: false, with the reason in *why (when given), for no
+  // values, values not strictly monotone, realizations < 1, threads < 0 or invalid
+  // solver options. (Each value's lattice is checked as its point starts: an invalid one is
+  // refused naming the point.)
+  bool is_valid(std::string* why = nullptr) const;
 };
 
 enum class PointStatus { stable, unstable, failed };

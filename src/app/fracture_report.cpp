@@ -36,7 +36,7 @@ nlohmann::json fracture_json(const FractureResult& r, const FractureOptions& o, 
                      {"rule", "stop_at peak: stop at the first event where the modulus along m is below "
                               "modulus_fraction of the peak event's and the last `window` events' stresses "
                               "along m are all below stress_fraction of the peak"}}},
-      {"route", r.route}};
+      {"route", to_string(r.route)}};
   j["strength"] = r.strength;
   j["strain_at_peak"] = r.strain_at_peak;
   j["breaks_to_peak"] = r.peak_event + 1;
@@ -46,7 +46,7 @@ nlohmann::json fracture_json(const FractureResult& r, const FractureOptions& o, 
   j["breaks"] = events;
   j["failed"] = failed;
   j["breaks_to_failure"] = failed ? nlohmann::json(events) : nlohmann::json(nullptr);
-  j["stop_reason"] = r.stop_reason;
+  j["stop_reason"] = to_string(r.stop_reason);
   j["initial_modulus"] = r.initial_modulus;
   j["final_modulus"] = r.final_modulus;
   j["initial_stiffness"] = matrix_json(r.initial_C);

@@ -15,7 +15,7 @@ nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : 
 nlohmann::json diagnostics_json(const StiffnessDiagnostics& d) {
   return {{"relaxed", d.relaxed},
           {"solver", d.solver},
-          {"stability", d.stability},
+          {"stability", to_string(d.stability)},
           {"residual", number(d.residual)},
           {"rcond", number(d.rcond)},
           {"min_eigenvalue_C", number(d.min_eigenvalue_C)},

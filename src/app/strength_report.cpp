@@ -19,7 +19,7 @@ void write_strength_csv(std::ostream& out, const StrengthStudy& s) {
                        r.direction, d.label, d.m.x(), d.m.y(), d.m.z(), r.realization, r.strength,
                        r.strain_at_peak, r.breaks_to_peak,
                        r.failed ? std::to_string(r.breaks_to_failure) : std::string(), r.initial_modulus,
-                       r.rattlers, r.stop_reason, r.breaks, r.failed ? "true" : "false", r.seconds);
+                       r.rattlers, to_string(r.stop_reason), r.breaks, r.failed ? "true" : "false", r.seconds);
   }
 }
 
@@ -51,7 +51,7 @@ nlohmann::json strength_json(const StrengthStudy& s) {
   nlohmann::json reasons = nlohmann::json::object();
   long failed = 0;
   for (const StrengthRun& r : s.runs) {
-    reasons[r.stop_reason] = reasons.value(r.stop_reason, 0L) + 1;
+    reasons[to_string(r.stop_reason)] = reasons.value(to_string(r.stop_reason), 0L) + 1;
     failed += r.failed ? 1 : 0;
   }
   j["stops"] = {{"runs", s.runs.size()}, {"failed", failed}, {"stop_reasons", reasons}};

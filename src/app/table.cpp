@@ -57,7 +57,7 @@ void print_ensemble(std::ostream& out, const EnsembleResult& result) {
   const auto& d0 = result.realizations.front().stiffness.diagnostics;
   out << fmt::format("\nDiagnostics: solver {}, stability by {}, relaxed {}/{}, max residual "
                      "|HU-Xi|/|Xi| {:.2e}, min eigenvalue of C {}, max |C-C^T| {}",
-                     d0.solver, d0.stability.empty() ? "-" : d0.stability, relaxed, n, residual,
+                     d0.solver, d0.stability == Stability::not_examined ? "-" : to_string(d0.stability), relaxed, n, residual,
                      min_eig < 1e300 ? fmt::format("{:.6g}", min_eig) : std::string("–"),
                      asym >= 0 ? fmt::format("{:.2e}", asym) : std::string("–"));
   if (min_rcond < 1e300) out << fmt::format(", min rcond {:.2e}", min_rcond);

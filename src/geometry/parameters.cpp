@@ -31,6 +31,16 @@ std::string value_text(double v) {
 
 }  // namespace
 
+bool QrlParameters::is_valid(std::string* why) const {
+  try {
+    validate(*this);
+  } catch (const InvalidInput& e) {
+    if (why != nullptr) *why = e.what();
+    return false;
+  }
+  return true;
+}
+
 void validate(const QrlParameters& p) {
   require(p.cells >= 1, "cells = " + std::to_string(p.cells) + " is out of range: allowed is an integer >= 1 with box side N*sqrt(2)*d >= 2*a_cut");
   require(std::isfinite(p.kdev) && p.kdev >= 0.0 && p.kdev < 1.0,

@@ -123,7 +123,7 @@ void write_sweep_realizations_csv(std::ostream& out, const SweepResult& result) 
           << r.index << "," << r.particles << "," << r.bonds << "," << r.angles << ","
           << number(m.C11) << "," << number(m.C12) << "," << number(m.C44) << ","
           << number(m.eta) << "," << number(m.nu) << "," << number(m.E) << "," << number(m.A_U)
-          << "," << r.stiffness.diagnostics.solver << "," << r.stiffness.diagnostics.stability
+          << "," << r.stiffness.diagnostics.solver << "," << to_string(r.stiffness.diagnostics.stability)
           << "\n";
     }
 }

@@ -114,6 +114,11 @@ const std::pair<FractureRoute, const char*> kRoutes[] = {{FractureRoute::automat
                                                            {FractureRoute::refactorize, "refactorize"}};
 const std::pair<FractureStopRule, const char*> kStopRules[] = {{FractureStopRule::failure, "failure"},
                                                                  {FractureStopRule::peak, "peak"}};
+const std::pair<FractureStop, const char*> kStops[] = {{FractureStop::modulus, "modulus"},
+                                                         {FractureStop::no_bond_in_tension, "no bond in tension"},
+                                                         {FractureStop::lost_definiteness, "lost definiteness"},
+                                                         {FractureStop::max_breaks, "max breaks"},
+                                                         {FractureStop::past_peak, "past peak"}};
 
 // The peak rule (FractureStopRule::peak, qrl/fracture.hpp): before the next break, with the
 // modulus along m now `modulus` (user units, as FractureEvent::modulus), whether (a) it is below
@@ -540,7 +545,7 @@ FractureResult Fracture::run() {
   result.direction = m_;
   result.load = options_.load;
   const bool update = options_.route != FractureRoute::refactorize;
-  result.route = update ? "update" : "refactorize";
+  result.route = update ? FractureRoute::update : FractureRoute::refactorize;
   const double to_user = unit_.stiffness / unit_.length;  // C and stress: natural → user units
 
   factorize();
@@ -572,21 +577,21 @@ FractureResult Fracture::run() {
     result.max_residual = std::max(result.max_residual, residual_);
     double now = modulus(C_, &unit_strain);
     if (now < options_.stop_fraction * initial) {
-      result.stop_reason = "modulus";
+      result.stop_reason = FractureStop::modulus;
       break;
     }
     if (event >= options_.max_breaks) {
-      result.stop_reason = "max breaks";
+      result.stop_reason = FractureStop::max_breaks;
       break;
     }
     if (options_.stop_rule == FractureStopRule::peak && past_peak(result, now * to_user, options_)) {
-      result.stop_reason = "past peak";
+      result.stop_reason = FractureStop::past_peak;
       break;
     }
     // The bond reaching ε_c first, certified (the header of this file), else refreshed/refused.
     const Choice choice = certified_choice(event, now, &unit_strain);
     if (choice.bond < 0) {
-      result.stop_reason = "no bond in tension";
+      result.stop_reason = FractureStop::no_bond_in_tension;
       break;
     }
     const long next = choice.bond;
@@ -628,7 +633,7 @@ FractureResult Fracture::run() {
       }
     }
     if (!definite) {
-      result.stop_reason = "lost definiteness";
+      result.stop_reason = FractureStop::lost_definiteness;
       break;
     }
     measure();
@@ -671,8 +676,11 @@ bool from_string(const std::string& text, FractureRoute* value) { return value_o
 const char* to_string(FractureStopRule value) { return name_of(kStopRules, value); }
 bool from_string(const std::string& text, FractureStopRule* value) { return value_of(kStopRules, text, value); }
 
-bool fracture_failed(const std::string& stop_reason) {
-  return stop_reason == "modulus" || stop_reason == "no bond in tension";
+const char* to_string(FractureStop value) { return name_of(kStops, value); }
+bool from_string(const std::string& text, FractureStop* value) { return value_of(kStops, text, value); }
+
+bool fracture_failed(FractureStop stop_reason) {
+  return stop_reason == FractureStop::modulus || stop_reason == FractureStop::no_bond_in_tension;
 }
 
 bool FractureOptions::is_valid(std::string* why) const {

@@ -176,7 +176,7 @@ internal::RelaxedStiffness born_term(const SpringSystem& system, const LinearRes
   const StrainDirections& S = response.S;
   diag.relaxed = false;
   diag.solver = "none";
-  diag.stability = "construction";
+  diag.stability = Stability::construction;
   internal::RelaxedStiffness relaxed;
   relaxed.solved = S.transpose() * response.strain.born * S;
   relaxed.mixed = response.strain.born * S;
@@ -191,7 +191,7 @@ internal::RelaxedStiffness born_term(const SpringSystem& system, const LinearRes
     time.analyse = factor.statistics().analyse_seconds;
     time.factorize = factor.statistics().factorize_seconds;
     diag.rcond = factor.statistics().rcond;
-    diag.stability = "cholesky";
+    diag.stability = Stability::cholesky;
   }
   return relaxed;
 }
@@ -319,7 +319,7 @@ void refuse_if_singular(const Problem& p, const internal::Preconditioner& M) {
 void solve_by_cg(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings& time, Relaxation& s) {
   const Eigen::Index m = p.response.S.cols();
   diag.solver = "cg";
-  diag.stability = p.response.negative ? "cg-curvature" : "construction";
+  diag.stability = p.response.negative ? Stability::cg_curvature : Stability::construction;
   internal::BlockCgOptions cg = cg_options(p, s.promise);
   auto t = Clock::now();
   const std::unique_ptr<internal::Preconditioner> M =
@@ -422,7 +422,7 @@ Eigen::MatrixXd refined_solve(const internal::CholmodFactor& factor, const Eigen
 // the estimated error against what is achievable.
 void solve_by_cholmod(const Problem& p, StiffnessDiagnostics& diag, StiffnessTimings& time, Relaxation& s) {
   diag.solver = "cholmod";
-  diag.stability = "cholesky";
+  diag.stability = Stability::cholesky;
   auto t = Clock::now();
   const Eigen::SparseMatrix<double> H = p.blocks.upper();
   time.assemble += seconds_since(t);
@@ -535,6 +535,10 @@ const std::pair<CgPreconditioner, const char*> kPreconditioners[] = {{CgPrecondi
                                                                      {CgPreconditioner::block_jacobi, "block-jacobi"},
                                                                      {CgPreconditioner::jacobi, "jacobi"}};
 const std::pair<Ordering, const char*> kOrderings[] = {{Ordering::metis, "metis"}, {Ordering::amd, "amd"}};
+const std::pair<Stability, const char*> kStabilities[] = {{Stability::cholesky, "cholesky"},
+                                                           {Stability::construction, "construction"},
+                                                           {Stability::cg_curvature, "cg-curvature"},
+                                                           {Stability::not_examined, ""}};
 
 }  // namespace
 
@@ -542,12 +546,14 @@ const char* to_string(Components value) { return name_of(kComponents, value); }
 const char* to_string(LinearSolver value) { return name_of(kSolvers, value); }
 const char* to_string(CgPreconditioner value) { return name_of(kPreconditioners, value); }
 const char* to_string(Ordering value) { return name_of(kOrderings, value); }
+const char* to_string(Stability value) { return name_of(kStabilities, value); }
 bool from_string(const std::string& text, Components* value) { return value_of(kComponents, text, value); }
 bool from_string(const std::string& text, LinearSolver* value) { return value_of(kSolvers, text, value); }
 bool from_string(const std::string& text, CgPreconditioner* value) {
   return value_of(kPreconditioners, text, value);
 }
 bool from_string(const std::string& text, Ordering* value) { return value_of(kOrderings, text, value); }
+bool from_string(const std::string& text, Stability* value) { return value_of(kStabilities, text, value); }
 
 bool StaticOptions::is_valid(std::string* why) const {
   auto refuse = [&](const std::string& message) {

@@ -51,7 +51,7 @@ class Calibrator {
         eta.push_back(one.moduli.eta);
         nu.push_back(one.moduli.nu);
         E.push_back(one.moduli.E);
-        const std::string& s = one.stiffness.diagnostics.stability;
+        const std::string s = to_string(one.stiffness.diagnostics.stability);
         if (stability.find(s) == std::string::npos) stability += (stability.empty() ? "" : "+") + s;
       }
       e.eta = summarize(eta);
@@ -85,7 +85,8 @@ class Calibrator {
 
   CalibrationResult run() {
     const auto start = Clock::now();
-    check_options();
+    std::string why;
+    if (!o_.is_valid(&why)) throw InvalidInput(why);
     QrlParameters base = o_.lattice;
     const double c_L = base.c_L;
     base.c_L = 1.0;  // solved at c_L = 1; C is linear in c_L
@@ -125,30 +126,6 @@ class Calibrator {
   }
 
  private:
-  void check_options() const {
-    auto bad = [](const std::string& what) { throw InvalidInput(what); };
-    QrlParameters lattice = o_.lattice;
-    lattice.c_phi0 = 0.0;
-    lattice.L_min = lattice.a_cut;
-    validate(lattice);
-    if (o_.realizations < 1) bad("realizations = " + std::to_string(o_.realizations) + " is out of range: allowed is an integer >= 1");
-    if (!(o_.target_nu > -1 && o_.target_nu < 0.5))
-      bad("nu = " + shortest_text(o_.target_nu) + " is out of range: allowed is -1 < nu < 0.5 (an isotropic solid)");
-    if (!(o_.target_E >= 0) || !std::isfinite(o_.target_E))
-      bad("E = " + shortest_text(o_.target_E) + " is out of range: allowed is E > 0 (or no target)");
-    if (o_.find_kdev && !(o_.kdev_lower >= 0 && o_.kdev_lower < o_.kdev_upper && o_.kdev_upper < 1))
-      bad("the k_dev bracket [" + shortest_text(o_.kdev_lower) + ", " + shortest_text(o_.kdev_upper) +
-          "] is out of range: allowed is 0 <= lower < upper < 1");
-    if (!(o_.cphi0_max > 0)) bad("cphi0_max must be > 0");
-    if (!(o_.lmin_for_cphi0 >= 0 && o_.lmin_for_cphi0 < o_.lattice.a_cut))
-      bad("the L_min of the c_phi0 branch (" + shortest_text(o_.lmin_for_cphi0) + ") must lie in [0, a_cut)");
-    if (!(o_.cphi0_for_lmin < 0)) bad("the c_phi0 of the L_min branch must be negative");
-    if (!(o_.lmin_step > 0) || !(o_.lmin_lowest >= 0 && o_.lmin_lowest < o_.lattice.a_cut))
-      bad("the L_min scan needs lmin_step > 0 and 0 <= lmin_lowest < a_cut");
-    if (!(o_.nu_tolerance > 0) || !(o_.cphi0_tolerance > 0) || !(o_.lmin_tolerance > 0) ||
-        !(o_.kdev_tolerance > 0) || !(o_.lmin_limit_tolerance > 0) || o_.max_evaluations < 1)
-      bad("calibration tolerances must be > 0 and max_evaluations >= 1");
-  }
 
   // The first k_dev (from below) with η = 1, without angle springs. η falls with k_dev to a shallow
   // minimum near 1 (k_dev ≈ 0.65–0.75) and rises again, so [kdev_lower, kdev_upper] may hold two
@@ -336,6 +313,38 @@ class Calibrator {
 };
 
 }  // namespace
+
+bool CalibrationOptions::is_valid(std::string* why) const {
+  auto refuse = [why](const std::string& message) {
+    if (why != nullptr) *why = message;
+    return false;
+  };
+  // The lattice as the calibration starts it: without angle springs (c_φ0 and L_min are found).
+  QrlParameters start = lattice;
+  start.c_phi0 = 0.0;
+  start.L_min = start.a_cut;
+  std::string reason;
+  if (!start.is_valid(&reason)) return refuse(reason);
+  if (realizations < 1)
+    return refuse("realizations = " + std::to_string(realizations) + " is out of range: allowed is an integer >= 1");
+  if (!(target_nu > -1 && target_nu < 0.5))
+    return refuse("nu = " + shortest_text(target_nu) + " is out of range: allowed is -1 < nu < 0.5 (an isotropic solid)");
+  if (!(target_E >= 0) || !std::isfinite(target_E))
+    return refuse("E = " + shortest_text(target_E) + " is out of range: allowed is E > 0 (or no target)");
+  if (find_kdev && !(kdev_lower >= 0 && kdev_lower < kdev_upper && kdev_upper < 1))
+    return refuse("the k_dev bracket [" + shortest_text(kdev_lower) + ", " + shortest_text(kdev_upper) +
+                  "] is out of range: allowed is 0 <= lower < upper < 1");
+  if (!(cphi0_max > 0)) return refuse("cphi0_max must be > 0");
+  if (!(lmin_for_cphi0 >= 0 && lmin_for_cphi0 < lattice.a_cut))
+    return refuse("the L_min of the c_phi0 branch (" + shortest_text(lmin_for_cphi0) + ") must lie in [0, a_cut)");
+  if (!(cphi0_for_lmin < 0)) return refuse("the c_phi0 of the L_min branch must be negative");
+  if (!(lmin_step > 0) || !(lmin_lowest >= 0 && lmin_lowest < lattice.a_cut))
+    return refuse("the L_min scan needs lmin_step > 0 and 0 <= lmin_lowest < a_cut");
+  if (!(nu_tolerance > 0) || !(cphi0_tolerance > 0) || !(lmin_tolerance > 0) ||
+      !(kdev_tolerance > 0) || !(lmin_limit_tolerance > 0) || max_evaluations < 1)
+    return refuse("calibration tolerances must be > 0 and max_evaluations >= 1");
+  return solver.is_valid(why);
+}
 
 CalibrationResult calibrate(const CalibrationOptions& options) { return Calibrator(options).run(); }
 

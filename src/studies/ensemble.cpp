@@ -150,12 +150,24 @@ void run_spread(const EnsembleOptions& options, EnsembleResult& result) {
 
 }  // namespace
 
+bool EnsembleOptions::is_valid(std::string* why) const {
+  auto refuse = [why](const std::string& message) {
+    if (why != nullptr) *why = message;
+    return false;
+  };
+  std::string reason;
+  if (!lattice.is_valid(&reason)) return refuse(reason);
+  if (realizations < 1)
+    return refuse("realizations = " + std::to_string(realizations) + " is out of range: allowed is an integer >= 1");
+  if (threads < 0)
+    return refuse("threads = " + std::to_string(threads) + " is out of range: allowed is >= 0 (0: all cores)");
+  return solver.is_valid(why);
+}
+
 EnsembleResult run_ensemble(const EnsembleOptions& options) {
   const auto start = Clock::now();
-  validate(options.lattice);
-  if (options.realizations < 1)
-    throw InvalidInput("realizations = " + std::to_string(options.realizations) +
-                       " is out of range: allowed is an integer >= 1");
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidInput(why);
   EnsembleResult result;
   result.realizations.resize(static_cast<size_t>(options.realizations));
   if (options.solver.solver == LinearSolver::petsc)

@@ -44,7 +44,7 @@ struct StrengthRun {
   bool failed = false;          // the run ended because the specimen failed (qrl::fracture_failed)
   long breaks_to_failure = -1;  // = breaks when failed, else -1 (not known: the run stopped before)
   int rattlers = 0;
-  std::string stop_reason;
+  FractureStop stop_reason = FractureStop::max_breaks;
   double seconds = 0;
 };
 

@@ -146,21 +146,32 @@ const Statistic& sweep_quantity(const SweepPoint& p, const std::string& name) {
   throw InvalidInput("quantity '" + name + "' is not known: allowed are " + allowed);
 }
 
-SweepResult run_sweep(const SweepOptions& options) {
-  const auto start = Clock::now();
-  const auto& values = options.values;
-  if (values.empty()) throw InvalidInput("the sweep has no values");
+bool SweepOptions::is_valid(std::string* why) const {
+  auto refuse = [why](const std::string& message) {
+    if (why != nullptr) *why = message;
+    return false;
+  };
+  if (values.empty()) return refuse("the sweep has no values");
   if (values.size() >= 2) {
     const bool up = values[1] > values[0];
     for (size_t i = 1; i < values.size(); ++i)
       if (up ? !(values[i] > values[i - 1]) : !(values[i] < values[i - 1]))
-        throw InvalidInput("sweep values must be strictly monotone (" +
-                           internal::shortest_text(values[i - 1]) + " then " +
-                           internal::shortest_text(values[i]) + ")");
+        return refuse("sweep values must be strictly monotone (" + internal::shortest_text(values[i - 1]) +
+                      " then " + internal::shortest_text(values[i]) + ")");
   }
-  if (options.ensemble.realizations < 1)
-    throw InvalidInput("realizations = " + std::to_string(options.ensemble.realizations) +
-                       " is out of range: allowed is an integer >= 1");
+  if (ensemble.realizations < 1)
+    return refuse("realizations = " + std::to_string(ensemble.realizations) +
+                  " is out of range: allowed is an integer >= 1");
+  if (ensemble.threads < 0)
+    return refuse("threads = " + std::to_string(ensemble.threads) + " is out of range: allowed is >= 0 (0: all cores)");
+  return ensemble.solver.is_valid(why);
+}
+
+SweepResult run_sweep(const SweepOptions& options) {
+  const auto start = Clock::now();
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidInput(why);
+  const auto& values = options.values;
 
   SweepResult result;
   result.parameter = options.parameter;
@@ -211,7 +222,7 @@ SweepResult run_sweep(const SweepOptions& options) {
         bonds.push_back(static_cast<double>(one.bonds) / one.particles);
         angles.push_back(static_cast<double>(one.angles) / one.particles);
         solvers.push_back(one.stiffness.diagnostics.solver);
-        stabilities.push_back(one.stiffness.diagnostics.stability);
+        stabilities.push_back(to_string(one.stiffness.diagnostics.stability));
       }
       point.C11 = summarize(c11);
       point.C12 = summarize(c12);

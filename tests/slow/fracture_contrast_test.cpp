@@ -23,7 +23,7 @@ using qrl::test::with_stiff_bonds;
 TEST(FractureContrast, StiffBondsGiveTheSameEventsToFailure) {
   const auto update = qrl::test::stiff_bond_runs(1000000);  // ×1e4, ×1e6
   for (const auto& run : update) {
-    EXPECT_EQ(run.stop_reason, "modulus");
+    EXPECT_EQ(run.stop_reason, qrl::FractureStop::modulus);
     EXPECT_GT(run.events.size(), 1700u) << "to failure";
   }
   EXPECT_GT(update[1].refreshes, 0) << "the ×1e6 network needs fresh factorisations";

@@ -97,7 +97,7 @@ TEST_P(DistributedStiffness, MatchesTheSerialSolver) {
   EXPECT_LE(r.diagnostics.solver_error, qrl::promised_relative_error(options));
   EXPECT_GT(r.diagnostics.rounding_error, 0.0);
   EXPECT_EQ(r.diagnostics.solver, "petsc");
-  EXPECT_EQ(r.diagnostics.stability, c.cphi0 < 0 ? "cg-curvature" : "construction");
+  EXPECT_EQ(r.diagnostics.stability, c.cphi0 < 0 ? qrl::Stability::cg_curvature : qrl::Stability::construction);
   EXPECT_TRUE(r.diagnostics.relaxed);
   EXPECT_GT(r.diagnostics.iterations, 0);
   EXPECT_EQ(r.diagnostics.hessian_nonzeros, serial.diagnostics.hessian_nonzeros);

@@ -64,7 +64,7 @@ TEST(Fracture, FirstBreakOfPerfectFccIsTheClosedForm) {
   const auto& bond = network.bonds()[static_cast<size_t>(r.events[0].bond)];
   const Eigen::Vector3d n = network.minimum_image(network.positions()[bond.j] - network.positions()[bond.i]).normalized();
   EXPECT_NEAR(std::abs(n.x()), 1 / a, 1e-12);
-  EXPECT_EQ(r.stop_reason, "max breaks");
+  EXPECT_EQ(r.stop_reason, qrl::FractureStop::max_breaks);
 }
 
 TEST(Fracture, UniaxialStrainOfPerfectFccIsTheClosedForm) {
@@ -138,7 +138,7 @@ TEST(Fracture, BreaksToFailureAndStopsOnTheModulus) {
   const qrl::Network network = qrl::make_quasi_random_network(qrl::test::lattice(3), 0);
   qrl::FractureOptions options;
   const qrl::FractureResult r = qrl::quasi_static_fracture(network, options);
-  EXPECT_EQ(r.stop_reason, "modulus");
+  EXPECT_EQ(r.stop_reason, qrl::FractureStop::modulus);
   EXPECT_LT(r.final_modulus, options.stop_fraction * r.initial_modulus);
   EXPECT_GT(r.strength, 0);
   EXPECT_GE(r.peak_event, 0);
@@ -170,8 +170,8 @@ TEST_P(PeakRule, GivesTheStrengthOfTheRunToFailureBitForBit) {
     const qrl::FractureResult failure = qrl::quasi_static_fracture(network, options);
     options.stop_rule = qrl::FractureStopRule::peak;
     const qrl::FractureResult peak = qrl::quasi_static_fracture(network, options);
-    EXPECT_TRUE(qrl::fracture_failed(failure.stop_reason)) << failure.stop_reason;
-    EXPECT_EQ(peak.stop_reason, "past peak") << m.transpose();
+    EXPECT_TRUE(qrl::fracture_failed(failure.stop_reason)) << qrl::to_string(failure.stop_reason);
+    EXPECT_EQ(peak.stop_reason, qrl::FractureStop::past_peak) << m.transpose();
     EXPECT_FALSE(qrl::fracture_failed(peak.stop_reason));
     EXPECT_EQ(peak.strength, failure.strength) << m.transpose();
     EXPECT_EQ(peak.peak_event, failure.peak_event) << m.transpose();
@@ -203,22 +203,32 @@ TEST(Fracture, PeakRuleWaitsOutTheSagOfPerfectFcc) {
   options.stop_rule = qrl::FractureStopRule::peak;
   options.peak_modulus_fraction = 0.9;
   const qrl::FractureResult early = qrl::quasi_static_fracture(network, options);
-  EXPECT_EQ(early.stop_reason, "past peak");
+  EXPECT_EQ(early.stop_reason, qrl::FractureStop::past_peak);
   EXPECT_EQ(early.peak_event, 0);
   EXPECT_GT(failure.strength, 1.2 * early.strength);
   options.peak_modulus_fraction = qrl::FractureOptions().peak_modulus_fraction;
   const qrl::FractureResult peak = qrl::quasi_static_fracture(network, options);
-  EXPECT_EQ(peak.stop_reason, "past peak");
+  EXPECT_EQ(peak.stop_reason, qrl::FractureStop::past_peak);
   EXPECT_EQ(peak.strength, failure.strength);
   EXPECT_EQ(peak.peak_event, failure.peak_event);
 }
 
 TEST(Fracture, StopReasonsSayWhetherTheSpecimenFailed) {
-  EXPECT_TRUE(qrl::fracture_failed("modulus"));
-  EXPECT_TRUE(qrl::fracture_failed("no bond in tension"));
-  EXPECT_FALSE(qrl::fracture_failed("max breaks"));
-  EXPECT_FALSE(qrl::fracture_failed("past peak"));
-  EXPECT_FALSE(qrl::fracture_failed("lost definiteness"));
+  // Each reason by its name as the JSON and CSV spell it, through from_string and back.
+  const std::pair<const char*, bool> reasons[] = {{"modulus", true},
+                                                  {"no bond in tension", true},
+                                                  {"max breaks", false},
+                                                  {"past peak", false},
+                                                  {"lost definiteness", false}};
+  for (const auto& [name, failed] : reasons) {
+    qrl::FractureStop reason = qrl::FractureStop::max_breaks;
+    ASSERT_TRUE(qrl::from_string(name, &reason)) << name;
+    EXPECT_STREQ(qrl::to_string(reason), name);
+    EXPECT_EQ(qrl::fracture_failed(reason), failed) << name;
+  }
+  qrl::FractureStop untouched = qrl::FractureStop::past_peak;
+  EXPECT_FALSE(qrl::from_string("max_breaks", &untouched));
+  EXPECT_EQ(untouched, qrl::FractureStop::past_peak);
   qrl::FractureStopRule rule;
   ASSERT_TRUE(qrl::from_string("peak", &rule));
   EXPECT_EQ(rule, qrl::FractureStopRule::peak);

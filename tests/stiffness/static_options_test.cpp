@@ -38,6 +38,24 @@ TEST(StaticOptions, EnumNamesRoundTrip) {
   expect_round_trip<qrl::Ordering>({{qrl::Ordering::metis, "metis"}, {qrl::Ordering::amd, "amd"}});
 }
 
+// The stability certificates as the JSON spells them; a cross-check, which examines none, writes "".
+TEST(StaticOptions, StabilityNamesRoundTrip) {
+  const std::pair<qrl::Stability, const char*> names[] = {{qrl::Stability::cholesky, "cholesky"},
+                                                          {qrl::Stability::construction, "construction"},
+                                                          {qrl::Stability::cg_curvature, "cg-curvature"},
+                                                          {qrl::Stability::not_examined, ""}};
+  for (const auto& [value, name] : names) {
+    EXPECT_STREQ(qrl::to_string(value), name);
+    qrl::Stability parsed = qrl::Stability::cholesky;
+    ASSERT_TRUE(qrl::from_string(name, &parsed)) << name;
+    EXPECT_EQ(parsed, value) << name;
+  }
+  qrl::Stability untouched = qrl::Stability::cg_curvature;
+  EXPECT_FALSE(qrl::from_string("cg_curvature", &untouched));
+  EXPECT_EQ(untouched, qrl::Stability::cg_curvature);
+  EXPECT_EQ(qrl::StiffnessDiagnostics().stability, qrl::Stability::not_examined);
+}
+
 TEST(StaticOptions, InvalidOptionsAreRefusedBeforeAnyWork) {
   EXPECT_TRUE(qrl::StaticOptions{}.is_valid());
   qrl::QrlParameters p;

@@ -223,7 +223,7 @@ TEST_P(NegativeAngles, AccurateUpToTheThresholdAndRefusedBeyond) {
   EXPECT_LT(relative_difference(r.C, ld.C), 1e-11);
   EXPECT_GT(min_eigenvalue(ld.C), 0);
   EXPECT_LT(r.diagnostics.residual, 1e-13);
-  EXPECT_EQ(r.diagnostics.stability, "cholesky");  // automatic picks CHOLMOD to prove it
+  EXPECT_EQ(r.diagnostics.stability, qrl::Stability::cholesky);  // automatic picks CHOLMOD to prove it
 
   // Just beyond (the bisection's bracket is 2e-9 wide; 1.001 is well past it): refused, and the
   // long-double computation agrees that the lattice is unstable (C or H not positive definite).

@@ -446,7 +446,7 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
     tolerance *= 0.1;
   }
   diag.rcond = std::numeric_limits<double>::quiet_NaN();
-  diag.stability = negative ? "cg-curvature" : "construction";
+  diag.stability = negative ? Stability::cg_curvature : Stability::construction;
   time.solve = seconds_since(t);
 }
 
@@ -540,7 +540,7 @@ StiffnessResult solve_across_ranks(const QrlParameters& lattice, int realization
           "relaxation to solve: use --solver cholmod");
     diag.relaxed = false;
     diag.solver = "none";
-    diag.stability = "construction";
+    diag.stability = Stability::construction;
     s.relaxed.solved = born;
     s.relaxed.mixed = born;
     s.relaxed.rounding = 4.0 * std::numeric_limits<double>::epsilon() * born.diagonal().cwiseAbs();
