@@ -79,14 +79,14 @@ py::dict ensemble_dict(const EnsembleResult& r) {
 
 py::dict sweep_dict(const SweepResult& r) {
   py::dict d;
-  d["parameter"] = sweep_parameter_name(r.parameter);
+  d["parameter"] = to_string(r.parameter);
   d["base"] = lattice_dict(r.base);
   d["realizations"] = r.realizations;
   std::vector<double> values;
   std::vector<std::string> status, message, solver, stability;
   for (const SweepPoint& p : r.points) {
     values.push_back(p.value);
-    status.emplace_back(point_status_name(p.status));
+    status.emplace_back(to_string(p.status));
     message.push_back(p.message), solver.push_back(p.solver), stability.push_back(p.stability);
   }
   d["values"] = vector_array(values);

@@ -18,8 +18,10 @@ namespace qrl {
 enum class SweepParameter { kdev, cphi0, lmin, acut };
 
 // "kdev", "cphi0", "lmin", "acut" (the option names of qrl-stiffness, without dashes).
-const char* sweep_parameter_name(SweepParameter parameter);
-// Throws qrl::InvalidInput for any other name.
+// from_string returns false (and leaves *value alone) for any other text.
+const char* to_string(SweepParameter value);
+bool from_string(const std::string& text, SweepParameter* value);
+// from_string for input: throws qrl::InvalidInput naming the text and the allowed names.
 SweepParameter parse_sweep_parameter(const std::string& name);
 
 // The lattice of one sweep point: `lattice` with the swept parameter set to `value` (and, for
@@ -63,7 +65,9 @@ struct SweepOptions {
 };
 
 enum class PointStatus { stable, unstable, failed };
-const char* point_status_name(PointStatus status);  // "stable", "unstable", "failed"
+// "stable", "unstable", "failed"; from_string returns false (*value untouched) for any other text.
+const char* to_string(PointStatus value);
+bool from_string(const std::string& text, PointStatus* value);
 
 struct SweepPoint {
   double value = 0;

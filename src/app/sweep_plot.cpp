@@ -124,7 +124,7 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
                               : ""));
   }
 
-  const std::string x_name = plot.x == "value" ? sweep_parameter_name(result.parameter) : plot.x;
+  const std::string x_name = plot.x == "value" ? to_string(result.parameter) : plot.x;
   std::ostringstream gp;
   gp << "set terminal pngcairo enhanced size " << plot.width << "," << plot.height
      << " font 'DejaVu Sans,12'\n";
@@ -166,7 +166,7 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
       // The label on the side of the line with more room.
       const bool left = x > 0.5 * (lo + hi);
       gp << fmt::format("set label {} at {:.12g}, graph 0.06 {} textcolor rgb '#c00000'\n",
-                        gnuplot_quoted(std::string(point_status_name(b.status)) + " from " +
+                        gnuplot_quoted(std::string(to_string(b.status)) + " from " +
                                 shortest_text(b.value)),
                         x, left ? "right offset -0.5,0" : "left offset 0.5,0");
     }

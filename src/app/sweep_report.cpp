@@ -11,7 +11,7 @@
 namespace qrl::internal {
 
 void print_sweep_summary(std::ostream& out, const SweepResult& r) {
-  const char* name = sweep_parameter_name(r.parameter);
+  const char* name = to_string(r.parameter);
   out << fmt::format("{:>10} {:>9} {:>22} {:>22} {:>12} {:>9} {:>9}  {}\n", name, "status",
                      "eta (mean +- sem)", "nu (mean +- sem)", "E", "bonds/p", "angles/p",
                      "solver, stability");
@@ -23,7 +23,7 @@ void print_sweep_summary(std::ostream& out, const SweepResult& r) {
                          p.angles_per_particle.mean, p.solver, p.stability);
     else
       out << fmt::format("{:>10} {:>9} {:>22} {:>22} {:>12} {:>9.3f} {:>9.3f}  {}\n",
-                         shortest_text(p.value), point_status_name(p.status),
+                         shortest_text(p.value), to_string(p.status),
                          "", "", "", p.bonds_per_particle.mean, p.angles_per_particle.mean,
                          p.message);
   }
@@ -31,7 +31,7 @@ void print_sweep_summary(std::ostream& out, const SweepResult& r) {
 
 void print_sweep_crossings(std::ostream& out, const SweepResult& r, const std::string& quantity,
                            double level) {
-  const char* name = sweep_parameter_name(r.parameter);
+  const char* name = to_string(r.parameter);
   const auto crossings = find_crossings(r, quantity, level);
   if (crossings.empty()) {
     double lo = 0, hi = 0;

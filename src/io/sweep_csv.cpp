@@ -93,12 +93,12 @@ void write_sweep_csv(std::ostream& out, const SweepResult& result) {
   out << "\n";
   for (const auto& p : result.points) {
     const auto& l = p.lattice;
-    out << sweep_parameter_name(result.parameter) << "," << shortest_text(p.value) << ","
+    out << to_string(result.parameter) << "," << shortest_text(p.value) << ","
         << l.cells << "," << shortest_text(l.kdev) << "," << shortest_text(l.a_cut) << ","
         << shortest_text(l.c_L) << "," << shortest_text(l.d) << "," << shortest_text(l.c_phi0)
         << "," << shortest_text(l.L_min) << "," << l.seed << "," << result.realizations << ","
         << to_string(result.components) << "," << to_string(result.solver) << ","
-        << point_status_name(p.status) << "," << p.solver << "," << p.stability;
+        << to_string(p.status) << "," << p.solver << "," << p.stability;
     const bool stable = p.status == PointStatus::stable;
     for (const auto& name : kStatNames) {
       const Statistic& s = sweep_quantity(p, name);
@@ -119,7 +119,7 @@ void write_sweep_realizations_csv(std::ostream& out, const SweepResult& result) 
   for (const auto& p : result.points)
     for (const auto& r : p.realizations) {
       const auto& m = r.moduli;
-      out << sweep_parameter_name(result.parameter) << "," << shortest_text(p.value) << ","
+      out << to_string(result.parameter) << "," << shortest_text(p.value) << ","
           << r.index << "," << r.particles << "," << r.bonds << "," << r.angles << ","
           << number(m.C11) << "," << number(m.C12) << "," << number(m.C44) << ","
           << number(m.eta) << "," << number(m.nu) << "," << number(m.E) << "," << number(m.A_U)
@@ -154,7 +154,10 @@ SweepResult read_sweep_csv(std::istream& in) {
     auto text = [&](const std::string& name) -> const std::string& { return fields[column.at(name)]; };
     auto num = [&](const std::string& name) { return read_number(text(name), name, line_number); };
     SweepPoint p;
-    const SweepParameter which = parse_sweep_parameter(text("parameter"));
+    SweepParameter which = SweepParameter::kdev;
+    if (!from_string(text("parameter"), &which))
+      throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": parameter " +
+                         quoted_text(text("parameter")) + " is not kdev, cphi0, lmin or acut");
     p.value = num("value");
     p.lattice.cells = static_cast<int>(num("cells"));
     p.lattice.kdev = num("kdev");
@@ -165,13 +168,7 @@ SweepResult read_sweep_csv(std::istream& in) {
     p.lattice.L_min = num("lmin");
     p.lattice.seed = std::strtoull(text("seed").c_str(), nullptr, 10);
     const std::string status = text("status");
-    if (status == "stable")
-      p.status = PointStatus::stable;
-    else if (status == "unstable")
-      p.status = PointStatus::unstable;
-    else if (status == "failed")
-      p.status = PointStatus::failed;
-    else
+    if (!from_string(status, &p.status))
       throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": status " + quoted_text(status) +
                          " is not stable, unstable or failed");
     // Texts kept escaped: the summary prints them.

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.hpp"
 #include "common/text.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
@@ -60,37 +61,32 @@ SweepLatticeSpan sweep_lattice_span(const QrlParameters& base, SweepParameter pa
 
 namespace {
 
+const std::pair<SweepParameter, const char*> kParameters[] = {{SweepParameter::kdev, "kdev"},
+                                                                {SweepParameter::cphi0, "cphi0"},
+                                                                {SweepParameter::lmin, "lmin"},
+                                                                {SweepParameter::acut, "acut"}};
+const std::pair<PointStatus, const char*> kStatuses[] = {
+    {PointStatus::stable, "stable"}, {PointStatus::unstable, "unstable"}, {PointStatus::failed, "failed"}};
+
 std::string point_label(SweepParameter p, double v) {
-  return std::string(sweep_parameter_name(p)) + " = " + internal::shortest_text(v);
+  return std::string(to_string(p)) + " = " + internal::shortest_text(v);
 }
 
 }  // namespace
 
-const char* sweep_parameter_name(SweepParameter parameter) {
-  switch (parameter) {
-    case SweepParameter::kdev: return "kdev";
-    case SweepParameter::cphi0: return "cphi0";
-    case SweepParameter::lmin: return "lmin";
-    case SweepParameter::acut: return "acut";
-  }
-  return "?";
-}
+const char* to_string(SweepParameter value) { return internal::name_of(kParameters, value); }
+bool from_string(const std::string& text, SweepParameter* value) { return internal::value_of(kParameters, text, value); }
 
 SweepParameter parse_sweep_parameter(const std::string& name) {
-  for (auto p : {SweepParameter::kdev, SweepParameter::cphi0, SweepParameter::lmin, SweepParameter::acut})
-    if (name == sweep_parameter_name(p)) return p;
-  throw InvalidInput("parameter " + internal::quoted_text(name) +
-                     " cannot be swept: allowed are kdev, cphi0, lmin, acut");
+  SweepParameter p = SweepParameter::kdev;
+  if (!from_string(name, &p))
+    throw InvalidInput("parameter " + internal::quoted_text(name) +
+                       " cannot be swept: allowed are kdev, cphi0, lmin, acut");
+  return p;
 }
 
-const char* point_status_name(PointStatus status) {
-  switch (status) {
-    case PointStatus::stable: return "stable";
-    case PointStatus::unstable: return "unstable";
-    case PointStatus::failed: return "failed";
-  }
-  return "?";
-}
+const char* to_string(PointStatus value) { return internal::name_of(kStatuses, value); }
+bool from_string(const std::string& text, PointStatus* value) { return internal::value_of(kStatuses, text, value); }
 
 std::vector<double> sweep_range(double start, double stop, double step) {
   if (!std::isfinite(start) || !std::isfinite(stop) || !std::isfinite(step))
@@ -264,7 +260,7 @@ SweepResult run_sweep(const SweepOptions& options) {
                       point.stability.c_str(), point.wall_seconds);
       else
         std::snprintf(line, sizeof line, "%s: %s (%.1f s): %s", label.c_str(),
-                      point_status_name(point.status), point.wall_seconds, point.message.c_str());
+                      to_string(point.status), point.wall_seconds, point.message.c_str());
       options.progress(line);
     }
     const bool stop = point.status != PointStatus::stable && options.stop_on_unstable;

@@ -161,7 +161,7 @@ TEST(Sweep, TextReadBackIsEscaped) {
   EXPECT_EQ(refusal(with(",stable,", ",\x07stable,")),
             "sweep CSV line 2: status '\\x07stable' is not stable, unstable or failed");
   EXPECT_EQ(refusal(with("kdev,0,20,", "\x1b[2Jkdev,0,20,")),
-            "parameter '\\x1b[2Jkdev' cannot be swept: allowed are kdev, cphi0, lmin, acut");
+            "sweep CSV line 2: parameter '\\x1b[2Jkdev' is not kdev, cphi0, lmin or acut");
 }
 
 TEST(Sweep, DescendingLminWithAngleSprings) {
@@ -218,6 +218,34 @@ TEST(Sweep, RefusesBadValuesBeforeSolving) {
   EXPECT_THROW(qrl::run_sweep(o), qrl::InvalidInput);
   EXPECT_THROW(qrl::parse_sweep_parameter("cells"), qrl::InvalidInput);
   EXPECT_EQ(qrl::parse_sweep_parameter("acut"), qrl::SweepParameter::acut);
+}
+
+// The names the CSV, the JSON and --param spell, through from_string and back; other text is refused.
+TEST(Sweep, EnumNamesRoundTrip) {
+  const std::pair<qrl::SweepParameter, const char*> parameters[] = {{qrl::SweepParameter::kdev, "kdev"},
+                                                                    {qrl::SweepParameter::cphi0, "cphi0"},
+                                                                    {qrl::SweepParameter::lmin, "lmin"},
+                                                                    {qrl::SweepParameter::acut, "acut"}};
+  for (const auto& [value, name] : parameters) {
+    EXPECT_STREQ(qrl::to_string(value), name);
+    qrl::SweepParameter back = qrl::SweepParameter::kdev;
+    ASSERT_TRUE(qrl::from_string(name, &back)) << name;
+    EXPECT_EQ(back, value);
+  }
+  const std::pair<qrl::PointStatus, const char*> statuses[] = {
+      {qrl::PointStatus::stable, "stable"}, {qrl::PointStatus::unstable, "unstable"}, {qrl::PointStatus::failed, "failed"}};
+  for (const auto& [value, name] : statuses) {
+    EXPECT_STREQ(qrl::to_string(value), name);
+    qrl::PointStatus back = qrl::PointStatus::stable;
+    ASSERT_TRUE(qrl::from_string(name, &back)) << name;
+    EXPECT_EQ(back, value);
+  }
+  qrl::SweepParameter parameter = qrl::SweepParameter::lmin;
+  EXPECT_FALSE(qrl::from_string("cells", &parameter));
+  EXPECT_EQ(parameter, qrl::SweepParameter::lmin);
+  qrl::PointStatus status = qrl::PointStatus::failed;
+  EXPECT_FALSE(qrl::from_string("Stable", &status));
+  EXPECT_EQ(status, qrl::PointStatus::failed);
 }
 
 TEST(SweepCrossings, LinearInterpolationAndPropagatedError) {
