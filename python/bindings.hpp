@@ -33,15 +33,18 @@ StaticOptions static_options_from(const std::string& solver, double cg_tol,
 
 // The keyword lists, with the defaults of the C++ options, for the docstrings too.
 #define QRL_PY_LATTICE_ARGS                                                                     \
-  py::arg("cells") = 20, py::arg("kdev") = 0.67, py::arg("seed") = 1, py::arg("acut") = 1.9,    \
-  py::arg("cphi0") = 0.0, py::arg("lmin") = py::none(), py::arg("cL") = 1.0, py::arg("d") = 1.0
+  py::arg("cells") = QrlParameters{}.cells, py::arg("kdev") = QrlParameters{}.kdev,             \
+  py::arg("seed") = QrlParameters{}.seed, py::arg("acut") = QrlParameters{}.a_cut,              \
+  py::arg("cphi0") = QrlParameters{}.c_phi0, py::arg("lmin") = py::none(),                      \
+  py::arg("cL") = QrlParameters{}.c_L, py::arg("d") = QrlParameters{}.d
 #define QRL_PY_SOLVER_ARGS                                                                      \
   py::arg("solver") = "auto", py::arg("cg_tol") = 1e-6, py::arg("components") = "all",          \
   py::arg("cg_preconditioner") = "two-level", py::arg("ordering") = "metis",                    \
   py::arg("cg_max_iterations") = 20000
 
-// The docstring lines of those keywords.
-extern const char* const kLatticeArgsDoc;
+// The docstring lines of those keywords (the lattice's ranges and defaults from qrl::allowed and
+// QrlParameters).
+extern const std::string kLatticeArgsDoc;
 extern const char* const kSolverArgsDoc;
 
 }  // namespace qrl::python

@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -151,16 +152,37 @@ QrlParameters lattice_from(int cells, double kdev, const py::int_& seed, double 
   return p;
 }
 
-const char* const kLatticeArgsDoc = R"doc(cells              FCC cubic cells per box side N (box side N*sqrt(2)*d), N*sqrt(2) >= 2*acut; default 20
-kdev               displacement amplitude 1 - d_min/d, 0 <= kdev < 1; default 0.67
-seed               random seed, 0 .. 2^64-1; realization r draws from (seed, r); default 1
-acut               bond cutoff in units of d, > 0; default 1.9
-cphi0              angular stiffness in units of cL*d^2 (0: no angle springs); default 0
-lmin               angle-shell lower bound in units of d, 0 <= lmin <= acut; default 1.7
-                   (without angle springs: acut where that is smaller)
-cL                 bond stiffness scale (c_ij = cL*d/d_ij), > 0; default 1
-d                  nearest-neighbour distance (the length unit), > 0; default 1
-)doc";
+namespace {
+
+std::string default_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+const std::string kLatticeArgsDoc = [] {
+  const QrlParameters p;
+  std::ostringstream doc;
+  doc << "cells              FCC cubic cells per box side N (box side N*sqrt(2)*d), N*sqrt(2) >= 2*acut; default "
+      << p.cells << "\n"
+      << "kdev               displacement amplitude 1 - d_min/d, " << allowed::kdev.text << "; default "
+      << default_text(p.kdev) << "\n"
+      << "seed               random seed, 0 .. 2^64-1; realization r draws from (seed, r); default " << p.seed << "\n"
+      << "acut               bond cutoff in units of d, " << allowed::a_cut.text << "; default " << default_text(p.a_cut)
+      << "\n"
+      << "cphi0              angular stiffness in units of cL*d^2 (0: no angle springs), " << allowed::c_phi0.text
+      << "; default " << default_text(p.c_phi0) << "\n"
+      << "lmin               angle-shell lower bound in units of d, " << allowed::L_min.text << "; default "
+      << default_text(p.L_min) << "\n"
+      << "                   (without angle springs: acut where that is smaller)\n"
+      << "cL                 bond stiffness scale (c_ij = cL*d/d_ij), " << allowed::c_L.text << "; default "
+      << default_text(p.c_L) << "\n"
+      << "d                  nearest-neighbour distance (the length unit), " << allowed::d.text << "; default "
+      << default_text(p.d) << "\n";
+  return doc.str();
+}();
 
 void bind_network(py::module_& m) {
   py::class_<Network>(m, "Network", R"doc(
@@ -239,9 +261,10 @@ else raises qrl.InvalidInput, as does a network failing the checks.
           return make_quasi_random_network(p, realization, check);
         });
       },
-      py::arg("cells") = 20, py::arg("kdev") = 0.67, py::arg("seed") = 1, py::arg("realization") = 0,
-      py::arg("acut") = 1.9, py::arg("cphi0") = 0.0, py::arg("lmin") = py::none(), py::arg("cL") = 1.0,
-      py::arg("d") = 1.0,
+      py::arg("cells") = QrlParameters{}.cells, py::arg("kdev") = QrlParameters{}.kdev,
+      py::arg("seed") = QrlParameters{}.seed, py::arg("realization") = 0, py::arg("acut") = QrlParameters{}.a_cut,
+      py::arg("cphi0") = QrlParameters{}.c_phi0, py::arg("lmin") = py::none(), py::arg("cL") = QrlParameters{}.c_L,
+      py::arg("d") = QrlParameters{}.d,
       (std::string(R"doc(
 A quasi-random lattice (Tsaplin & Kuzkin 2018): FCC sites displaced towards their octahedral
 holes, bonds within acut, angle springs on triangles with all sides in (lmin, acut). The same

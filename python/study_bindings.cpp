@@ -253,8 +253,9 @@ there), C_mean (k, 6, 6), base (the lattice), realizations, wall_seconds.
       },
       py::arg("nu"), py::arg("E") = 0.0, py::arg("realizations") = 10, py::arg("threads") = 0,
       py::arg("find_kdev") = false, py::arg("nu_tolerance") = 1e-4, py::arg("max_evaluations") = 30,
-      py::arg("require_converged") = true, py::arg("cells") = 20, py::arg("kdev") = 0.67,
-      py::arg("seed") = 1, py::arg("acut") = 1.9, py::arg("cL") = 1.0, py::arg("d") = 1.0,
+      py::arg("require_converged") = true, py::arg("cells") = QrlParameters{}.cells,
+      py::arg("kdev") = QrlParameters{}.kdev, py::arg("seed") = QrlParameters{}.seed,
+      py::arg("acut") = QrlParameters{}.a_cut, py::arg("cL") = QrlParameters{}.c_L, py::arg("d") = QrlParameters{}.d,
       QRL_PY_SOLVER_ARGS,
       (std::string(R"doc(
 Lattice parameters for a target Poisson's ratio (and Young's modulus), as `qrl-calibrate`:

@@ -27,6 +27,30 @@ struct QrlParameters {
   bool is_valid(std::string* why = nullptr) const;
 };
 
+// The allowed range of a real parameter: finite, and lower ≤ (or <) value ≤ (or <) upper. One
+// table for validate() and for the tools' options and --help, so a range is written once.
+struct RealRange {
+  double lower, upper;
+  bool lower_included, upper_included;
+  const char* text;  // as messages and --help state it, e.g. "0 <= kdev < 1"
+  constexpr bool contains(double v) const {
+    return v - v == 0 && (lower_included ? v >= lower : v > lower) && (upper_included ? v <= upper : v < upper);
+  }
+};
+
+// The ranges of QrlParameters' real fields. The scales (d, c_L) keep every intermediate of the
+// generator (squared and cubed lengths, moduli in c_L/d) far inside double precision. L_min must
+// also be ≤ a_cut, which validate() checks besides.
+namespace allowed {
+inline constexpr double kHuge = 1.7976931348623157e308;
+inline constexpr RealRange kdev{0, 1, true, false, "0 <= kdev < 1"};
+inline constexpr RealRange d{1e-50, 1e50, true, true, "1e-50 <= d <= 1e50"};
+inline constexpr RealRange a_cut{0, kHuge, false, true, "acut > 0"};
+inline constexpr RealRange c_L{1e-50, 1e50, true, true, "1e-50 <= cL <= 1e50"};
+inline constexpr RealRange c_phi0{-1e8, 1e8, true, true, "-1e8 <= cphi0 <= 1e8"};
+inline constexpr RealRange L_min{0, kHuge, true, true, "0 <= lmin <= acut"};
+}  // namespace allowed
+
 // Throws qrl::InvalidInput naming the first parameter outside its allowed range.
 void validate(const QrlParameters& parameters);
 

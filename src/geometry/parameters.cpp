@@ -7,12 +7,6 @@
 #include "qrl/error.hpp"
 #include "qrl/lattice_parameters.hpp"
 
-namespace {
-
-constexpr double kMinScale = 1e-50, kMaxScale = 1e50, kMaxAngular = 1e8;
-
-}  // namespace
-
 namespace qrl {
 
 namespace {
@@ -43,19 +37,16 @@ bool QrlParameters::is_valid(std::string* why) const {
 
 void validate(const QrlParameters& p) {
   require(p.cells >= 1, "cells = " + std::to_string(p.cells) + " is out of range: allowed is an integer >= 1 with box side N*sqrt(2)*d >= 2*a_cut");
-  require(std::isfinite(p.kdev) && p.kdev >= 0.0 && p.kdev < 1.0,
-          "kdev = " + value_text(p.kdev) + " is out of range: allowed is 0 <= kdev < 1");
-  // Scales: the generator squares and cubes lengths (cell lists, volumes) and the lattice's moduli
-  // are c_L/d, so the ranges keep every such intermediate far inside double precision.
-  require(std::isfinite(p.d) && p.d >= kMinScale && p.d <= kMaxScale,
-          "d = " + value_text(p.d) + " is out of range: allowed is 1e-50 <= d <= 1e50");
-  require(std::isfinite(p.a_cut) && p.a_cut > 0.0,
-          "acut = " + value_text(p.a_cut) + " is out of range: allowed is a finite a_cut > 0 (in units of d)");
-  require(std::isfinite(p.c_L) && p.c_L >= kMinScale && p.c_L <= kMaxScale,
-          "cL = " + value_text(p.c_L) + " is out of range: allowed is 1e-50 <= cL <= 1e50");
-  require(std::isfinite(p.c_phi0) && std::abs(p.c_phi0) <= kMaxAngular,
-          "cphi0 = " + value_text(p.c_phi0) + " is out of range: allowed is -1e8 <= cphi0 <= 1e8 (units of c_L*d^2)");
-  require(std::isfinite(p.L_min) && p.L_min >= 0.0 && p.L_min <= p.a_cut,
+  auto check = [](double value, const RealRange& range, const char* name, const std::string& unit) {
+    require(range.contains(value), std::string(name) + " = " + value_text(value) + " is out of range: allowed is " +
+                                       range.text + unit);
+  };
+  check(p.kdev, allowed::kdev, "kdev", "");
+  check(p.d, allowed::d, "d", "");
+  check(p.a_cut, allowed::a_cut, "acut", " (finite, in units of d)");
+  check(p.c_L, allowed::c_L, "cL", "");
+  check(p.c_phi0, allowed::c_phi0, "cphi0", " (units of c_L*d^2)");
+  require(allowed::L_min.contains(p.L_min) && p.L_min <= p.a_cut,
           "lmin = " + value_text(p.L_min) + " is out of range: allowed is 0 <= L_min <= a_cut = " +
               value_text(p.a_cut) + " (in units of d)");
   const double side = p.cells * std::sqrt(2.0);  // in units of d

@@ -3,8 +3,10 @@
 // same options before any work with that message as qrl::InvalidInput.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <string>
+#include <tuple>
 
 #include "qrl/calibration.hpp"
 #include "qrl/ensemble.hpp"
@@ -34,6 +36,39 @@ TEST(OptionsValidity, LatticeParametersSayTheFirstOutOfRange) {
   qrl::QrlParameters p;
   p.kdev = 1.0;
   expect_refused(p, "kdev = 1 is out of range: allowed is 0 <= kdev < 1", [&] { qrl::validate(p); });
+}
+
+// validate() checks each real parameter against its range in qrl::allowed (the table the tools'
+// options and the Python docstrings state): a value at an excluded bound, or just past an
+// included one, is refused with the range's text; the bound itself is taken when included.
+TEST(OptionsValidity, LatticeRangesAreTheTablesRanges) {
+  struct Field {
+    const qrl::RealRange& range;
+    double qrl::QrlParameters::*member;
+  };
+  const Field fields[] = {{qrl::allowed::kdev, &qrl::QrlParameters::kdev},
+                          {qrl::allowed::d, &qrl::QrlParameters::d},
+                          {qrl::allowed::c_L, &qrl::QrlParameters::c_L},
+                          {qrl::allowed::c_phi0, &qrl::QrlParameters::c_phi0}};
+  for (const Field& f : fields) {
+    for (const auto& [bound, included, outward] :
+         {std::tuple{f.range.lower, f.range.lower_included, -1.0}, std::tuple{f.range.upper, f.range.upper_included, 1.0}}) {
+      qrl::QrlParameters p;
+      p.*f.member = bound;
+      std::string why;
+      EXPECT_EQ(p.is_valid(&why), included) << f.range.text << " at " << bound << ": " << why;
+      p.*f.member = std::nextafter(bound, outward * HUGE_VAL);
+      EXPECT_FALSE(p.is_valid(&why)) << f.range.text;
+      EXPECT_NE(why.find(f.range.text), std::string::npos) << why;
+    }
+  }
+  qrl::QrlParameters p;
+  p.a_cut = 0;
+  std::string why;
+  EXPECT_FALSE(p.is_valid(&why));
+  EXPECT_NE(why.find(qrl::allowed::a_cut.text), std::string::npos) << why;
+  p.a_cut = HUGE_VAL;
+  EXPECT_FALSE(p.is_valid());
 }
 
 TEST(OptionsValidity, EnsembleRefusesBeforeAnyWork) {
