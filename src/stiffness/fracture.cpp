@@ -153,6 +153,7 @@ class Fracture {
       : options_(options), system_(internal::make_spring_system(network)) {
     internal::require_stress_free(system_);
     unit_ = internal::natural_units(system_);
+    to_user_ = unit_.stiffness / unit_.length;
     internal::rescale(system_, unit_);
     springs_ = internal::spring_gradients(system_);
     bonds_ = static_cast<long>(system_.bonds.size());
@@ -182,6 +183,13 @@ class Fracture {
   FractureResult run();
 
  private:
+  struct Choice;
+  void start(FractureResult& result, Vector6* unit_strain);
+  void keep_residual(long event);
+  bool stops(long event, double now, FractureResult& result) const;
+  FractureEvent event_of(long event, const Choice& choice, double now) const;
+  bool break_bond(long b, bool update);
+
   // Degrees of freedom: 3 per active particle, the fixed one and pruned ones excluded.
   void number_dofs() {
     fixed_ = -1;
@@ -535,112 +543,126 @@ class Fracture {
   Matrix6d C_ = Matrix6d::Zero();
   int rattlers_ = 0;
   long refactorizations_ = 0, factor_nonzeros_ = 0, removed_in_event_ = 0;
+  double initial_modulus_ = 0;  // along m, natural units
+  double to_user_ = 1;          // C and stress: natural → user units
 };
 
-FractureResult Fracture::run() {
-  const auto start = Clock::now();
-  FractureResult result;
+// The intact state: factor, response, C and the initial modulus, each checked.
+void Fracture::start(FractureResult& result, Vector6* unit_strain) {
   result.min_gap = std::numeric_limits<double>::infinity();
   m_ = unit_direction(options_.direction);
   result.direction = m_;
   result.load = options_.load;
-  const bool update = options_.route != FractureRoute::refactorize;
-  result.route = update ? FractureRoute::update : FractureRoute::refactorize;
-  const double to_user = unit_.stiffness / unit_.length;  // C and stress: natural → user units
-
+  result.route = options_.route == FractureRoute::refactorize ? FractureRoute::refactorize : FractureRoute::update;
   factorize();
   measure();
   if (residual_ > options_.residual_tolerance)
     throw SolverFailure("fracture: the intact network's relaxed response has a residual force of " +
                         internal::significant(residual_, 3) + ", above " +
                         internal::significant(options_.residual_tolerance, 3));
-  Vector6 unit_strain;
-  const double initial = modulus(C_, &unit_strain);
-  if (!(initial > 0))
+  initial_modulus_ = modulus(C_, unit_strain);
+  if (!(initial_modulus_ > 0))
     throw UnstableLattice("fracture: the intact network has no stiffness along the load direction");
-  result.initial_C = C_ * to_user;
-  result.initial_modulus = initial * to_user;
-  result.setup_seconds = seconds_since(start);
+  result.initial_C = C_ * to_user_;
+  result.initial_modulus = initial_modulus_ * to_user_;
+}
+
+// A state whose residual has drifted past residual_tolerance starts afresh, once.
+void Fracture::keep_residual(long event) {
+  if (residual_ <= options_.residual_tolerance) return;
+  factorize();
+  measure();
+  if (residual_ > options_.residual_tolerance)
+    throw SolverFailure("fracture, event " + std::to_string(event) + ": the relaxed response " +
+                        "has a residual force of " + internal::significant(residual_, 3) +
+                        " even after a new factorisation (limit " +
+                        internal::significant(options_.residual_tolerance, 3) + ")");
+}
+
+// Whether the run ends before event `event`, whose state has the modulus `now` along m.
+bool Fracture::stops(long event, double now, FractureResult& result) const {
+  if (now < options_.stop_fraction * initial_modulus_)
+    result.stop_reason = FractureStop::modulus;
+  else if (event >= options_.max_breaks)
+    result.stop_reason = FractureStop::max_breaks;
+  else if (options_.stop_rule == FractureStopRule::peak && past_peak(result, now * to_user_, options_))
+    result.stop_reason = FractureStop::past_peak;
+  else
+    return false;
+  return true;
+}
+
+// The event of `choice` as read from the state before the break (modulus `now`, natural units).
+FractureEvent Fracture::event_of(long event, const Choice& choice, double now) const {
+  FractureEvent e;
+  e.event = event;
+  e.bond = choice.bond;
+  e.i = system_.bonds[static_cast<size_t>(choice.bond)].i;
+  e.j = system_.bonds[static_cast<size_t>(choice.bond)].j;
+  e.modulus = now * to_user_;
+  e.residual = residual_;
+  e.load_error = choice.load_error;
+  e.gap = choice.gap;
+  if (options_.load == FractureLoad::stress) {
+    e.load = choice.load * to_user_;
+    e.stress_m = e.load;
+    e.strain_m = choice.load / now;
+  } else {
+    e.load = choice.load;
+    e.strain_m = choice.load;
+    e.stress_m = choice.load * now * to_user_;
+  }
+  return e;
+}
+
+// Bond b's angle springs, then b; each removal keeps U current, and one pass over the springs
+// afterwards gives the new w, C and residual. False when a removal would leave H indefinite.
+bool Fracture::break_bond(long b, bool update) {
+  removed_in_event_ = 0;
+  std::vector<long> removal = angles_of_bond_[static_cast<size_t>(b)];
+  removal.push_back(b);
+  for (const long s : removal) {
+    if (!alive_[static_cast<size_t>(s)]) continue;
+    const Eigen::VectorXd* solved = s == first_removal_ ? &first_solved_ : nullptr;
+    first_removal_ = -1;  // valid only until the factor changes
+    if (!remove(static_cast<size_t>(s), update, solved)) return false;
+  }
+  measure();
+  return true;
+}
+
+FractureResult Fracture::run() {
+  const auto start_time = Clock::now();
+  FractureResult result;
+  const bool update = options_.route != FractureRoute::refactorize;
+  Vector6 unit_strain;
+  start(result, &unit_strain);
+  result.setup_seconds = seconds_since(start_time);
   const auto events_start = Clock::now();
 
   for (long event = 0;; ++event) {
     internal::throw_if_interrupted(options_.interrupt, "fracture");
-    if (residual_ > options_.residual_tolerance) {  // drift of the updates: start afresh
-      factorize();
-      measure();
-      if (residual_ > options_.residual_tolerance)
-        throw SolverFailure("fracture, event " + std::to_string(event) + ": the relaxed response " +
-                            "has a residual force of " + internal::significant(residual_, 3) +
-                            " even after a new factorisation (limit " +
-                            internal::significant(options_.residual_tolerance, 3) + ")");
-    }
+    keep_residual(event);
     result.max_residual = std::max(result.max_residual, residual_);
     double now = modulus(C_, &unit_strain);
-    if (now < options_.stop_fraction * initial) {
-      result.stop_reason = FractureStop::modulus;
-      break;
-    }
-    if (event >= options_.max_breaks) {
-      result.stop_reason = FractureStop::max_breaks;
-      break;
-    }
-    if (options_.stop_rule == FractureStopRule::peak && past_peak(result, now * to_user, options_)) {
-      result.stop_reason = FractureStop::past_peak;
-      break;
-    }
+    if (stops(event, now, result)) break;
     // The bond reaching ε_c first, certified (the header of this file), else refreshed/refused.
     const Choice choice = certified_choice(event, now, &unit_strain);
     if (choice.bond < 0) {
       result.stop_reason = FractureStop::no_bond_in_tension;
       break;
     }
-    const long next = choice.bond;
-
-    FractureEvent e;
-    e.event = event;
-    e.bond = next;
-    e.i = system_.bonds[static_cast<size_t>(next)].i;
-    e.j = system_.bonds[static_cast<size_t>(next)].j;
-    const double factor = choice.load;
-    e.modulus = now * to_user;
-    e.residual = residual_;
-    e.load_error = choice.load_error;
-    e.gap = choice.gap;
+    FractureEvent e = event_of(event, choice, now);
     result.max_load_error = std::max(result.max_load_error, choice.load_error);
     result.min_gap = std::min(result.min_gap, choice.gap);
-    if (options_.load == FractureLoad::stress) {
-      e.load = factor * to_user;
-      e.stress_m = e.load;
-      e.strain_m = factor / now;
-    } else {
-      e.load = factor;
-      e.strain_m = factor;
-      e.stress_m = factor * now * to_user;
-    }
-    // The bond's angle springs, then the bond; each removal keeps U current, and one pass over
-    // the springs afterwards gives the new w, C and residual.
-    removed_in_event_ = 0;
-    bool definite = true;
-    std::vector<long> removal = angles_of_bond_[static_cast<size_t>(next)];
-    removal.push_back(next);
-    for (const long s : removal) {
-      if (!alive_[static_cast<size_t>(s)]) continue;
-      const Eigen::VectorXd* solved = s == first_removal_ ? &first_solved_ : nullptr;
-      first_removal_ = -1;  // valid only until the factor changes
-      if (!remove(static_cast<size_t>(s), update, solved)) {
-        definite = false;
-        break;
-      }
-    }
-    if (!definite) {
+    if (!break_bond(choice.bond, update)) {
       result.stop_reason = FractureStop::lost_definiteness;
       break;
     }
-    measure();
     e.springs_removed = removed_in_event_;
     e.rattlers = rattlers_;
     result.events.push_back(e);
-    result.broken_bonds.push_back(next);
+    result.broken_bonds.push_back(choice.bond);
     if (e.stress_m > result.strength) {
       result.strength = e.stress_m;
       result.peak_event = event;
@@ -648,19 +670,19 @@ FractureResult Fracture::run() {
     }
     if (options_.progress && (event + 1) % 100 == 0)
       options_.progress("fracture: " + std::to_string(event + 1) + " breaks, modulus " +
-                        internal::significant(now / initial, 4) + " of the initial, " +
+                        internal::significant(now / initial_modulus_, 4) + " of the initial, " +
                         std::to_string(rattlers_) + " rattlers");
   }
   result.event_seconds = seconds_since(events_start);
-  result.final_C = C_ * to_user;
+  result.final_C = C_ * to_user_;
   Vector6 ignored;
-  result.final_modulus = modulus(C_, &ignored) * to_user;
+  result.final_modulus = modulus(C_, &ignored) * to_user_;
   result.rattlers = rattlers_;
   result.refactorizations = refactorizations_;
   result.refreshes = refreshes_;
   result.refinements = refinements_;
   result.factor_nonzeros = factor_nonzeros_;
-  result.wall_seconds = seconds_since(start);
+  result.wall_seconds = seconds_since(start_time);
   return result;
 }
 

@@ -163,6 +163,92 @@ bool SweepOptions::is_valid(std::string* why) const {
   return ensemble.solver.is_valid(why);
 }
 
+namespace {
+
+// A stable point's statistics over its realizations.
+void summarize_point(EnsembleResult& r, SweepPoint& point) {
+  std::vector<double> c11, c12, c44, eta, nu, E, au, bonds, angles;
+  std::vector<std::string> solvers, stabilities;
+  for (const auto& one : r.realizations) {
+    c11.push_back(one.moduli.C11);
+    c12.push_back(one.moduli.C12);
+    c44.push_back(one.moduli.C44);
+    eta.push_back(one.moduli.eta);
+    nu.push_back(one.moduli.nu);
+    E.push_back(one.moduli.E);
+    au.push_back(one.moduli.A_U);
+    bonds.push_back(static_cast<double>(one.bonds) / one.particles);
+    angles.push_back(static_cast<double>(one.angles) / one.particles);
+    solvers.push_back(one.stiffness.diagnostics.solver);
+    stabilities.push_back(to_string(one.stiffness.diagnostics.stability));
+  }
+  point.C11 = summarize(c11);
+  point.C12 = summarize(c12);
+  point.C44 = summarize(c44);
+  point.eta = summarize(eta);
+  point.nu = summarize(nu);
+  point.E = summarize(E);
+  point.A_U = summarize(au);
+  point.bonds_per_particle = summarize(bonds);
+  point.angles_per_particle = summarize(angles);
+  point.counted_realizations = static_cast<int>(r.realizations.size());
+  point.solver = join_distinct(solvers);
+  point.stability = join_distinct(stabilities);
+  point.realizations = std::move(r.realizations);
+}
+
+// The point's one-line report for the progress callback.
+std::string point_line(const std::string& label, const SweepPoint& point) {
+  char line[512];
+  if (point.status == PointStatus::stable)
+    std::snprintf(line, sizeof line,
+                  "%s: eta %.5f +- %.5f, nu %.5f +- %.5f, E %.5g; %.2f angle springs per "
+                  "particle; %s, %s; %.1f s",
+                  label.c_str(), point.eta.mean, point.eta.sem, point.nu.mean, point.nu.sem, point.E.mean,
+                  point.angles_per_particle.mean, point.solver.c_str(), point.stability.c_str(), point.wall_seconds);
+  else
+    std::snprintf(line, sizeof line, "%s: %s (%.1f s): %s", label.c_str(), to_string(point.status),
+                  point.wall_seconds, point.message.c_str());
+  return line;
+}
+
+// One point: its ensemble, or why it is not stable (with the spring counts of realization 0,
+// which still tell where the point lies, e.g. angle springs per particle).
+SweepPoint solve_point(const SweepOptions& options, double value, const QrlParameters& lattice,
+                       const std::string& label) {
+  const auto t0 = Clock::now();
+  SweepPoint point;
+  point.value = value;
+  point.lattice = lattice;
+  EnsembleOptions ensemble = options.ensemble;
+  ensemble.lattice = lattice;
+  if (options.ensemble.progress) {
+    const auto& inner = options.ensemble.progress;
+    ensemble.progress = [&inner, label](const std::string& line) { inner(label + ": " + line); };
+  }
+  try {
+    EnsembleResult r = run_ensemble(ensemble);
+    summarize_point(r, point);
+  } catch (const UnstableLattice& e) {
+    point.status = PointStatus::unstable;
+    point.message = e.what();
+  } catch (const SolverFailure& e) {
+    point.status = PointStatus::failed;
+    point.message = e.what();
+  }
+  if (point.status != PointStatus::stable) {
+    const Network network = make_quasi_random_network(lattice, 0, options.ensemble.solver.interrupt);
+    const double n = network.particle_count();
+    point.bonds_per_particle = summarize({static_cast<double>(network.bonds().size()) / n});
+    point.angles_per_particle = summarize({static_cast<double>(network.angles().size()) / n});
+    point.counted_realizations = 1;
+  }
+  point.wall_seconds = seconds_since(t0);
+  return point;
+}
+
+}  // namespace
+
 SweepResult run_sweep(const SweepOptions& options) {
   const auto start = Clock::now();
   std::string why;
@@ -189,80 +275,11 @@ SweepResult run_sweep(const SweepOptions& options) {
   }
 
   for (size_t i = 0; i < values.size(); ++i) {
-    const auto t0 = Clock::now();
     const std::string label = point_label(options.parameter, values[i]);
     if (options.progress)
-      options.progress("point " + std::to_string(i + 1) + "/" + std::to_string(values.size()) +
-                       ": " + label);
-    SweepPoint point;
-    point.value = values[i];
-    point.lattice = lattices[i];
-    EnsembleOptions ensemble = options.ensemble;
-    ensemble.lattice = lattices[i];
-    if (options.ensemble.progress) {
-      const auto& inner = options.ensemble.progress;
-      ensemble.progress = [&inner, label](const std::string& line) { inner(label + ": " + line); };
-    }
-    try {
-      EnsembleResult r = run_ensemble(ensemble);
-      std::vector<double> c11, c12, c44, eta, nu, E, au, bonds, angles;
-      std::vector<std::string> solvers, stabilities;
-      for (const auto& one : r.realizations) {
-        c11.push_back(one.moduli.C11);
-        c12.push_back(one.moduli.C12);
-        c44.push_back(one.moduli.C44);
-        eta.push_back(one.moduli.eta);
-        nu.push_back(one.moduli.nu);
-        E.push_back(one.moduli.E);
-        au.push_back(one.moduli.A_U);
-        bonds.push_back(static_cast<double>(one.bonds) / one.particles);
-        angles.push_back(static_cast<double>(one.angles) / one.particles);
-        solvers.push_back(one.stiffness.diagnostics.solver);
-        stabilities.push_back(to_string(one.stiffness.diagnostics.stability));
-      }
-      point.C11 = summarize(c11);
-      point.C12 = summarize(c12);
-      point.C44 = summarize(c44);
-      point.eta = summarize(eta);
-      point.nu = summarize(nu);
-      point.E = summarize(E);
-      point.A_U = summarize(au);
-      point.bonds_per_particle = summarize(bonds);
-      point.angles_per_particle = summarize(angles);
-      point.counted_realizations = static_cast<int>(r.realizations.size());
-      point.solver = join_distinct(solvers);
-      point.stability = join_distinct(stabilities);
-      point.realizations = std::move(r.realizations);
-    } catch (const UnstableLattice& e) {
-      point.status = PointStatus::unstable;
-      point.message = e.what();
-    } catch (const SolverFailure& e) {
-      point.status = PointStatus::failed;
-      point.message = e.what();
-    }
-    if (point.status != PointStatus::stable) {
-      // The spring counts still tell where the point lies (e.g. angle springs per particle).
-      const Network network = make_quasi_random_network(lattices[i], 0, options.ensemble.solver.interrupt);
-      const double n = network.particle_count();
-      point.bonds_per_particle = summarize({static_cast<double>(network.bonds().size()) / n});
-      point.angles_per_particle = summarize({static_cast<double>(network.angles().size()) / n});
-      point.counted_realizations = 1;
-    }
-    point.wall_seconds = seconds_since(t0);
-    if (options.progress) {
-      char line[512];
-      if (point.status == PointStatus::stable)
-        std::snprintf(line, sizeof line,
-                      "%s: eta %.5f +- %.5f, nu %.5f +- %.5f, E %.5g; %.2f angle springs per "
-                      "particle; %s, %s; %.1f s",
-                      label.c_str(), point.eta.mean, point.eta.sem, point.nu.mean, point.nu.sem,
-                      point.E.mean, point.angles_per_particle.mean, point.solver.c_str(),
-                      point.stability.c_str(), point.wall_seconds);
-      else
-        std::snprintf(line, sizeof line, "%s: %s (%.1f s): %s", label.c_str(),
-                      to_string(point.status), point.wall_seconds, point.message.c_str());
-      options.progress(line);
-    }
+      options.progress("point " + std::to_string(i + 1) + "/" + std::to_string(values.size()) + ": " + label);
+    SweepPoint point = solve_point(options, values[i], lattices[i], label);
+    if (options.progress) options.progress(point_line(label, point));
     const bool stop = point.status != PointStatus::stable && options.stop_on_unstable;
     result.points.push_back(std::move(point));
     if (stop) break;
