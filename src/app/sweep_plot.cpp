@@ -7,11 +7,22 @@
 
 #include <fmt/format.h>
 
+#include "app/cli_numbers.hpp"
 #include "app/gnuplot.hpp"
 #include "qrl/error.hpp"
 #include "common/text.hpp"
 
 namespace qrl::internal {
+
+std::string plot_range(const std::string& flag, const std::string& text) {
+  if (text.empty()) return "";
+  const auto parts = split_list(text, ':');
+  if (parts.size() != 2) throw InvalidInput(flag + " = '" + text + "' is not LO:HI: allowed is two finite numbers");
+  const double lo = parse_real(flag, parts[0], "LO:HI, two finite numbers");
+  const double hi = parse_real(flag, parts[1], "LO:HI, two finite numbers");
+  if (!(lo < hi)) throw InvalidInput(flag + " = '" + text + "': LO must be below HI");
+  return fmt::format("{:.12g}:{:.12g}", lo, hi);
+}
 
 namespace {
 

@@ -22,6 +22,10 @@ struct SweepPlot {
   int width = 900, height = 600;
 };
 
+// A plot range option's text (--plot-xrange LO:HI, two finite numbers, LO < HI) as SweepPlot's
+// xrange/yrange take it; "" for "". Throws qrl::InvalidInput naming the flag otherwise.
+std::string plot_range(const std::string& flag, const std::string& text);
+
 // Throws qrl::InvalidInput for an unknown quantity, qrl::Error if gnuplot cannot be run or fails
 // (its messages are in the text) or the file cannot be written.
 void plot_sweep_png(const std::string& path, const SweepResult& result, const SweepPlot& plot);
