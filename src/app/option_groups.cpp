@@ -6,36 +6,32 @@
 
 namespace qrl::internal {
 
-namespace {
-
-// A lattice parameter's option, its range and help text from the library's table (qrl::allowed).
-void add_ranged(CLI::App& app, NumberOptions& numbers, const std::string& flag, double& target,
-                const std::string& what, const RealRange& range) {
-  numbers.add_real(app, flag, target, what, range.text, [&range](double v) { return range.contains(v); }, true);
+void add_ranged_option(CLI::App& app, NumberOptions& numbers, const std::string& flag, double& target,
+                       const std::string& what, const RealRange& range, bool generator) {
+  numbers.add_real(app, flag, target, what, range.text, [&range](double v) { return range.contains(v); },
+                   generator);
 }
-
-}  // namespace
 
 void add_lattice_size_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
   numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
                   1, kMaxCells, true, kCellsCondition);
-  add_ranged(app, numbers, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d", allowed::kdev);
-  add_ranged(app, numbers, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", allowed::a_cut);
+  add_ranged_option(app, numbers, "--kdev", lattice.kdev, "displacement amplitude k_dev = 1 - d_min/d", allowed::kdev);
+  add_ranged_option(app, numbers, "--acut", lattice.a_cut, "bond cutoff a_cut, in units of d", allowed::a_cut);
 }
 
 void add_lattice_scale_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
-  add_ranged(app, numbers, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", allowed::c_L);
-  add_ranged(app, numbers, "--d", lattice.d, "nearest-neighbour distance d (length unit)", allowed::d);
+  add_ranged_option(app, numbers, "--cL", lattice.c_L, "bond stiffness scale c_L (c_ij = c_L*d/d_ij)", allowed::c_L);
+  add_ranged_option(app, numbers, "--d", lattice.d, "nearest-neighbour distance d (length unit)", allowed::d);
 }
 
 void add_cphi0_option(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
-  add_ranged(app, numbers, "--cphi0", lattice.c_phi0,
+  add_ranged_option(app, numbers, "--cphi0", lattice.c_phi0,
              "angular stiffness c_phi0, in units of cL*d^2 (0: no angle springs)", allowed::c_phi0);
 }
 
 void add_lmin_option(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
   // L_min ≤ a_cut is checked with the whole lattice (validate), once both are read.
-  add_ranged(app, numbers, "--lmin", lattice.L_min,
+  add_ranged_option(app, numbers, "--lmin", lattice.L_min,
              "angle springs on triangles with all sides in (lmin, acut), in units of d", allowed::L_min);
 }
 
