@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <functional>
 #include <iostream>
 #include <string>
 
@@ -29,19 +30,11 @@
 
 namespace {
 
-int run(int argc, char** argv) {
-  qrl::internal::StiffnessCommandLine cli;  // the option table, shared with the fuzz target
-  if (const auto stop = qrl::internal::parse_command_line(cli.app, argc, argv, "qrl-stiffness",
-                                                          qrl::internal::kSeeHelpRanges))
-    return *stop;
-  cli.check_options();  // throws qrl::InvalidInput naming the option and what is allowed
-  if (cli.threads > 0) qrl::limit_solver_threads(cli.threads);
-  qrl::from_string(cli.components, &cli.solver.components);  // names checked by CLI11
-  qrl::from_string(cli.solver_name, &cli.solver.solver);
-  auto progress = [&](const std::string& line) {
-    if (!cli.quiet) std::cerr << "qrl-stiffness: " << line << std::endl;
-  };
-  qrl::internal::CrossCheck check;  // --method dynamic|nonlinear (studies/cross_check.hpp)
+using Progress = std::function<void(const std::string&)>;
+
+// The cross-check's settings (--method dynamic|nonlinear; studies/cross_check.hpp).
+qrl::internal::CrossCheck cross_check_of(const qrl::internal::StiffnessCommandLine& cli, const Progress& progress) {
+  qrl::internal::CrossCheck check;
   check.method = cli.method;
   const auto cases = cli.load_cases == "all" ? qrl::LoadCases::all : qrl::LoadCases::paper;
   check.dynamic.strain = check.nonlinear.strain = cli.strain;
@@ -55,41 +48,47 @@ int run(int argc, char** argv) {
   check.dynamic.mass = cli.mass;
   check.dynamic.record_history = !cli.history_file.empty();
   if (!cli.quiet) check.dynamic.progress = check.nonlinear.progress = progress;
+  return check;
+}
 
-  qrl::EnsembleResult result;
-  qrl::Network first;
-  nlohmann::json parameters;
+// Solves the network of --network, or the ensemble of the lattice; *first is the network the
+// exports write (read, or realization 0 when an export is asked for), *parameters the JSON's.
+qrl::EnsembleResult solve(const qrl::internal::StiffnessCommandLine& cli, qrl::internal::CrossCheck& check,
+                          const Progress& progress, qrl::Network* first, nlohmann::json* parameters) {
   if (!cli.network_file.empty()) {
     progress("reading " + cli.network_file);
-    first = qrl::internal::read_network_to_solve(cli.network_file);
-    qrl::internal::require_memory(qrl::internal::network_memory_case(first, cli.method, cli.solver, cli.threads),
+    *first = qrl::internal::read_network_to_solve(cli.network_file);
+    qrl::internal::require_memory(qrl::internal::network_memory_case(*first, cli.method, cli.solver, cli.threads),
                                   "network '" + cli.network_file + "'");
-    progress(fmt::format("{} particles, {} bonds, {} angle springs; solving", first.particle_count(),
-                         first.bonds().size(), first.angles().size()));
-    result = cli.method == "static" ? qrl::run_single(first, cli.solver)
-                                    : qrl::internal::cross_check_network(first, check);
-    parameters = {{"network", cli.network_file}};
-  } else {
-    qrl::internal::require_memory(
-        qrl::internal::lattice_memory_case(cli.lattice, cli.method, cli.solver, cli.realizations, cli.threads),
-        "N = " + std::to_string(cli.lattice.cells));
-    if (!cli.write_network.empty() || !cli.write_lammps.empty() || !cli.write_xyz.empty() || !cli.write_vtk.empty())
-      first = qrl::make_quasi_random_network(cli.lattice, 0);
-    qrl::EnsembleOptions options;
-    options.lattice = cli.lattice;
-    options.realizations = cli.realizations;
-    options.solver = cli.solver;
-    options.threads = cli.threads;
-    options.progress = progress;
-    progress(fmt::format("{} realization(s) of N = {} ({} particles each)", cli.realizations,
-                         cli.lattice.cells, 4L * cli.lattice.cells * cli.lattice.cells * cli.lattice.cells));
-    result = cli.method == "static"
-                 ? qrl::run_ensemble(options)
-                 : qrl::internal::cross_check_ensemble(cli.lattice, cli.realizations, check, progress);
-    parameters = {{"cells", cli.lattice.cells}, {"kdev", cli.lattice.kdev},   {"acut", cli.lattice.a_cut},
-                  {"cL", cli.lattice.c_L},      {"d", cli.lattice.d},         {"cphi0", cli.lattice.c_phi0},
-                  {"lmin", cli.lattice.L_min},  {"seed", cli.lattice.seed},   {"realizations", cli.realizations}};
+    progress(fmt::format("{} particles, {} bonds, {} angle springs; solving", first->particle_count(),
+                         first->bonds().size(), first->angles().size()));
+    *parameters = {{"network", cli.network_file}};
+    return cli.method == "static" ? qrl::run_single(*first, cli.solver)
+                                  : qrl::internal::cross_check_network(*first, check);
   }
+  qrl::internal::require_memory(
+      qrl::internal::lattice_memory_case(cli.lattice, cli.method, cli.solver, cli.realizations, cli.threads),
+      "N = " + std::to_string(cli.lattice.cells));
+  if (!cli.write_network.empty() || !cli.write_lammps.empty() || !cli.write_xyz.empty() || !cli.write_vtk.empty())
+    *first = qrl::make_quasi_random_network(cli.lattice, 0);
+  qrl::EnsembleOptions options;
+  options.lattice = cli.lattice;
+  options.realizations = cli.realizations;
+  options.solver = cli.solver;
+  options.threads = cli.threads;
+  options.progress = progress;
+  progress(fmt::format("{} realization(s) of N = {} ({} particles each)", cli.realizations,
+                       cli.lattice.cells, 4L * cli.lattice.cells * cli.lattice.cells * cli.lattice.cells));
+  *parameters = {{"cells", cli.lattice.cells}, {"kdev", cli.lattice.kdev},   {"acut", cli.lattice.a_cut},
+                 {"cL", cli.lattice.c_L},      {"d", cli.lattice.d},         {"cphi0", cli.lattice.c_phi0},
+                 {"lmin", cli.lattice.L_min},  {"seed", cli.lattice.seed},   {"realizations", cli.realizations}};
+  return cli.method == "static" ? qrl::run_ensemble(options)
+                                : qrl::internal::cross_check_ensemble(cli.lattice, cli.realizations, check, progress);
+}
+
+// The JSON's parameters of the method, besides the lattice's.
+void add_method_parameters(const qrl::internal::StiffnessCommandLine& cli, const qrl::internal::CrossCheck& check,
+                           nlohmann::json& parameters) {
   parameters["mass"] = cli.mass;
   parameters["components"] = cli.components;
   parameters["solver"] = cli.solver_name;
@@ -112,6 +111,11 @@ int run(int argc, char** argv) {
     parameters["max_steps"] = check.nonlinear.max_iterations;
   }
 
+}
+
+// The report after the ensemble's table: counts, timings and, for a cross-check, its method.
+void print_report(const qrl::internal::StiffnessCommandLine& cli, const qrl::internal::CrossCheck& check,
+                  const qrl::EnsembleResult& result) {
   qrl::internal::print_ensemble(std::cout, result);
   const auto& r0 = result.realizations.front();
   double gen = 0, springs = 0, assemble = 0, factorize = 0, solve = 0;
@@ -142,6 +146,10 @@ int run(int argc, char** argv) {
                              cli.method == "dynamic" ? "; no error estimate (error_estimate, solver_error and "
                                                        "rounding_error are null)"
                                                  : "");
+}
+
+void write_outputs(const qrl::internal::StiffnessCommandLine& cli, const qrl::internal::CrossCheck& check,
+                   const qrl::EnsembleResult& result, const qrl::Network& first, const nlohmann::json& parameters) {
   if (!cli.history_file.empty())
     qrl::internal::write_file_atomically(cli.history_file, [&](std::ostream& out) { qrl::internal::write_dynamic_history_csv(out, check); });
   if (!cli.json_file.empty()) {
@@ -157,6 +165,27 @@ int run(int argc, char** argv) {
     qrl::internal::write_file_atomically(cli.write_xyz, [&](std::ostream& out) { qrl::write_extended_xyz(out, first); });
   if (!cli.write_vtk.empty())
     qrl::internal::write_file_atomically(cli.write_vtk, [&](std::ostream& out) { qrl::write_vtk(out, first); });
+}
+
+int run(int argc, char** argv) {
+  qrl::internal::StiffnessCommandLine cli;  // the option table, shared with the fuzz target
+  if (const auto stop = qrl::internal::parse_command_line(cli.app, argc, argv, "qrl-stiffness",
+                                                          qrl::internal::kSeeHelpRanges))
+    return *stop;
+  cli.check_options();  // throws qrl::InvalidInput naming the option and what is allowed
+  if (cli.threads > 0) qrl::limit_solver_threads(cli.threads);
+  qrl::from_string(cli.components, &cli.solver.components);  // names checked by CLI11
+  qrl::from_string(cli.solver_name, &cli.solver.solver);
+  const Progress progress = [&](const std::string& line) {
+    if (!cli.quiet) std::cerr << "qrl-stiffness: " << line << std::endl;
+  };
+  qrl::internal::CrossCheck check = cross_check_of(cli, progress);
+  qrl::Network first;
+  nlohmann::json parameters;
+  const qrl::EnsembleResult result = solve(cli, check, progress, &first, &parameters);
+  add_method_parameters(cli, check, parameters);
+  print_report(cli, check, result);
+  write_outputs(cli, check, result, first, parameters);
   return 0;
 }
 
