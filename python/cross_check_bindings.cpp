@@ -73,9 +73,8 @@ py::dict nonlinear_dict(const NonlinearResult& r, LoadCases cases) {
   return d;
 }
 
-}  // namespace
 
-void bind_cross_checks(py::module_& m) {
+void bind_dynamic(py::module_& m) {
   m.def(
       "dynamic_stiffness",
       [](const Network& network, double strain, const std::string& load_cases, bool central_differences,
@@ -126,6 +125,9 @@ paper (C11, C12, C44 of the measured columns), time_step, friction, asymmetry, t
 wall_seconds, runs (one dict per relaxation: voigt, strain, steps, time, relative_change, stress).
 )doc");
 
+}
+
+void bind_nonlinear(py::module_& m) {
   m.def(
       "nonlinear_stiffness",
       [](const Network& network, double strain, const std::string& load_cases,
@@ -172,6 +174,13 @@ solver_error a scale of the residual forces' effect, truncation_error the correc
 extrapolation applied, the O(strain^2) truncation of the plain central difference), asymmetry,
 wall_seconds, solves (voigt, strain, iterations, termination, relative_force, seconds, stress).
 )doc");
+}
+
+}  // namespace
+
+void bind_cross_checks(py::module_& m) {
+  bind_dynamic(m);
+  bind_nonlinear(m);
 }
 
 }  // namespace qrl::python

@@ -184,7 +184,9 @@ const std::string kLatticeArgsDoc = [] {
   return doc.str();
 }();
 
-void bind_network(py::module_& m) {
+namespace {
+
+void bind_network_class(py::module_& m) {
   py::class_<Network>(m, "Network", R"doc(
 A periodic spring network: an orthogonal periodic box with its origin at 0, particles, linear
 springs (bonds) and angular springs. Immutable; build one from arrays, generate one with
@@ -250,6 +252,9 @@ else raises qrl.InvalidInput, as does a network failing the checks.
         return s.str();
       });
 
+}
+
+void bind_network_functions(py::module_& m) {
   m.def(
       "quasi_random_network",
       [](int cells, double kdev, const py::int_& seed, int realization, double acut, double cphi0,
@@ -305,6 +310,13 @@ realization        >= 0; default 0
       },
       py::arg("network"), py::arg("path"), py::arg("coordination") = true,
       "Write the particles as extended XYZ (OVITO, ASE); see qrl/export.hpp.");
+}
+
+}  // namespace
+
+void bind_network(py::module_& m) {
+  bind_network_class(m);
+  bind_network_functions(m);
 }
 
 }  // namespace qrl::python

@@ -41,7 +41,9 @@ ordering           CHOLMOD's fill-reducing ordering: 'metis' (default) or 'amd'
 cg_max_iterations  >= 1; default 20000
 )doc";
 
-void bind_stiffness(py::module_& m) {
+namespace {
+
+void bind_result_types(py::module_& m) {
   py::class_<StiffnessDiagnostics>(m, "StiffnessDiagnostics",
                                         "How C was obtained and how accurate it is (see qrl/stiffness.hpp).")
       .def_readonly("relaxed", &StiffnessDiagnostics::relaxed, "False when C is the Born term (no relaxation)")
@@ -91,6 +93,9 @@ void bind_stiffness(py::module_& m) {
       .def_readonly("diagnostics", &StiffnessResult::diagnostics)
       .def_readonly("timings", &StiffnessResult::timings);
 
+}
+
+void bind_static_stiffness(py::module_& m) {
   m.def(
       "static_stiffness",
       [](const Network& network, const std::string& solver, double cg_tol, const std::string& components,
@@ -128,6 +133,9 @@ timings. Raises qrl.InvalidInput (bad options, a network not at rest), qrl.Unsta
       py::arg("network"), py::arg("solver") = "auto", py::arg("cg_tol") = 1e-6,
       "Seconds of one qrl::static_stiffness call made from C++ (the overhead benchmark's baseline).");
 
+}
+
+void bind_moduli(py::module_& m) {
   py::class_<Moduli>(m, "Moduli", R"doc(
 Moduli of a C (units of C; eta, nu, nu_H, A_U dimensionless): the cubic averages C11, C12, C44
 with eta, E, nu, and the Voigt/Reuss/Hill averages K_*, G_*, E_H, nu_H and A_U (NaN where C is
@@ -159,6 +167,14 @@ incomplete).
   m.def("analyze", [](const py::object& C) { return analyze(matrix6_from(C)); }, py::arg("C"),
         "Moduli of a 6x6 C (Voigt order, engineering shear). qrl.UnstableLattice unless C is "
         "positive definite; qrl.InvalidInput for a wrong shape, dtype or a non-finite entry.");
+}
+
+}  // namespace
+
+void bind_stiffness(py::module_& m) {
+  bind_result_types(m);
+  bind_static_stiffness(m);
+  bind_moduli(m);
 }
 
 }  // namespace qrl::python

@@ -143,9 +143,7 @@ int threads_from(int threads) {
   return threads;
 }
 
-}  // namespace
-
-void bind_studies(py::module_& m) {
+void bind_ensemble(py::module_& m) {
   m.def(
       "ensemble",
       [](int realizations, int threads, int cells, double kdev, const py::int_& seed, double acut,
@@ -177,6 +175,9 @@ Returns a dict: C (R, 6, 6), C_mean (6, 6), values {name: (R,) array} and mean /
 error_estimate (R,), particles, bonds, angles (R,), solver and stability (lists), wall_seconds.
 )doc").c_str());
 
+}
+
+void bind_sweep(py::module_& m) {
   m.def(
       "sweep",
       [](const std::string& parameter, const py::object& values_in, int realizations, int threads,
@@ -227,6 +228,9 @@ bonds_per_particle angles_per_particle (NaN where not stable; spring counts of r
 there), C_mean (k, 6, 6), base (the lattice), realizations, wall_seconds.
 )doc").c_str());
 
+}
+
+void bind_calibrate(py::module_& m) {
   m.def(
       "calibrate",
       [](double nu, double E, int realizations, int threads, bool find_kdev, double nu_tolerance,
@@ -278,6 +282,14 @@ Returns a dict: lattice {cells, kdev, seed, acut, cphi0, lmin, cL, d} (calibrate
 converged, command (the qrl-stiffness command that recomputes it), evaluations (a dict each),
 realizations, wall_seconds. qrl.InvalidInput for a target outside the reachable range.
 )doc").c_str());
+}
+
+}  // namespace
+
+void bind_studies(py::module_& m) {
+  bind_ensemble(m);
+  bind_sweep(m);
+  bind_calibrate(m);
 }
 
 }  // namespace qrl::python
