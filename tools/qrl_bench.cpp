@@ -26,6 +26,7 @@
 #include "app/bench_targets.hpp"
 #include "app/process_startup.hpp"
 #include "app/cli_numbers.hpp"
+#include "app/option_groups.hpp"
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
 #include "app/tool_main.hpp"
@@ -64,7 +65,8 @@ int run_targets(const std::vector<qrl::internal::BenchTarget>& targets, const st
   return 0;
 }
 
-int run(int argc, char** argv) {
+// What the command line gives.
+struct Command {
   std::string cells_list = "5,10,20,30,40,60", angles = "both", csv;
   std::string solvers_list =
       "cholmod-metis,cholmod-amd,cg-two-level,cg-block-jacobi,cg-jacobi,cg-ic,dynamic-1e-6,dynamic-1e-8";
@@ -72,93 +74,79 @@ int run(int argc, char** argv) {
   double tol = 1e-6;
   int max_cholmod = 15, max_slow = 20;
   qrl::internal::NumberOptions numbers;
-  CLI::App app{"qrl-bench: static solver stages side by side (each case in its own process)"};
-  app.set_help_flag("-h,--help", "Print this help and exit");
-  app.add_option("--cells", cells_list,
+  bool targets = false, fracture_targets = false;
+  int targets_max_cells = 80, baseline_max_cells = 60, repeats = 3;
+  std::string baseline, only;
+};
+
+void add_stage_options(CLI::App& app, Command& c) {
+  auto& numbers = c.numbers;
+  app.add_option("--cells", c.cells_list,
                  "comma-separated N, each an " + qrl::internal::integer_range_text(1, qrl::internal::kMaxCells) +
                      " " + qrl::internal::kCellsCondition)
       ->capture_default_str();
-  app.add_option("--solvers", solvers_list,
+  app.add_option("--solvers", c.solvers_list,
                  "comma-separated: cholmod-metis, cholmod-amd, cg-two-level, cg-block-jacobi, "
                  "cg-jacobi, cg-ic, dynamic-<tol>")
       ->capture_default_str();
-  app.add_option("--angles", angles, "no: c_phi0 = 0; yes: --cphi0 (default 1) at --lmin; both")
+  app.add_option("--angles", c.angles, "no: c_phi0 = 0; yes: --cphi0 (default 1) at --lmin; both")
       ->check(CLI::IsMember({"no", "yes", "both"}))
       ->capture_default_str();
-  numbers.add_int(app, "--max-slow-cells", max_slow,
-                  "skip block-Jacobi, Jacobi, incomplete Cholesky and dynamic above this N",
-                  0, 100000, false);
-  numbers.add_real(app, "--kdev", p.kdev, "displacement amplitude k_dev", "0 <= kdev < 1",
-                   [](double v) { return v >= 0 && v < 1; }, false);
-  p.c_phi0 = 1.0;
-  numbers.add_real(app, "--cphi0", p.c_phi0, "in units of cL*d^2, for the runs with angles",
-                   "any finite real", [](double) { return true; }, false);
-  numbers.add_real(app, "--lmin", p.L_min, "in units of d", "0 <= lmin <= acut",
-                   [](double v) { return v >= 0; }, false);
-  numbers.add_real(app, "--cg-tol", tol, "CG relative residual tolerance", "0 < cg-tol < 1",
+  numbers.add_int(app, "--max-slow-cells", c.max_slow,
+                  "skip block-Jacobi, Jacobi, incomplete Cholesky and dynamic above this N", 0, 100000, false);
+  qrl::internal::add_ranged_option(app, numbers, "--kdev", c.p.kdev, "displacement amplitude k_dev",
+                                   qrl::allowed::kdev, false);
+  c.p.c_phi0 = 1.0;
+  qrl::internal::add_ranged_option(app, numbers, "--cphi0", c.p.c_phi0, "in units of cL*d^2, for the runs with angles",
+                                   qrl::allowed::c_phi0, false);
+  qrl::internal::add_ranged_option(app, numbers, "--lmin", c.p.L_min, "in units of d", qrl::allowed::L_min, false);
+  numbers.add_real(app, "--cg-tol", c.tol, "CG relative residual tolerance", "0 < cg-tol < 1",
                    [](double v) { return v > 0 && v < 1; }, false);
-  numbers.add_int(app, "--max-cholmod-cells", max_cholmod, "skip CHOLMOD above this N",
-                  0, 100000, false);
-  app.add_option("--csv", csv, "write the rows as CSV");
-  bool targets = false;
-  int targets_max_cells = 80, baseline_max_cells = 60, repeats = 3;
-  std::string baseline;
-  app.add_flag("--targets", targets,
+  numbers.add_int(app, "--max-cholmod-cells", c.max_cholmod, "skip CHOLMOD above this N", 0, 100000, false);
+  app.add_option("--csv", c.csv, "write the rows as CSV");
+}
+
+void add_target_options(CLI::App& app, Command& c) {
+  app.add_flag("--targets", c.targets,
                "run the performance targets instead (qrl-stiffness and qrl-calibrate commands, each in a "
                "process of its own, process wall time and peak memory)");
-  bool fracture_targets = false;
-  app.add_flag("--fracture-targets", fracture_targets,
+  app.add_flag("--fracture-targets", c.fracture_targets,
                "run the fracture issue's cases instead (qrl-fracture and qrl-strength commands at N = 10 and 20, "
                "as --targets runs its own)");
-  std::string only;
-  app.add_option("--only", only, "--targets, --fracture-targets: run only the cases whose name contains TEXT");
-  numbers.add_int(app, "--targets-max-cells", targets_max_cells,
-                  "--targets, --fracture-targets: leave out the cases above this N", 10, 100000, false);
-  numbers.add_int(app, "--repeats", repeats,
-                  "--targets: the best of this many runs of each case (a case over 20 s runs once)",
-                  1, 100, false);
-  app.add_option("--baseline", baseline,
+  app.add_option("--only", c.only, "--targets, --fracture-targets: run only the cases whose name contains TEXT");
+  c.numbers.add_int(app, "--targets-max-cells", c.targets_max_cells,
+                    "--targets, --fracture-targets: leave out the cases above this N", 10, 100000, false);
+  c.numbers.add_int(app, "--repeats", c.repeats,
+                    "--targets: the best of this many runs of each case (a case over 20 s runs once)", 1, 100, false);
+  app.add_option("--baseline", c.baseline,
                  "--targets: also run each command with the qrl-stiffness and qrl-calibrate in this folder "
                  "(an earlier build), side by side");
-  numbers.add_int(app, "--baseline-max-cells", baseline_max_cells,
-                  "--baseline: leave out its cases above this N (an earlier build may need far more time and memory)",
-                  10, 100000, false);
-  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-bench",
-                                                          qrl::internal::kSeeHelpRanges))
-    return *stop;
-  numbers.convert();
-  const std::vector<std::string> solvers = qrl::internal::parse_bench_solvers(solvers_list);
-  const std::vector<int> cells = qrl::internal::parse_bench_cells(cells_list, p);
-  qrl::internal::check_file_options(app, {}, {"--csv"});
-  if (targets && fracture_targets) throw qrl::InvalidInput("--targets conflicts with --fracture-targets: run one set at a time");
-  if (targets || fracture_targets) {
-    std::vector<qrl::internal::BenchTarget> cases;
-    for (const auto& t : targets ? qrl::internal::performance_targets(targets_max_cells)
-                                 : qrl::internal::fracture_targets(targets_max_cells))
-      if (t.name.find(only) != std::string::npos) cases.push_back(t);
-    if (cases.empty()) throw qrl::InvalidInput("--only '" + only + "': no case's name contains it");
-    return run_targets(cases, baseline, baseline_max_cells, repeats, csv);
-  }
+  c.numbers.add_int(app, "--baseline-max-cells", c.baseline_max_cells,
+                    "--baseline: leave out its cases above this N (an earlier build may need far more time and memory)",
+                    10, 100000, false);
+}
 
+// The solver stages of every size, each case sized before the first one runs.
+int run_stages(const Command& c, const std::vector<int>& cells, const std::vector<std::string>& solvers) {
+  const auto& p = c.p;
   std::cout << "BLAS in use: " << qrl::internal::blas_in_use() << "\n";
-  std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, tol, p.c_phi0);
+  std::cout << fmt::format("k_dev {}, L_min {}, cg tol {:g}; with angles c_phi0 = {}\n", p.kdev, p.L_min, c.tol, p.c_phi0);
   qrl::internal::print_bench_header(std::cout);
   std::vector<double> angle_values;
-  if (angles != "yes") angle_values.push_back(0.0);
-  if (angles != "no") angle_values.push_back(p.c_phi0);
+  if (c.angles != "yes") angle_values.push_back(0.0);
+  if (c.angles != "no") angle_values.push_back(p.c_phi0);
   auto lattice = [&](int n, double cphi0) {
     qrl::QrlParameters q = p;
     q.cells = n;
     q.c_phi0 = cphi0;
     return q;
   };
-  // Every case is sized before the first one runs.
   for (const double cphi0 : angle_values)
     for (const int n : cells)
       for (const auto& solver : solvers) {
         const qrl::QrlParameters q = lattice(n, cphi0);
         qrl::validate(q);
-        if (!qrl::internal::bench_case_skipped(n, solver, max_cholmod, max_slow))
+        if (!qrl::internal::bench_case_skipped(n, solver, c.max_cholmod, c.max_slow))
           qrl::internal::require_memory(qrl::internal::bench_memory_case(q, solver),
                                         "N = " + std::to_string(n) + ", " + solver);
       }
@@ -167,16 +155,42 @@ int run(int argc, char** argv) {
     for (const int n : cells) {
       std::vector<std::string> here;
       for (const auto& solver : solvers)
-        if (!qrl::internal::bench_case_skipped(n, solver, max_cholmod, max_slow)) here.push_back(solver);
-      for (const auto& row : qrl::internal::run_bench_size(lattice(n, cphi0), here, tol)) {
+        if (!qrl::internal::bench_case_skipped(n, solver, c.max_cholmod, c.max_slow)) here.push_back(solver);
+      for (const auto& row : qrl::internal::run_bench_size(lattice(n, cphi0), here, c.tol)) {
         qrl::internal::print_bench_row(std::cout, row);
         std::cout.flush();
         rows.push_back(row);
       }
     }
-  if (!csv.empty())
-    qrl::internal::write_file_atomically(csv, [&](std::ostream& out) { qrl::internal::write_bench_csv(out, rows, p); });
+  if (!c.csv.empty())
+    qrl::internal::write_file_atomically(c.csv, [&](std::ostream& out) { qrl::internal::write_bench_csv(out, rows, p); });
   return 0;
+}
+
+int run(int argc, char** argv) {
+  Command c;
+  CLI::App app{"qrl-bench: static solver stages side by side (each case in its own process)"};
+  app.set_help_flag("-h,--help", "Print this help and exit");
+  add_stage_options(app, c);
+  add_target_options(app, c);
+  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-bench",
+                                                          qrl::internal::kSeeHelpRanges))
+    return *stop;
+  c.numbers.convert();
+  const std::vector<std::string> solvers = qrl::internal::parse_bench_solvers(c.solvers_list);
+  const std::vector<int> cells = qrl::internal::parse_bench_cells(c.cells_list, c.p);
+  qrl::internal::check_file_options(app, {}, {"--csv"});
+  if (c.targets && c.fracture_targets)
+    throw qrl::InvalidInput("--targets conflicts with --fracture-targets: run one set at a time");
+  if (c.targets || c.fracture_targets) {
+    std::vector<qrl::internal::BenchTarget> cases;
+    for (const auto& t : c.targets ? qrl::internal::performance_targets(c.targets_max_cells)
+                                   : qrl::internal::fracture_targets(c.targets_max_cells))
+      if (t.name.find(c.only) != std::string::npos) cases.push_back(t);
+    if (cases.empty()) throw qrl::InvalidInput("--only '" + c.only + "': no case's name contains it");
+    return run_targets(cases, c.baseline, c.baseline_max_cells, c.repeats, c.csv);
+  }
+  return run_stages(c, cells, solvers);
 }
 
 }  // namespace
