@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "common/interrupt.hpp"
 #include "qrl/error.hpp"
@@ -57,162 +59,202 @@ Eigen::VectorXd column_dots(const MultiVector& A, const MultiVector& B) {
   return sum;
 }
 
-}  // namespace
-
-MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, MultiVector B,
-                     const BlockCgOptions& options, BlockCgReport* report, const MultiVector* initial) {
-  const Index n = H.rows(), m = B.cols();
-  const Eigen::VectorXd b_norm = column_dots(B, B).cwiseSqrt();
-  Eigen::VectorXd r_norm = b_norm;
-
-  MultiVector X = MultiVector::Zero(n, m);
-  // b_jᵀx_0, the start of the energy sums below (zero from x_0 = 0).
-  std::vector<double> energy_sum(size_t(m), 0.0);
-  // Q = H·P and Z = M⁻¹R share one block: Q is dead once R is updated, before Z is formed.
-  MultiVector R = std::move(B), P(n, m), QZ(n, m);
-  if (initial != nullptr) {
-    X = *initial;
-    for (Index j = 0; j < m; ++j) energy_sum[size_t(j)] = R.col(j).dot(X.col(j));
-    H.multiply(X, QZ);
-    R -= QZ;
+// The state of one block CG run: the iterates, and per column the convergence bookkeeping.
+class BlockCg {
+ public:
+  BlockCg(const BlockSparse3& H, const Preconditioner& M, MultiVector B, const BlockCgOptions& options,
+          const MultiVector* initial)
+      : H_(H), M_(M), o_(options), n_(H.rows()), m_(B.cols()) {
+    b_norm_ = column_dots(B, B).cwiseSqrt();
+    r_norm_ = b_norm_;
+    X_ = MultiVector::Zero(n_, m_);
+    // b_jᵀx_0, the start of the energy sums below (zero from x_0 = 0).
+    energy_sum_.assign(size_t(m_), 0.0);
+    // Q = H·P and Z = M⁻¹R share one block: Q is dead once R is updated, before Z is formed.
+    R_ = std::move(B);
+    P_.resize(n_, m_);
+    QZ_.resize(n_, m_);
+    if (initial != nullptr) {
+      X_ = *initial;
+      for (Index j = 0; j < m_; ++j) energy_sum_[size_t(j)] = R_.col(j).dot(X_.col(j));
+      H_.multiply(X_, QZ_);
+      R_ -= QZ_;
+    }
+    M_.apply(R_, QZ_);
+    P_ = QZ_;
+    rz_ = column_dots(R_, QZ_);
+    iterations_.assign(size_t(m_), 0);
+    // A converged column gets alpha = 0 from then on: the shared products go on, its X and R stay.
+    active_.resize(size_t(m_));
+    for (Index j = 0; j < m_; ++j) active_[size_t(j)] = r_norm_(j) > threshold(j);
+    // Columns from `required` on ride along (a probe): they never keep CG going.
+    required_ = options.required_columns >= 0 ? std::min<std::ptrdiff_t>(options.required_columns, m_) : m_;
+    alpha_.resize(m_);
+    beta_.resize(m_);
+    tail_.assign(size_t(m_), std::numeric_limits<double>::infinity());
+    last_terms_.resize(size_t(m_));
+    best_tail_.assign(size_t(m_), std::numeric_limits<double>::infinity());
+    best_at_.assign(size_t(m_), 0);
+    residual_met_.assign(size_t(m_), 0);
+    stagnated_.assign(size_t(m_), 0);
+    // A right-hand side already below its threshold keeps x = 0: its whole error is round-off.
+    for (Index j = 0; j < m_; ++j)
+      if (!active_[size_t(j)]) residual_met_[size_t(j)] = 1, tail_[size_t(j)] = 0.0;
   }
-  M.apply(R, QZ);
-  P = QZ;
-  Eigen::VectorXd rz = column_dots(R, QZ);
 
-  std::vector<int> iterations(static_cast<size_t>(m), 0);
-  // A converged column gets alpha = 0 from then on: the shared products go on, its X and R stay.
-  std::vector<char> active(static_cast<size_t>(m));
-  auto threshold = [&](Index j) { return std::max(options.tolerance * b_norm(j), options.absolute_floor); };
-  for (Index j = 0; j < m; ++j) active[size_t(j)] = r_norm(j) > threshold(j);
+  MultiVector run(BlockCgReport* report) {
+    for (int it = 0; it < o_.max_iterations; ++it) {
+      throw_if_interrupted(o_.interrupt, "conjugate gradients");
+      if (!any_required_active()) break;
+      step(it);
+    }
+    if (report) fill(*report);
+    return std::move(X_);
+  }
 
-  // Columns from `required` on ride along (a probe): they never keep CG going.
-  const std::ptrdiff_t required =
-      options.required_columns >= 0 ? std::min<std::ptrdiff_t>(options.required_columns, m) : m;
-  std::vector<double> alphas, betas;  // the Lanczos coefficients of options.lanczos_column
-  Eigen::RowVectorXd alpha(m), beta(m);
-
-  // Energy-norm error control (BlockCgOptions::energy_tolerance): per column the running sum of
-  // the energy terms α_i·r_iᵀz_i (= b_jᵀx_k), the last few terms, and the tail estimate.
-  const bool control_energy = options.energy_tolerance > 0;
-  constexpr int kRatioTerms = 5;
-  // b_jᵀx_k: from the start, plus α_i·r_iᵀz_i per step (exactly so from x_0 = 0; from a start
-  // close to the solution, b_jᵀx_0 is as good as a scale for the target).
-  std::vector<double> tail(size_t(m), std::numeric_limits<double>::infinity());
-  std::vector<std::vector<double>> last_terms(static_cast<size_t>(m));
-  std::vector<double> best_tail(size_t(m), std::numeric_limits<double>::infinity());
-  std::vector<int> best_at(size_t(m), 0);
-  std::vector<char> residual_met(size_t(m), 0), stagnated(size_t(m), 0);
-  // A right-hand side already below its threshold keeps x = 0: its whole error is round-off.
-  for (Index j = 0; j < m; ++j)
-    if (!active[size_t(j)]) residual_met[size_t(j)] = 1, tail[size_t(j)] = 0.0;
+ private:
+  double threshold(Index j) const { return std::max(o_.tolerance * b_norm_(j), o_.absolute_floor); }
+  bool any_required_active() const {
+    return std::any_of(active_.begin(), active_.begin() + required_, [](char a) { return a != 0; });
+  }
   // Columns under energy control: those given an offset (others, e.g. a probe, meet the residual
   // tolerance alone).
-  auto controlled = [&](Index j) { return control_energy && size_t(j) < options.energy_offset.size(); };
-  auto energy_target = [&]() {
+  bool controlled(Index j) const { return o_.energy_tolerance > 0 && size_t(j) < o_.energy_offset.size(); }
+  double energy_target() const {
     double scale = 0.0;
-    for (Index j = 0; j < m; ++j)
-      if (controlled(j)) scale = std::max(scale, std::abs(options.energy_offset[size_t(j)] - energy_sum[size_t(j)]));
-    return options.energy_tolerance * scale;
-  };
+    for (Index j = 0; j < m_; ++j)
+      if (controlled(j)) scale = std::max(scale, std::abs(o_.energy_offset[size_t(j)] - energy_sum_[size_t(j)]));
+    return o_.energy_tolerance * scale;
+  }
   // ‖x − x_{k+1}‖²_H = Σ_{i>k} t_i ≈ t_k·ρ/(1 − ρ), with ρ the largest of the last one-step ratios
   // t_i/t_{i−1} (the largest, not their mean, so that a slowing convergence is not extrapolated
   // as a fast one). Infinite while the terms do not decrease.
-  auto tail_estimate = [&](const std::vector<double>& t) {
+  static double tail_estimate(const std::vector<double>& t) {
     if (t.size() < 2) return std::numeric_limits<double>::infinity();
     double rho = 0.0;
     for (size_t i = 1; i < t.size(); ++i) rho = std::max(rho, t[i] / t[i - 1]);
     if (!(rho < 1.0)) return std::numeric_limits<double>::infinity();
     return t.back() * rho / (1.0 - rho);
-  };
+  }
 
-  for (int it = 0; it < options.max_iterations; ++it) {
-    throw_if_interrupted(options.interrupt, "conjugate gradients");
-    if (std::none_of(active.begin(), active.begin() + required, [](char a) { return a != 0; })) break;
-    H.multiply(P, QZ);
-    const Eigen::VectorXd pq = column_dots(P, QZ);
-    for (Index j = 0; j < m; ++j) {
-      alpha(j) = 0.0;
-      if (!active[size_t(j)]) continue;
+  // One iteration: the step lengths, the update of X and R, the preconditioned residual, each
+  // column's bookkeeping and convergence, and the new directions.
+  void step(int it) {
+    H_.multiply(P_, QZ_);
+    const Eigen::VectorXd pq = column_dots(P_, QZ_);
+    for (Index j = 0; j < m_; ++j) {
+      alpha_(j) = 0.0;
+      if (!active_[size_t(j)]) continue;
       if (!(pq(j) > 0.0))
         throw UnstableLattice(
             "the Hessian is not positive definite (conjugate gradients met a direction of "
             "non-positive curvature): the lattice is mechanically unstable or floppy");
-      alpha(j) = rz(j) / pq(j);
+      alpha_(j) = rz_(j) / pq(j);
     }
-    for_each_chunk(n, [&](Index first, Index last) {
+    for_each_chunk(n_, [&](Index first, Index last) {
       for (Index i = first; i < last; ++i) {
-        X.row(i) += alpha.cwiseProduct(P.row(i));
-        R.row(i) -= alpha.cwiseProduct(QZ.row(i));
+        X_.row(i) += alpha_.cwiseProduct(P_.row(i));
+        R_.row(i) -= alpha_.cwiseProduct(QZ_.row(i));
       }
     });
-    M.apply(R, QZ);
-    const Eigen::VectorXd rz_new = column_dots(R, QZ);
-    r_norm = column_dots(R, R).cwiseSqrt();
-    for (Index j = 0; j < m; ++j) {
-      beta(j) = 0.0;
-      if (!active[size_t(j)]) continue;
-      ++iterations[size_t(j)];
-      beta(j) = rz_new(j) / rz(j);
-      if (j == options.lanczos_column) {
-        alphas.push_back(alpha(j));
-        betas.push_back(beta(j));
-      }
-      const double term = alpha(j) * rz(j);  // α_k·r_kᵀz_k, with the r_k, z_k before this step
-      energy_sum[size_t(j)] += term;
-      auto& t = last_terms[size_t(j)];
-      t.push_back(term);
-      if (t.size() > size_t(kRatioTerms) + 1) t.erase(t.begin());
-      tail[size_t(j)] = tail_estimate(t);
-      rz(j) = rz_new(j);
-      residual_met[size_t(j)] = r_norm(j) <= threshold(j);
-    }
-    const double target = control_energy ? energy_target() : 0.0;
-    for (Index j = 0; j < m; ++j) {
-      if (!active[size_t(j)] || !residual_met[size_t(j)]) continue;
-      if (!controlled(j) || tail[size_t(j)] <= target) {
-        active[size_t(j)] = 0;
-        continue;
-      }
-      // Still above the energy target with the residual met: stop once it stagnates.
-      if (tail[size_t(j)] < 0.5 * best_tail[size_t(j)]) {
-        best_tail[size_t(j)] = tail[size_t(j)];
-        best_at[size_t(j)] = it;
-      } else if (it - best_at[size_t(j)] > options.stagnation_window) {
-        active[size_t(j)] = 0;
-        stagnated[size_t(j)] = 1;
-      }
-    }
-    for_each_chunk(n, [&](Index first, Index last) {
-      for (Index i = first; i < last; ++i) P.row(i) = QZ.row(i) + beta.cwiseProduct(P.row(i));
+    M_.apply(R_, QZ_);
+    const Eigen::VectorXd rz_new = column_dots(R_, QZ_);
+    r_norm_ = column_dots(R_, R_).cwiseSqrt();
+    for (Index j = 0; j < m_; ++j) account(j, rz_new(j));
+    decide_convergence(it);
+    for_each_chunk(n_, [&](Index first, Index last) {
+      for (Index i = first; i < last; ++i) P_.row(i) = QZ_.row(i) + beta_.cwiseProduct(P_.row(i));
     });
   }
 
-  if (report) {
-    report->iterations = iterations;
-    report->residuals.assign(size_t(m), 0.0);
-    report->converged = std::none_of(active.begin(), active.begin() + required, [](char a) { return a != 0; });
-    report->stagnated = std::any_of(stagnated.begin(), stagnated.end(), [](char a) { return a != 0; });
-    report->error_energy = tail;
-    report->solution_energy = energy_sum;
-    for (Index j = 0; j < m; ++j) report->residuals[size_t(j)] = b_norm(j) > 0 ? r_norm(j) / b_norm(j) : 0.0;
-    // Lanczos tridiagonal of M⁻¹H from the CG coefficients (Saad, Iterative Methods, §6.7.3),
-    // solved as a tridiagonal problem: O(k²) even when CG ran for thousands of iterations.
-    const Index k = static_cast<Index>(alphas.size());
-    if (k > 0) {
-      Eigen::VectorXd diagonal(k), off(std::max<Index>(k - 1, 1));
-      for (Index i = 0; i < k; ++i) {
-        diagonal(i) = 1.0 / alphas[size_t(i)] + (i > 0 ? betas[size_t(i - 1)] / alphas[size_t(i - 1)] : 0.0);
-        if (i + 1 < k) off(i) = std::sqrt(betas[size_t(i)]) / alphas[size_t(i)];
+  // Column j's β, Lanczos coefficients, energy term and tail, and whether its residual is met.
+  void account(Index j, double rz_new) {
+    beta_(j) = 0.0;
+    if (!active_[size_t(j)]) return;
+    ++iterations_[size_t(j)];
+    beta_(j) = rz_new / rz_(j);
+    if (j == o_.lanczos_column) {
+      alphas_.push_back(alpha_(j));
+      betas_.push_back(beta_(j));
+    }
+    const double term = alpha_(j) * rz_(j);  // α_k·r_kᵀz_k, with the r_k, z_k before this step
+    energy_sum_[size_t(j)] += term;
+    auto& t = last_terms_[size_t(j)];
+    t.push_back(term);
+    if (t.size() > size_t(kRatioTerms) + 1) t.erase(t.begin());
+    tail_[size_t(j)] = tail_estimate(t);
+    rz_(j) = rz_new;
+    residual_met_[size_t(j)] = r_norm_(j) <= threshold(j);
+  }
+
+  // A column with its residual met stops when its energy tail meets the target, or once the
+  // tail stagnates above it.
+  void decide_convergence(int it) {
+    const double target = o_.energy_tolerance > 0 ? energy_target() : 0.0;
+    for (Index j = 0; j < m_; ++j) {
+      if (!active_[size_t(j)] || !residual_met_[size_t(j)]) continue;
+      if (!controlled(j) || tail_[size_t(j)] <= target) {
+        active_[size_t(j)] = 0;
+        continue;
       }
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver;
-      solver.computeFromTridiagonal(diagonal, off.head(k - 1), Eigen::EigenvaluesOnly);
-      const Eigen::VectorXd& ritz = solver.eigenvalues();
-      report->ritz_min = ritz(0);
-      report->ritz_max = ritz(k - 1);
+      if (tail_[size_t(j)] < 0.5 * best_tail_[size_t(j)]) {
+        best_tail_[size_t(j)] = tail_[size_t(j)];
+        best_at_[size_t(j)] = it;
+      } else if (it - best_at_[size_t(j)] > o_.stagnation_window) {
+        active_[size_t(j)] = 0;
+        stagnated_[size_t(j)] = 1;
+      }
     }
   }
-  return X;
+
+  void fill(BlockCgReport& report) const {
+    report.iterations = iterations_;
+    report.residuals.assign(size_t(m_), 0.0);
+    report.converged = !any_required_active();
+    report.stagnated = std::any_of(stagnated_.begin(), stagnated_.end(), [](char a) { return a != 0; });
+    report.error_energy = tail_;
+    report.solution_energy = energy_sum_;
+    for (Index j = 0; j < m_; ++j) report.residuals[size_t(j)] = b_norm_(j) > 0 ? r_norm_(j) / b_norm_(j) : 0.0;
+    // Lanczos tridiagonal of M⁻¹H from the CG coefficients (Saad, Iterative Methods, §6.7.3),
+    // solved as a tridiagonal problem: O(k²) even when CG ran for thousands of iterations.
+    const Index k = static_cast<Index>(alphas_.size());
+    if (k == 0) return;
+    Eigen::VectorXd diagonal(k), off(std::max<Index>(k - 1, 1));
+    for (Index i = 0; i < k; ++i) {
+      diagonal(i) = 1.0 / alphas_[size_t(i)] + (i > 0 ? betas_[size_t(i - 1)] / alphas_[size_t(i - 1)] : 0.0);
+      if (i + 1 < k) off(i) = std::sqrt(betas_[size_t(i)]) / alphas_[size_t(i)];
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver;
+    solver.computeFromTridiagonal(diagonal, off.head(k - 1), Eigen::EigenvaluesOnly);
+    const Eigen::VectorXd& ritz = solver.eigenvalues();
+    report.ritz_min = ritz(0);
+    report.ritz_max = ritz(k - 1);
+  }
+
+  // Energy-norm error control (BlockCgOptions::energy_tolerance): per column the running sum of
+  // the energy terms α_i·r_iᵀz_i (= b_jᵀx_k from x_0 = 0; from a start close to the solution,
+  // b_jᵀx_0 is as good as a scale for the target), the last few terms, and the tail estimate.
+  static constexpr int kRatioTerms = 5;
+  const BlockSparse3& H_;
+  const Preconditioner& M_;
+  const BlockCgOptions& o_;
+  const Index n_, m_;
+  Eigen::VectorXd b_norm_, r_norm_, rz_;
+  MultiVector X_, R_, P_, QZ_;
+  std::vector<double> energy_sum_, tail_, best_tail_;
+  std::vector<int> iterations_, best_at_;
+  std::vector<char> active_, residual_met_, stagnated_;
+  std::ptrdiff_t required_ = 0;
+  std::vector<double> alphas_, betas_;  // the Lanczos coefficients of options.lanczos_column
+  Eigen::RowVectorXd alpha_, beta_;
+  std::vector<std::vector<double>> last_terms_;
+};
+
+}  // namespace
+
+MultiVector block_cg(const BlockSparse3& H, const Preconditioner& M, MultiVector B,
+                     const BlockCgOptions& options, BlockCgReport* report, const MultiVector* initial) {
+  return BlockCg(H, M, std::move(B), options, initial).run(report);
 }
 
 }  // namespace qrl::internal
