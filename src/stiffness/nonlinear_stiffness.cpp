@@ -449,106 +449,121 @@ std::string formulation_name(NonlinearFormulation formulation) {
   }
 }
 
-NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptions& options) {
-  using namespace internal;
-  const auto start = Clock::now();
-  std::string invalid;
-  if (!options.is_valid(&invalid)) throw InvalidInput("nonlinear_stiffness: " + invalid);
-  SpringSystem system = prepare_cross_check(network, "nonlinear_stiffness");
-  NonlinearFormulation formulation = options.formulation;
-  if (formulation == NonlinearFormulation::automatic)
-    formulation = has_negative_stiffness(system) ? NonlinearFormulation::gradient_lbfgs
-                                                 : NonlinearFormulation::least_squares;
-  if (formulation == NonlinearFormulation::least_squares && has_negative_stiffness(system))
-    throw InvalidInput("nonlinear_stiffness: the least-squares formulation needs non-negative "
-                       "stiffnesses (residuals sqrt(k)*(r - r0)); use the LBFGS formulation");
-  // The numerics run in natural units (as static_stiffness): stresses come back times
-  // unit.stiffness/unit.length, forces times unit.stiffness·unit.length.
-  const UnitScale unit = natural_units(system);
-  rescale(system, unit);
-  const double stress_unit = unit.stiffness / unit.length;
-  const double force_unit = unit.stiffness * unit.length;
+namespace {
 
-  NonlinearResult result;
-  result.formulation = formulation_name(formulation);
-  if (formulation == NonlinearFormulation::least_squares)
-    result.formulation = uses_cgnr(system) ? "ceres least squares (LM, CGNR)"
-                                           : "ceres least squares (LM, sparse Cholesky)";
-  result.measured = load_case_columns(options.load_cases);
-  result.columns.setConstant(std::numeric_limits<double>::quiet_NaN());
-  const double volume = system.box.prod();
-  double largest_relative_force = 0;
-  const double born = assemble_strain_response(system).born.cwiseAbs().maxCoeff() / volume;
-  const double eps = options.strain;
-  const Eigen::Index n = 3 * system.particles - 3;
-  // The energy is divided by the median |bond stiffness| for LBFGS, so that its Hessian is O(1)
-  // in the length unit and the first (steepest-descent) step has about the right length.
-  std::vector<double> k;
-  for (const auto& b : system.bonds) k.push_back(std::abs(b.stiffness));
-  std::nth_element(k.begin(), k.begin() + static_cast<long>(k.size() / 2), k.end());
-  const double stiffness_scale = k[k.size() / 2] > 0 ? k[k.size() / 2] : 1.0;
+// One nonlinear cross-check: the network in natural units (as static_stiffness: stresses come
+// back times unit.stiffness/unit.length, forces times unit.stiffness·unit.length), its
+// formulation, and the relaxations at the strains of every measured column.
+class NonlinearRun {
+ public:
+  NonlinearRun(const Network& network, const NonlinearOptions& options)
+      : options_(options), system_(internal::prepare_cross_check(network, "nonlinear_stiffness")) {
+    using namespace internal;
+    formulation_ = options.formulation;
+    if (formulation_ == NonlinearFormulation::automatic)
+      formulation_ = has_negative_stiffness(system_) ? NonlinearFormulation::gradient_lbfgs
+                                                     : NonlinearFormulation::least_squares;
+    if (formulation_ == NonlinearFormulation::least_squares && has_negative_stiffness(system_))
+      throw InvalidInput("nonlinear_stiffness: the least-squares formulation needs non-negative "
+                         "stiffnesses (residuals sqrt(k)*(r - r0)); use the LBFGS formulation");
+    const UnitScale unit = natural_units(system_);
+    rescale(system_, unit);
+    stress_unit_ = unit.stiffness / unit.length;
+    force_unit_ = unit.stiffness * unit.length;
+    result_.formulation = formulation_name(formulation_);
+    if (formulation_ == NonlinearFormulation::least_squares)
+      result_.formulation = uses_cgnr(system_) ? "ceres least squares (LM, CGNR)"
+                                               : "ceres least squares (LM, sparse Cholesky)";
+    result_.measured = load_case_columns(options.load_cases);
+    result_.columns.setConstant(std::numeric_limits<double>::quiet_NaN());
+    volume_ = system_.box.prod();
+    born_ = assemble_strain_response(system_).born.cwiseAbs().maxCoeff() / volume_;
+    n_ = 3 * system_.particles - 3;
+    // The energy is divided by the median |bond stiffness| for LBFGS, so that its Hessian is O(1)
+    // in the length unit and the first (steepest-descent) step has about the right length.
+    std::vector<double> k;
+    for (const auto& b : system_.bonds) k.push_back(std::abs(b.stiffness));
+    std::nth_element(k.begin(), k.begin() + static_cast<long>(k.size() / 2), k.end());
+    stiffness_scale_ = k[k.size() / 2] > 0 ? k[k.size() / 2] : 1.0;
+  }
 
-  // One relaxation at the signed strain of column J: its energy-conjugate stress (natural units),
-  // the solve recorded in result.solves.
-  const auto stress_at = [&](int J, double strain) -> Vector6d {
-    const auto t = Clock::now();
-    NonlinearSolve solve;
-    solve.voigt = J;
-    solve.strain = strain;
-    const Eigen::Matrix3d F = voigt_deformation(J, solve.strain);
-    const Eigen::Matrix3d B = F * system.box.asDiagonal();
-    const Eigen::VectorXd affine = affine_positions(system, F);
-    Eigen::VectorXd g;
-    evaluate_energy(system, B, affine, &g);
-    const double initial_force = g.tail(n).lpNorm<Eigen::Infinity>();
-    solve.initial_force = initial_force * force_unit;
-    const double absolute = options.gradient_tolerance * initial_force;
+  NonlinearResult run() {
+    extrapolate();
+    estimate_errors();
+    result_.columns *= stress_unit_;
+    result_.C = internal::assemble_stiffness(options_.load_cases, result_.columns, &result_.asymmetry);
+    return std::move(result_);
+  }
+
+ private:
+  // The minimum at the deformation F from the affine positions (the formulation's minimiser).
+  internal::Minimum minimise(int J, const Eigen::Matrix3d& F, const Eigen::VectorXd& affine, double initial_force,
+                             double strain) const {
+    using namespace internal;
+    const double absolute = options_.gradient_tolerance * initial_force;
     Minimum m;
     if (!(initial_force > 0)) {
       // No non-affine force (e.g. every site an inversion centre): the affine state is the
       // minimum already.
       m.x = affine;
       m.termination = "no non-affine force at the affine state";
-    } else if (formulation == NonlinearFormulation::gradient_lbfgs) {
+    } else if (formulation_ == NonlinearFormulation::gradient_lbfgs) {
+      const Eigen::Matrix3d B = F * system_.box.asDiagonal();
       // The solve's error estimate at x (see StopRule): the column from the one-sided stress.
       const auto error_at = [&](const Eigen::VectorXd& x) {
         Eigen::VectorXd gx;
-        const EnergyTerms at = evaluate_energy(system, B, x, &gx);
-        const Vector6d column =
-            stress_to_voigt(at.virial * F.inverse().transpose()) / (volume * solve.strain);
+        const EnergyTerms at = evaluate_energy(system_, B, x, &gx);
+        const Vector6d column = stress_to_voigt(at.virial * F.inverse().transpose()) / (volume_ * strain);
         double largest = 0;
-        for (int I : relevant_components(options.load_cases, J))
-          largest = std::max(largest, std::abs(column(I)));
-        return gx.tail(n).lpNorm<Eigen::Infinity>() / initial_force * born / largest;
+        for (int I : relevant_components(options_.load_cases, J)) largest = std::max(largest, std::abs(column(I)));
+        return gx.tail(n_).lpNorm<Eigen::Infinity>() / initial_force * born_ / largest;
       };
-      m = minimise_lbfgs(system, F, affine, 1.0 / stiffness_scale, absolute, error_at, options);
+      m = minimise_lbfgs(system_, F, affine, 1.0 / stiffness_scale_, absolute, error_at, options_);
     } else {
-      m = minimise_least_squares(system, F, affine, absolute, options);
+      m = minimise_least_squares(system_, F, affine, absolute, options_);
     }
-    const EnergyTerms terms = evaluate_energy(system, B, m.x, &g);
-    const double force = g.tail(n).lpNorm<Eigen::Infinity>();
+    return m;
+  }
+
+  // One relaxation at the signed strain of column J: its energy-conjugate stress (natural units),
+  // the solve recorded in result.solves.
+  internal::Vector6d stress_at(int J, double strain) {
+    using namespace internal;
+    const auto t = Clock::now();
+    NonlinearSolve solve;
+    solve.voigt = J;
+    solve.strain = strain;
+    const Eigen::Matrix3d F = voigt_deformation(J, solve.strain);
+    const Eigen::Matrix3d B = F * system_.box.asDiagonal();
+    const Eigen::VectorXd affine = affine_positions(system_, F);
+    Eigen::VectorXd g;
+    evaluate_energy(system_, B, affine, &g);
+    const double initial_force = g.tail(n_).lpNorm<Eigen::Infinity>();
+    solve.initial_force = initial_force * force_unit_;
+    const Minimum m = minimise(J, F, affine, initial_force, solve.strain);
+    const EnergyTerms terms = evaluate_energy(system_, B, m.x, &g);
+    const double force = g.tail(n_).lpNorm<Eigen::Infinity>();
     solve.relative_force = initial_force > 0 ? force / initial_force : 0.0;
-    largest_relative_force = std::max(largest_relative_force, solve.relative_force);
+    largest_relative_force_ = std::max(largest_relative_force_, solve.relative_force);
     solve.iterations = m.iterations;
     solve.termination = m.termination;
     // ∂E/∂F at fixed reduced coordinates: Σ (∂E/∂arm) ⊗ (F⁻¹·arm) = virial·F⁻ᵀ.
-    const Vector6d stress = stress_to_voigt(terms.virial * F.inverse().transpose()) / volume;
-    solve.stress = stress * stress_unit;
+    const Vector6d stress = stress_to_voigt(terms.virial * F.inverse().transpose()) / volume_;
+    solve.stress = stress * stress_unit_;
     solve.seconds = seconds_since(t);
-    if (!(solve.relative_force <= options.accept_tolerance))
-      throw SolverFailure("nonlinear_stiffness (" + result.formulation + "), strain e_" +
-                          std::to_string(J + 1) + " = " + describe(solve.strain) +
-                          ": the residual force is " + describe(solve.relative_force) +
-                          " of the initial one after " + std::to_string(m.iterations) +
-                          " iterations, above accept_tolerance " +
-                          describe(options.accept_tolerance) + " (" + m.termination + ")");
-    if (options.progress)
-      options.progress("nonlinear e_" + std::to_string(J + 1) + " = " + describe(solve.strain) +
-                       ": " + std::to_string(m.iterations) + " iterations, residual force " +
-                       describe(solve.relative_force) + ", " + describe(solve.seconds) + " s");
-    result.solves.push_back(solve);
+    if (!(solve.relative_force <= options_.accept_tolerance))
+      throw SolverFailure("nonlinear_stiffness (" + result_.formulation + "), strain e_" + std::to_string(J + 1) +
+                          " = " + describe(solve.strain) + ": the residual force is " +
+                          describe(solve.relative_force) + " of the initial one after " +
+                          std::to_string(m.iterations) + " iterations, above accept_tolerance " +
+                          describe(options_.accept_tolerance) + " (" + m.termination + ")");
+    if (options_.progress)
+      options_.progress("nonlinear e_" + std::to_string(J + 1) + " = " + describe(solve.strain) + ": " +
+                        std::to_string(m.iterations) + " iterations, residual force " +
+                        describe(solve.relative_force) + ", " + describe(solve.seconds) + " s");
+    result_.solves.push_back(solve);
     return stress;
-  };
+  }
 
   // Richardson extrapolation of the central differences D(h) = (σ(+h) − σ(−h))/(2h) = C + a·h² +
   // b·h⁴ + … (σ(h) is smooth and the even powers cancel): C = (4·D(ε) − D(2ε))/3 + O(ε⁴), and the
@@ -556,43 +571,64 @@ NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptio
   // truncation of D(ε) itself — an estimate of the extrapolation's error from above by a factor
   // ~a/(4b·ε²) (1e8 at ε = 1e-4 for a ~ b). Before (issue 25), D(ε) alone was returned with a
   // truncation model that measured 0.2× … 1× its error (N = 4, c_φ0 = 1: 2.1e-9 stated, 5.9e-9 actual).
-  double largest_correction = 0;
-  for (int J : result.measured) {
-    Vector6d difference[2];
-    for (int step = 1; step <= 2; ++step) {
-      const Vector6d plus = stress_at(J, step * eps);  // in this order: the solves' record
-      const Vector6d minus = stress_at(J, -step * eps);
-      difference[step - 1] = (plus - minus) / (2 * step * eps);
+  void extrapolate() {
+    const double eps = options_.strain;
+    for (int J : result_.measured) {
+      internal::Vector6d difference[2];
+      for (int step = 1; step <= 2; ++step) {
+        const internal::Vector6d plus = stress_at(J, step * eps);  // in this order: the solves' record
+        const internal::Vector6d minus = stress_at(J, -step * eps);
+        difference[step - 1] = (plus - minus) / (2 * step * eps);
+      }
+      result_.columns.col(J) = (4 * difference[0] - difference[1]) / 3;
+      largest_correction_ =
+          std::max(largest_correction_, ((difference[1] - difference[0]) / 3).cwiseAbs().maxCoeff());
     }
-    result.columns.col(J) = (4 * difference[0] - difference[1]) / 3;
-    largest_correction = std::max(largest_correction, ((difference[1] - difference[0]) / 3).cwiseAbs().maxCoeff());
   }
+
   // The error estimates of NonlinearResult, in natural units (they are ratios). Each D(h) moves by
   // ≲ f·max|C_Born| for residual forces f relative to the initial one (cross_checks.hpp), so the
   // extrapolation by ≲ (4 + 1)/3 of that.
-  double largest_column = 0;
-  for (int J : result.measured)
-    largest_column = std::max(largest_column, result.columns.col(J).cwiseAbs().maxCoeff());
-  if (largest_column > 0) {
-    result.solver_error = 5.0 / 3.0 * largest_relative_force * born / largest_column;
-    result.truncation_error = largest_correction / largest_column;
-  } else {
-    result.solver_error = result.truncation_error = std::numeric_limits<double>::infinity();
+  void estimate_errors() {
+    using internal::describe;
+    double largest_column = 0;
+    for (int J : result_.measured) largest_column = std::max(largest_column, result_.columns.col(J).cwiseAbs().maxCoeff());
+    if (largest_column > 0) {
+      result_.solver_error = 5.0 / 3.0 * largest_relative_force_ * born_ / largest_column;
+      result_.truncation_error = largest_correction_ / largest_column;
+    } else {
+      result_.solver_error = result_.truncation_error = std::numeric_limits<double>::infinity();
+    }
+    result_.error_estimate = result_.solver_error + result_.truncation_error;
+    if (!(result_.solver_error <= options_.error_tolerance))
+      throw SolverFailure("nonlinear_stiffness (" + result_.formulation + "): the estimated error of "
+                          "C from the residual force, " + describe(largest_relative_force_) +
+                          " (relative) x max|C_Born| / max|C| = " + describe(born_ / largest_column) +
+                          " x 5/3 (the extrapolation's weights), is " + describe(result_.solver_error) +
+                          ", above error_tolerance " + describe(options_.error_tolerance) +
+                          (formulation_ == NonlinearFormulation::gradient_lbfgs
+                               ? " (LBFGS stalls at a residual force of ~1e-7 at best; with "
+                                 "non-negative stiffnesses the least-squares formulation gets further)"
+                               : ""));
   }
-  result.error_estimate = result.solver_error + result.truncation_error;
-  if (!(result.solver_error <= options.error_tolerance))
-    throw SolverFailure("nonlinear_stiffness (" + result.formulation + "): the estimated error of "
-                        "C from the residual force, " + describe(largest_relative_force) +
-                        " (relative) x max|C_Born| / max|C| = " + describe(born / largest_column) +
-                        " x 5/3 (the extrapolation's weights), is " + describe(result.solver_error) + ", above error_tolerance " +
-                        describe(options.error_tolerance) +
-                        (formulation == NonlinearFormulation::gradient_lbfgs
-                             ? " (LBFGS stalls at a residual force of ~1e-7 at best; with "
-                               "non-negative stiffnesses the least-squares formulation gets further)"
-                             : ""));
-  result.columns *= stress_unit;
-  result.C = assemble_stiffness(options.load_cases, result.columns, &result.asymmetry);
-  result.wall_seconds = seconds_since(start);
+
+  const NonlinearOptions& options_;
+  internal::SpringSystem system_;
+  NonlinearFormulation formulation_ = NonlinearFormulation::automatic;
+  NonlinearResult result_;
+  double stress_unit_ = 1, force_unit_ = 1, volume_ = 0, born_ = 0, stiffness_scale_ = 1;
+  double largest_relative_force_ = 0, largest_correction_ = 0;
+  Eigen::Index n_ = 0;
+};
+
+}  // namespace
+
+NonlinearResult nonlinear_stiffness(const Network& network, const NonlinearOptions& options) {
+  const auto start = internal::Clock::now();
+  std::string invalid;
+  if (!options.is_valid(&invalid)) throw InvalidInput("nonlinear_stiffness: " + invalid);
+  NonlinearResult result = NonlinearRun(network, options).run();
+  result.wall_seconds = internal::seconds_since(start);
   return result;
 }
 
