@@ -14,10 +14,8 @@ namespace {
 
 std::string text(double v) { return significant(v, 10); }
 
-}  // namespace
-
-RootResult brent_root(const std::function<double(double)>& f, double a, double b, double fa,
-                      double fb, const RootOptions& options) {
+// A bracket with finite ends and values of opposite signs, and valid options, or InvalidInput.
+void check_bracket(double a, double b, double fa, double fb, const RootOptions& options) {
   if (!std::isfinite(a) || !std::isfinite(b) || !std::isfinite(fa) || !std::isfinite(fb))
     throw InvalidInput("root finder: the bracket [" + text(a) + ", " + text(b) +
                        "] and its function values (" + text(fa) + ", " + text(fb) +
@@ -27,6 +25,45 @@ RootResult brent_root(const std::function<double(double)>& f, double a, double b
                        "]: f = " + text(fa) + " and " + text(fb));
   if (!(options.x_tolerance >= 0) || !(options.f_tolerance >= 0) || options.max_evaluations < 0)
     throw InvalidInput("root finder: tolerances must be >= 0 and max_evaluations >= 0");
+}
+
+// Brent's choice of the next step d (e: the step before): interpolation — secant if a == c, else
+// inverse quadratic — where it is safe and shrinks fast enough, else bisection (d = e = m).
+void choose_step(double a, double b, double c, double fa, double fb, double fc, double m, double tol,
+                 double& d, double& e) {
+  if (!(std::abs(e) >= tol && std::abs(fa) > std::abs(fb))) {
+    d = m;
+    e = m;
+    return;
+  }
+  double p, q;
+  const double s = fb / fa;
+  if (a == c) {
+    p = 2.0 * m * s;
+    q = 1.0 - s;
+  } else {
+    const double qa = fa / fc, r = fb / fc;
+    p = s * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0));
+    q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
+  }
+  if (p > 0)
+    q = -q;
+  else
+    p = -p;
+  if (2.0 * p < std::min(3.0 * m * q - std::abs(tol * q), std::abs(e * q))) {
+    e = d;
+    d = p / q;
+  } else {
+    d = m;
+    e = m;
+  }
+}
+
+}  // namespace
+
+RootResult brent_root(const std::function<double(double)>& f, double a, double b, double fa,
+                      double fb, const RootOptions& options) {
+  check_bracket(a, b, fa, fb, options);
 
   RootResult result;
   const double eps = std::numeric_limits<double>::epsilon();
@@ -64,33 +101,7 @@ RootResult brent_root(const std::function<double(double)>& f, double a, double b
       return finish(b, fb, c, true);
     if (result.evaluations >= options.max_evaluations) return finish(b, fb, c, false);
 
-    if (std::abs(e) >= tol && std::abs(fa) > std::abs(fb)) {
-      // Interpolate: secant if a == c, else inverse quadratic.
-      double p, q;
-      const double s = fb / fa;
-      if (a == c) {
-        p = 2.0 * m * s;
-        q = 1.0 - s;
-      } else {
-        const double qa = fa / fc, r = fb / fc;
-        p = s * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0));
-        q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
-      }
-      if (p > 0)
-        q = -q;
-      else
-        p = -p;
-      if (2.0 * p < std::min(3.0 * m * q - std::abs(tol * q), std::abs(e * q))) {
-        e = d;
-        d = p / q;
-      } else {
-        d = m;
-        e = m;
-      }
-    } else {
-      d = m;
-      e = m;
-    }
+    choose_step(a, b, c, fa, fb, fc, m, tol, d, e);
     a = b;
     fa = fb;
     b += std::abs(d) > tol ? d : (m > 0 ? tol : -tol);

@@ -128,36 +128,24 @@ void write_sweep_realizations_csv(std::ostream& out, const SweepResult& result) 
     }
 }
 
-SweepResult read_sweep_csv(std::istream& in) {
-  SweepResult result;
-  std::string line;
-  int line_number = 0;
-  std::map<std::string, size_t> column;
-  bool first_row = true;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const auto fields = split_csv(line, line_number);
-    if (column.empty()) {
-      for (size_t c = 0; c < fields.size(); ++c) column[fields[c]] = c;
-      for (const auto& name : kSweepCsvColumns)
-        if (!column.count(name))
-          throw InvalidInput("sweep CSV line " + std::to_string(line_number) +
-                             ": the header lacks the column '" + name + "'");
-      continue;
-    }
-    if (fields.size() != column.size())
-      throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": " +
-                         std::to_string(fields.size()) + " fields, expected " +
-                         std::to_string(column.size()));
-    auto text = [&](const std::string& name) -> const std::string& { return fields[column.at(name)]; };
-    auto num = [&](const std::string& name) { return read_number(text(name), name, line_number); };
+namespace {
+
+// One row of a sweep CSV: its fields by column name, read and checked, naming the line.
+class SweepRow {
+ public:
+  SweepRow(const std::vector<std::string>& fields, const std::map<std::string, size_t>& column, int line)
+      : fields_(fields), column_(column), line_(line) {}
+  const std::string& text(const std::string& name) const { return fields_[column_.at(name)]; }
+  double num(const std::string& name) const { return read_number(text(name), name, line_); }
+  void refuse(const std::string& what) const {
+    throw InvalidInput("sweep CSV line " + std::to_string(line_) + ": " + what);
+  }
+
+  // The point of the row, and its swept parameter in *which.
+  SweepPoint point(SweepParameter* which) const {
     SweepPoint p;
-    SweepParameter which = SweepParameter::kdev;
-    if (!from_string(text("parameter"), &which))
-      throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": parameter " +
-                         quoted_text(text("parameter")) + " is not kdev, cphi0, lmin or acut");
+    if (!from_string(text("parameter"), which))
+      refuse("parameter " + quoted_text(text("parameter")) + " is not kdev, cphi0, lmin or acut");
     p.value = num("value");
     p.lattice.cells = static_cast<int>(num("cells"));
     p.lattice.kdev = num("kdev");
@@ -168,9 +156,7 @@ SweepResult read_sweep_csv(std::istream& in) {
     p.lattice.L_min = num("lmin");
     p.lattice.seed = std::strtoull(text("seed").c_str(), nullptr, 10);
     const std::string status = text("status");
-    if (!from_string(status, &p.status))
-      throw InvalidInput("sweep CSV line " + std::to_string(line_number) + ": status " + quoted_text(status) +
-                         " is not stable, unstable or failed");
+    if (!from_string(status, &p.status)) refuse("status " + quoted_text(status) + " is not stable, unstable or failed");
     // Texts kept escaped: the summary prints them.
     p.solver = escaped(text("solver"));
     p.stability = escaped(text("stability"));
@@ -190,19 +176,53 @@ SweepResult read_sweep_csv(std::istream& in) {
     p.angles_per_particle.mean = num("angles_per_particle");
     p.counted_realizations = static_cast<int>(num("counted_realizations"));
     p.wall_seconds = num("wall_s");
+    return p;
+  }
+
+ private:
+  const std::vector<std::string>& fields_;
+  const std::map<std::string, size_t>& column_;
+  int line_;
+};
+
+}  // namespace
+
+SweepResult read_sweep_csv(std::istream& in) {
+  SweepResult result;
+  std::string line;
+  int line_number = 0;
+  std::map<std::string, size_t> column;
+  bool first_row = true;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const auto fields = split_csv(line, line_number);
+    if (column.empty()) {
+      for (size_t c = 0; c < fields.size(); ++c) column[fields[c]] = c;
+      for (const auto& name : kSweepCsvColumns)
+        if (!column.count(name))
+          throw InvalidInput("sweep CSV line " + std::to_string(line_number) +
+                             ": the header lacks the column '" + name + "'");
+      continue;
+    }
+    const SweepRow row(fields, column, line_number);
+    if (fields.size() != column.size())
+      row.refuse(std::to_string(fields.size()) + " fields, expected " + std::to_string(column.size()));
+    SweepParameter which = SweepParameter::kdev;
+    SweepPoint p = row.point(&which);
     if (first_row) {
       result.parameter = which;
       result.base = p.lattice;
-      result.realizations = static_cast<int>(num("realizations"));
+      result.realizations = static_cast<int>(row.num("realizations"));
       // Anything but the names write_sweep_csv writes reads as the default (all, auto).
       result.components = Components::all;
       result.solver = LinearSolver::automatic;
-      from_string(text("components"), &result.components);
-      from_string(text("solver_option"), &result.solver);
+      from_string(row.text("components"), &result.components);
+      from_string(row.text("solver_option"), &result.solver);
       first_row = false;
     } else if (which != result.parameter) {
-      throw InvalidInput("sweep CSV line " + std::to_string(line_number) +
-                         ": a different swept parameter than the first row's");
+      row.refuse("a different swept parameter than the first row's");
     }
     result.wall_seconds += p.wall_seconds;
     result.points.push_back(std::move(p));

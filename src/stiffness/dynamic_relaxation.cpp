@@ -113,6 +113,27 @@ DynamicScales resolve_scales(const SpringSystem& system, const DynamicOptions& o
   return s;
 }
 
+namespace {
+
+// The checkpoint of step `step` (time step dt), to the options' callback and to *history.
+void record_checkpoint(int J, double strain, long step, double dt, Clock::time_point start, const Vector6d& sigma,
+                       const Vector6d& response, double relative_change, const DynamicOptions& o,
+                       std::vector<DynamicCheckpoint>* history) {
+  DynamicCheckpoint c;
+  c.voigt = J;
+  c.strain = strain;
+  c.step = step;
+  c.time = static_cast<double>(step) * dt;
+  c.wall_seconds = seconds_since(start);
+  c.stress = sigma;
+  c.column = response / strain;
+  c.relative_change = relative_change;
+  if (o.checkpoint) o.checkpoint(c);
+  if (history != nullptr) history->push_back(c);
+}
+
+}  // namespace
+
 DynamicRun relax_at_strain(const SpringSystem& system, int J, double strain,
                            const Vector6d& sigma0, const DynamicScales& scales,
                            const DynamicOptions& o, Clock::time_point start,
@@ -159,19 +180,8 @@ DynamicRun relax_at_strain(const SpringSystem& system, int J, double strain,
       converged = relative_change < o.tolerance;
     }
     const bool last = converged || step >= o.max_steps;
-    if (step % o.checkpoint_interval == 0 || last) {
-      DynamicCheckpoint c;
-      c.voigt = J;
-      c.strain = strain;
-      c.step = step;
-      c.time = static_cast<double>(step) * dt;
-      c.wall_seconds = seconds_since(start);
-      c.stress = sigma;
-      c.column = response / strain;
-      c.relative_change = relative_change;
-      if (o.checkpoint) o.checkpoint(c);
-      if (history != nullptr) history->push_back(c);
-    }
+    if (step % o.checkpoint_interval == 0 || last)
+      record_checkpoint(J, strain, step, dt, start, sigma, response, relative_change, o, history);
     if (o.progress && ((step > 0 && step % progress_every == 0) || last))
       o.progress("dynamic " + load_name(J, strain) + ": step " + std::to_string(step) +
                  ", relative change " + describe(relative_change) + ", C_" +
