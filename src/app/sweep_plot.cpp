@@ -90,39 +90,33 @@ std::string plot_label(const std::string& q) {
   return q;
 }
 
-void plot_sweep_png(const std::string& path, const SweepResult& result, const SweepPlot& plot) {
-  if (plot.x != "value") sweep_quantity(SweepPoint{}, plot.x);  // throws for unknown names
-  sweep_quantity(SweepPoint{}, plot.y);
-  if (!plot.y2.empty()) sweep_quantity(SweepPoint{}, plot.y2);
-  const bool spring_count = [](const std::string& q) {
-    return q == "bonds_per_particle" || q == "angles_per_particle";
-  }(plot.y);
+namespace {
 
-  GnuplotFolder folder;
-  const std::string data = "data.txt";
-
-  // Block 0: stable points (x, mean, sem) of y; block 1: y2 at every point that has it.
+// The data file: block 0 the points of y (x, mean, sem: stable ones, or all for a spring count),
+// block 1 y2 at every point that has it. Returns how many points block 0 has.
+int write_sweep_data(GnuplotFolder& folder, const std::string& data, const SweepResult& result,
+                     const SweepPlot& plot, bool spring_count) {
   int stable = 0;
-  {
-    std::ostringstream out;
-    for (const auto& p : result.points) {
-      if (p.status != PointStatus::stable && !spring_count) continue;
-      const Statistic& s = sweep_quantity(p, plot.y);
-      out << fmt::format("{:.12g} {:.12g} {:.12g}\n", x_of(p, plot.x), s.mean, s.sem);
-      ++stable;
-    }
-    out << "\n\n";
-    if (!plot.y2.empty())
-      for (const auto& p : result.points) {
-        const Statistic& s = sweep_quantity(p, plot.y2);
-        if (std::isfinite(s.mean))
-          out << fmt::format("{:.12g} {:.12g} {:.12g}\n", x_of(p, plot.x), s.mean, s.sem);
-      }
-    out << "0 nan nan\n";  // a block gnuplot can read even when empty
-    folder.write(data, out.str());
+  std::ostringstream out;
+  for (const auto& p : result.points) {
+    if (p.status != PointStatus::stable && !spring_count) continue;
+    const Statistic& s = sweep_quantity(p, plot.y);
+    out << fmt::format("{:.12g} {:.12g} {:.12g}\n", x_of(p, plot.x), s.mean, s.sem);
+    ++stable;
   }
-  if (stable == 0) throw Error("nothing to plot: no point of the sweep is stable");
-  // A quantity that no point measured: A_U with --components cubic (it needs the full C).
+  out << "\n\n";
+  if (!plot.y2.empty())
+    for (const auto& p : result.points) {
+      const Statistic& s = sweep_quantity(p, plot.y2);
+      if (std::isfinite(s.mean)) out << fmt::format("{:.12g} {:.12g} {:.12g}\n", x_of(p, plot.x), s.mean, s.sem);
+    }
+  out << "0 nan nan\n";  // a block gnuplot can read even when empty
+  folder.write(data, out.str());
+  return stable;
+}
+
+// A quantity that no point measured (A_U with --components cubic: it needs the full C) is refused.
+void require_measured(const SweepResult& result, const SweepPlot& plot) {
   for (const std::string* q : {&plot.y, &plot.y2}) {
     if (q->empty()) continue;
     bool measured = false;
@@ -134,7 +128,55 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
                               ? " (--components cubic measures C11, C12, C44, eta, nu, E only; A_U needs the full C)"
                               : ""));
   }
+}
 
+// A dashed line at each point where the lattice stops being stable, labelled on the side of the
+// line with more room (lo, hi: the plotted x range).
+void write_instability_markers(std::ostream& gp, const SweepResult& result, const SweepPlot& plot, double lo,
+                               double hi) {
+  for (size_t i = 1; i < result.points.size(); ++i) {
+    const auto& a = result.points[i - 1];
+    const auto& b = result.points[i];
+    if (a.status == PointStatus::stable && b.status != PointStatus::stable) {
+      const double x = x_of(b, plot.x);
+      if (!std::isfinite(x)) continue;
+      gp << fmt::format("set arrow from {0:.12g}, graph 0 to {0:.12g}, graph 1 nohead dt 2 lw 2 lc rgb '#c00000'\n", x);
+      const bool left = x > 0.5 * (lo + hi);
+      gp << fmt::format("set label {} at {:.12g}, graph 0.06 {} textcolor rgb '#c00000'\n",
+                        gnuplot_quoted(std::string(to_string(b.status)) + " from " + shortest_text(b.value)), x,
+                        left ? "right offset -0.5,0" : "left offset 0.5,0");
+    }
+  }
+}
+
+// The plot command: y with error bars, the reference lines, y2 on the right axis.
+void write_plot_command(std::ostream& gp, const std::string& data, const SweepResult& result, const SweepPlot& plot) {
+  const int n = result.realizations;
+  gp << "plot " << gnuplot_quoted(data) << " index 0 using 1:2:3 with yerrorlines pt 7 ps 0.9 lw 2 lc rgb '#1f4e9c' title "
+     << gnuplot_quoted(plot_label(plot.y).substr(0, plot_label(plot.y).find(" =")) +
+                fmt::format(", mean ± standard error ({} realizations)", n));
+  for (double h : plot.hlines)
+    gp << ", \\\n  " << fmt::format("{:.12g}", h) << " with lines dt 3 lw 1.5 lc rgb 'black' title "
+       << gnuplot_quoted(symbol(plot.y) + " = " + fmt::format("{:.12g}", h));
+  if (!plot.y2.empty())
+    gp << ", \\\n  " << gnuplot_quoted(data)
+       << " index 1 using 1:2 axes x1y2 with linespoints pt 6 ps 0.7 lw 1 dt 4 lc rgb '#2e8b57' title "
+       << gnuplot_quoted(plot_label(plot.y2) + " (right axis)");
+  gp << "\nset output\n";
+}
+
+}  // namespace
+
+void plot_sweep_png(const std::string& path, const SweepResult& result, const SweepPlot& plot) {
+  if (plot.x != "value") sweep_quantity(SweepPoint{}, plot.x);  // throws for unknown names
+  sweep_quantity(SweepPoint{}, plot.y);
+  if (!plot.y2.empty()) sweep_quantity(SweepPoint{}, plot.y2);
+  const bool spring_count = plot.y == "bonds_per_particle" || plot.y == "angles_per_particle";
+  GnuplotFolder folder;
+  const std::string data = "data.txt";
+  if (write_sweep_data(folder, data, result, plot, spring_count) == 0)
+    throw Error("nothing to plot: no point of the sweep is stable");
+  require_measured(result, plot);
   const std::string x_name = plot.x == "value" ? to_string(result.parameter) : plot.x;
   std::ostringstream gp;
   gp << "set terminal pngcairo enhanced size " << plot.width << "," << plot.height
@@ -166,34 +208,8 @@ void plot_sweep_png(const std::string& path, const SweepResult& result, const Sw
   if (!plot.yrange.empty()) gp << "set yrange " << range_text(plot.yrange) << "\n";
   if (!plot.y2.empty())
     gp << "set y2label " << gnuplot_quoted(plot_label(plot.y2)) << "\nset ytics nomirror\nset y2tics\n";
-  // A dashed line at each point where the lattice stops being stable.
-  for (size_t i = 1; i < result.points.size(); ++i) {
-    const auto& a = result.points[i - 1];
-    const auto& b = result.points[i];
-    if (a.status == PointStatus::stable && b.status != PointStatus::stable) {
-      const double x = x_of(b, plot.x);
-      if (!std::isfinite(x)) continue;
-      gp << fmt::format("set arrow from {0:.12g}, graph 0 to {0:.12g}, graph 1 nohead dt 2 lw 2 lc rgb '#c00000'\n", x);
-      // The label on the side of the line with more room.
-      const bool left = x > 0.5 * (lo + hi);
-      gp << fmt::format("set label {} at {:.12g}, graph 0.06 {} textcolor rgb '#c00000'\n",
-                        gnuplot_quoted(std::string(to_string(b.status)) + " from " +
-                                shortest_text(b.value)),
-                        x, left ? "right offset -0.5,0" : "left offset 0.5,0");
-    }
-  }
-  const int n = result.realizations;
-  gp << "plot " << gnuplot_quoted(data) << " index 0 using 1:2:3 with yerrorlines pt 7 ps 0.9 lw 2 lc rgb '#1f4e9c' title "
-     << gnuplot_quoted(plot_label(plot.y).substr(0, plot_label(plot.y).find(" =")) +
-                fmt::format(", mean ± standard error ({} realizations)", n));
-  for (double h : plot.hlines)
-    gp << ", \\\n  " << fmt::format("{:.12g}", h) << " with lines dt 3 lw 1.5 lc rgb 'black' title "
-       << gnuplot_quoted(symbol(plot.y) + " = " + fmt::format("{:.12g}", h));
-  if (!plot.y2.empty())
-    gp << ", \\\n  " << gnuplot_quoted(data)
-       << " index 1 using 1:2 axes x1y2 with linespoints pt 6 ps 0.7 lw 1 dt 4 lc rgb '#2e8b57' title "
-       << gnuplot_quoted(plot_label(plot.y2) + " (right axis)");
-  gp << "\nset output\n";
+  write_instability_markers(gp, result, plot, lo, hi);
+  write_plot_command(gp, data, result, plot);
   folder.render_png(gp.str(), path);
 }
 
