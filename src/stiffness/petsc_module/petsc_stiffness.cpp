@@ -347,6 +347,52 @@ void set_up_solver(Mat H, double floor, const StaticOptions& options, KSP* ksp) 
   set_up(*ksp);
 }
 
+// The runs of one KSP: each to a tolerance (from zero or from the solution's current value),
+// refused with the reason when CG fails; and the smallest eigenvalue of M⁻¹H from every run's
+// Lanczos (an upper estimate of it, which a pseudo-random right-hand side makes reliable: the
+// strain columns' Krylov spaces can miss an isolated small eigenvalue, as in the serial path).
+class KspRuns {
+ public:
+  KspRuns(KSP ksp, double floor) : ksp_(ksp), floor_(floor) {
+    // --cg-max-iterations, or PETSC_OPTIONS' -ksp_max_it
+    QRL_PETSC(KSPGetTolerances(ksp_, nullptr, nullptr, &divergence_, &max_iterations_));
+  }
+
+  int operator()(Vec rhs, Vec solution, double tolerance, bool from_guess) {
+    QRL_PETSC(KSPSetTolerances(ksp_, tolerance, floor_, divergence_, max_iterations_));
+    QRL_PETSC(KSPSetInitialGuessNonzero(ksp_, from_guess ? PETSC_TRUE : PETSC_FALSE));
+    QRL_PETSC(KSPSolve(ksp_, rhs, solution));
+    KSPConvergedReason reason;
+    QRL_PETSC(KSPGetConvergedReason(ksp_, &reason));
+    PetscInt iterations = 0;
+    QRL_PETSC(KSPGetIterationNumber(ksp_, &iterations));
+    if (reason == KSP_DIVERGED_INDEFINITE_MAT || reason == KSP_DIVERGED_INDEFINITE_PC)
+      throw Shared<UnstableLattice>(
+          std::string("conjugate gradients met a direction of non-positive curvature of H (") +
+          KSPConvergedReasons[reason] + "): the lattice is mechanically unstable");
+    if (reason < 0)
+      throw Shared<SolverFailure>("--solver petsc: conjugate gradients did not reach the tolerance " +
+                                  significant(tolerance) + " (" + KSPConvergedReasons[reason] + " after " +
+                                  std::to_string(iterations) + " iterations; the limit is " +
+                                  std::to_string(max_iterations_) +
+                                  " (--cg-max-iterations, or -ksp_max_it in PETSC_OPTIONS), allowed is >= 1)");
+    if (iterations > 0) {
+      PetscReal largest = 0, smallest = 0;
+      QRL_PETSC(KSPComputeExtremeSingularValues(ksp_, &largest, &smallest));
+      if (smallest > 0) lambda_min = std::min(lambda_min, static_cast<double>(smallest));
+    }
+    return static_cast<int>(iterations);
+  }
+
+  double lambda_min = std::numeric_limits<double>::infinity();
+
+ private:
+  KSP ksp_;
+  double floor_;
+  PetscReal divergence_ = 0;
+  PetscInt max_iterations_ = 0;
+};
+
 // The solve of H U = Ξ (six columns) by CG with GAMG, in up to three rounds of tolerances ten times
 // tighter while the estimated error of C exceeds the promise, as the serial CG; sets s.relaxed, the
 // per-column ‖e_c‖²_H estimates and the promise met, and the diagnostics.
@@ -373,39 +419,7 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
   QRL_PETSC(VecDuplicate(xi[0], z.out()));
   HaloGather halo(region, rows, U[0]);
 
-  // The smallest eigenvalue of M⁻¹H, from every run's Lanczos (an upper estimate of it, which a
-  // pseudo-random right-hand side makes reliable: the strain columns' Krylov spaces can miss an
-  // isolated small eigenvalue, as in the serial path).
-  double lambda_min = std::numeric_limits<double>::infinity();
-  PetscReal divergence = 0;
-  PetscInt max_iterations = 0;  // --cg-max-iterations, or PETSC_OPTIONS' -ksp_max_it
-  QRL_PETSC(KSPGetTolerances(ksp, nullptr, nullptr, &divergence, &max_iterations));
-  const auto run = [&](Vec rhs, Vec solution, double tolerance, bool from_guess) {
-    QRL_PETSC(KSPSetTolerances(ksp, tolerance, floor, divergence, max_iterations));
-    QRL_PETSC(KSPSetInitialGuessNonzero(ksp, from_guess ? PETSC_TRUE : PETSC_FALSE));
-    QRL_PETSC(KSPSolve(ksp, rhs, solution));
-    KSPConvergedReason reason;
-    QRL_PETSC(KSPGetConvergedReason(ksp, &reason));
-    PetscInt iterations = 0;
-    QRL_PETSC(KSPGetIterationNumber(ksp, &iterations));
-    if (reason == KSP_DIVERGED_INDEFINITE_MAT || reason == KSP_DIVERGED_INDEFINITE_PC)
-      throw Shared<UnstableLattice>(
-          std::string("conjugate gradients met a direction of non-positive curvature of H (") +
-          KSPConvergedReasons[reason] + "): the lattice is mechanically unstable");
-    if (reason < 0)
-      throw Shared<SolverFailure>("--solver petsc: conjugate gradients did not reach the tolerance " +
-                                  significant(tolerance) + " (" + KSPConvergedReasons[reason] + " after " +
-                                  std::to_string(iterations) + " iterations; the limit is " +
-                                  std::to_string(max_iterations) +
-                                  " (--cg-max-iterations, or -ksp_max_it in PETSC_OPTIONS), allowed is >= 1)");
-    if (iterations > 0) {
-      PetscReal largest = 0, smallest = 0;
-      QRL_PETSC(KSPComputeExtremeSingularValues(ksp, &largest, &smallest));
-      if (smallest > 0) lambda_min = std::min(lambda_min, static_cast<double>(smallest));
-    }
-    return static_cast<int>(iterations);
-  };
-
+  KspRuns run(ksp, floor);
   const double xi_squared = diag.xi_norm * diag.xi_norm;
   QRL_PETSC(VecDuplicate(xi[0], probe.out()));
   QRL_PETSC(VecDuplicate(xi[0], probe_solution.out()));
@@ -430,8 +444,8 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
       QRL_PETSC(VecNorm(residual, NORM_2, &norm));
       residual_squared += norm * norm;
       // rᵀM⁻¹r < 0 shows a preconditioner (of PETSC_OPTIONS) that is not positive definite: no bound.
-      s.solver_error(c) = std::isfinite(lambda_min) && rz >= 0 ? rz / lambda_min
-                                                               : std::numeric_limits<double>::infinity();
+      s.solver_error(c) = std::isfinite(run.lambda_min) && rz >= 0 ? rz / run.lambda_min
+                                                                   : std::numeric_limits<double>::infinity();
     }
     diag.residual = std::sqrt(residual_squared / xi_squared);
     s.relaxed = distributed_relaxed_stiffness(owned, halo, U);
@@ -448,6 +462,64 @@ void solve_by_petsc(const RankRegion& region, const SpringSystem& owned, const N
   diag.rcond = std::numeric_limits<double>::quiet_NaN();
   diag.stability = negative ? Stability::cg_curvature : Stability::construction;
   time.solve = seconds_since(t);
+}
+
+// Ξ of the rank's springs into six parallel vectors (rows of other ranks travel in the assembly);
+// returns the rank's part of the Born term B.
+Matrix6d assemble_xi(const RankRegion& region, const SpringSystem& owned, const Numbering& rows, Mat H,
+                     OwnedVec (&xi_columns)[6], Vec (&xi)[6]) {
+  StrainResponse strain = assemble_strain_response(owned);
+  for (int c = 0; c < 6; ++c) {
+    QRL_PETSC(MatCreateVecs(H, nullptr, xi_columns[c].out()));
+    xi[c] = xi_columns[c];
+    QRL_PETSC(VecSet(xi[c], 0.0));
+    for (int p = 0; p < owned.particles; ++p) {
+      const int row = rows.block_of[size_t(region.global_of[size_t(p)])];
+      if (row < 0) continue;
+      const PetscInt index[3] = {3 * row, 3 * row + 1, 3 * row + 2};
+      const PetscScalar value[3] = {strain.xi(3 * p, c), strain.xi(3 * p + 1, c), strain.xi(3 * p + 2, c)};
+      QRL_PETSC(VecSetValues(xi[c], 3, index, value, ADD_VALUES));
+    }
+    QRL_PETSC(VecAssemblyBegin(xi[c]));
+    QRL_PETSC(VecAssemblyEnd(xi[c]));
+  }
+  return strain.born;
+}
+
+// The rank's region of the lattice, refused when a particle is held by fewer than 3 springs;
+// the spring counts over all ranks into *springs (when given).
+RankRegion checked_region(const QrlParameters& lattice, int realization, SpringCounts* springs) {
+  RankRegion region = rank_region(lattice, realization);
+  if (min_over_ranks(region.fewest_springs) < 3)
+    throw Shared<UnstableLattice>(
+        "some particles are held by fewer than 3 springs, so the lattice is floppy: each can move "
+        "normal to its springs at no energy cost. Raise the cutoff a_cut or lower k_dev.");
+  if (springs != nullptr) {
+    double counts[2] = {double(region.network.bonds().size()), double(region.network.angles().size())};
+    sum_over_ranks(counts, 2);  // exact: counts far below 2^53
+    springs->bonds = static_cast<long>(counts[0]), springs->angles = static_cast<long>(counts[1]);
+  }
+  return region;
+}
+
+// ‖Ξ‖_F of the six parallel columns.
+double frobenius_norm(Vec (&xi)[6]) {
+  double squared = 0;
+  for (int c = 0; c < 6; ++c) {
+    PetscReal norm = 0;
+    QRL_PETSC(VecNorm(xi[c], NORM_2, &norm));
+    squared += norm * norm;
+  }
+  return std::sqrt(squared);
+}
+
+// Rank 0's result on every rank (the reductions already agree; the timings differ).
+void share_root_result(StiffnessResult& result) {
+  ByteWriter out;
+  put(out, result);
+  const std::string shared = broadcast_from_root(out.bytes());
+  ByteReader in(shared);
+  get(in, result);
 }
 
 StiffnessResult solve_across_ranks(const QrlParameters& lattice, int realization,
@@ -467,16 +539,7 @@ StiffnessResult solve_across_ranks(const QrlParameters& lattice, int realization
   // The region's springs; their connection counts as assembly here (the serial path has the whole
   // network before it starts).
   auto t = Clock::now();
-  RankRegion region = rank_region(lattice, realization);
-  if (min_over_ranks(region.fewest_springs) < 3)
-    throw Shared<UnstableLattice>(
-        "some particles are held by fewer than 3 springs, so the lattice is floppy: each can move "
-        "normal to its springs at no energy cost. Raise the cutoff a_cut or lower k_dev.");
-  if (springs != nullptr) {
-    double counts[2] = {double(region.network.bonds().size()), double(region.network.angles().size())};
-    sum_over_ranks(counts, 2);  // exact: counts far below 2^53
-    springs->bonds = static_cast<long>(counts[0]), springs->angles = static_cast<long>(counts[1]);
-  }
+  RankRegion region = checked_region(lattice, realization, springs);
   // A generated lattice is at rest and connected by construction (its sites lie within the cutoff
   // of many others), which the serial path checks for networks of any origin.
   SpringSystem owned = make_spring_system(region.network);
@@ -496,33 +559,9 @@ StiffnessResult solve_across_ranks(const QrlParameters& lattice, int realization
   t = Clock::now();
   OwnedVec xi_columns[6];
   Vec xi[6];
-  Matrix6d born;
-  {
-    StrainResponse strain = assemble_strain_response(owned);
-    born = strain.born;
-    for (int c = 0; c < 6; ++c) {
-      QRL_PETSC(MatCreateVecs(H, nullptr, xi_columns[c].out()));
-      xi[c] = xi_columns[c];
-      QRL_PETSC(VecSet(xi[c], 0.0));
-      for (int p = 0; p < owned.particles; ++p) {
-        const int row = rows.block_of[size_t(region.global_of[size_t(p)])];
-        if (row < 0) continue;
-        const PetscInt index[3] = {3 * row, 3 * row + 1, 3 * row + 2};
-        const PetscScalar value[3] = {strain.xi(3 * p, c), strain.xi(3 * p + 1, c), strain.xi(3 * p + 2, c)};
-        QRL_PETSC(VecSetValues(xi[c], 3, index, value, ADD_VALUES));
-      }
-      QRL_PETSC(VecAssemblyBegin(xi[c]));
-      QRL_PETSC(VecAssemblyEnd(xi[c]));
-    }
-  }
+  Matrix6d born = assemble_xi(region, owned, rows, H, xi_columns, xi);
   sum_over_ranks(born.data(), 36);
-  double xi_squared = 0;
-  for (int c = 0; c < 6; ++c) {
-    PetscReal norm = 0;
-    QRL_PETSC(VecNorm(xi[c], NORM_2, &norm));
-    xi_squared += norm * norm;
-  }
-  diag.xi_norm = std::sqrt(xi_squared);
+  diag.xi_norm = frobenius_norm(xi);
   double trace = hessian_trace(owned);
   sum_over_ranks(&trace, 1);
   const double scale = std::sqrt(trace) * std::sqrt(std::max(born.trace(), 0.0));
@@ -553,12 +592,7 @@ StiffnessResult solve_across_ranks(const QrlParameters& lattice, int realization
   });
   time.total = seconds_since(start);
 
-  // Rank 0's result on every rank (the reductions already agree; the timings differ).
-  ByteWriter out;
-  put(out, result);
-  const std::string shared = broadcast_from_root(out.bytes());
-  ByteReader in(shared);
-  get(in, result);
+  share_root_result(result);
   return result;
 }
 
