@@ -51,6 +51,10 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/layers.py --check
                    --compare ${PROJECT_SOURCE_DIR}/docs/layers.gp)
   set_tests_properties(layers_check PROPERTIES LABELS fast)
+  # No function over 80 lines in src, tools and python (the brief: a function reads as one step).
+  add_test(NAME function_lengths_check
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/function_lengths.py --check --limit 80)
+  set_tests_properties(function_lengths_check PROPERTIES LABELS fast)
 endif()
 
 # Issue 17: studies spread over MPI ranks give the serial outputs bit for bit (P = 1, 2, 3, ranks
