@@ -155,13 +155,22 @@ add_library(qrl::qrl ALIAS qrl)
 # The application layer of the tools (and of the tests and fuzz targets that check it).
 qrl_stage(app qrl::qrl CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 
-# Command-line tools: tools/<name>.cpp -> executable <name> (underscores become dashes).
+# Command-line tools: tools/<name>.cpp -> executable <name> (underscores become dashes); a tool's
+# own report code (its tables, plots, JSON) lives beside it in tools/<name>/, built as the library
+# qrl_tool_<name> that its tests link too (tests/tools/<name>/).
 file(GLOB tool_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
 foreach(src ${tool_sources})
   get_filename_component(base ${src} NAME_WE)
   string(REPLACE "_" "-" exe ${base})
   add_executable(${exe} ${src})
-  target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tools)
+  file(GLOB own_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/${base}/*.cpp)
+  if(own_sources)
+    add_library(qrl_tool_${base} STATIC ${own_sources})
+    target_include_directories(qrl_tool_${base} PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tools)
+    target_link_libraries(qrl_tool_${base} PUBLIC qrl_app)
+    target_link_libraries(${exe} PRIVATE qrl_tool_${base})
+  endif()
   target_link_libraries(${exe} PRIVATE qrl_app)
   if(TARGET qrl_petsc)
     add_dependencies(${exe} qrl_petsc)  # loaded at run time by --solver petsc

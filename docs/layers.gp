@@ -50,17 +50,17 @@ set label "public: qrl/export.hpp, qrl/qrl.hpp" at 180,793 left font "DejaVu San
 set label "uses: common, elasticity, linalg, geometry, network, mechanics, stiffness, studies" at 180,805 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 8 rect from 170,838 to 810,930 fc rgb "#f2f2f2" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 dashtype 2 back
 set label "app   src/app/" at 180,854 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
-set label "tools only, not installed: options, main(), output files, tables, JSON, plots" at 180,871 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "atomic_file, bench_run, bench_table, bench_targets, child_process, cli_numbers, convergence_plot," at 180,883 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "convergence_table, extreme_report, fracture_report, gnuplot, json_report, option_groups," at 180,895 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "output_paths, process_startup, resources, stiffness_options, strength_report, sweep_plot," at 180,907 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "sweep_report, table, tool_main" at 180,919 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "tools only, not installed: options, main(), output files, memory, JSON, gnuplot" at 180,871 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
+set label "atomic_file, child_process, cli_numbers, gnuplot, json_report, option_groups, output_paths," at 180,883 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "process_startup, resources, stiffness_options, table, tool_main" at 180,895 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "uses: common, elasticity, linalg, parallel, geometry, network, stiffness, studies" at 180,907 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 9 rect from 170,952 to 810,1044 fc rgb "#f2f2f2" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "tools" at 180,968 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
-set label "shells: parse, call the library, write" at 180,985 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
-set label "qrl_bench, qrl_bench_lattice, qrl_calibrate, qrl_convergence, qrl_extreme, qrl_fracture," at 180,997 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "qrl_stiffness, qrl_strength, qrl_sweep" at 180,1009 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "uses: common, elasticity, linalg, parallel, geometry, network, stiffness, studies, io, app" at 180,1021 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "shells: parse, call the library, write; their own reports in tools/NAME/" at 180,985 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
+set label "qrl_bench, bench_run, bench_table, bench_targets, qrl_bench_lattice, qrl_calibrate," at 180,997 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "qrl_convergence, convergence_plot, convergence_table, qrl_extreme, extreme_report, qrl_fracture," at 180,1009 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "fracture_report, qrl_stiffness, qrl_strength, strength_report, qrl_sweep, sweep_plot," at 180,1021 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "sweep_report" at 180,1033 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 10 rect from 840,154 to 1230,246 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "parallel   src/parallel/" at 850,170 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "the MPI ranks of a run (trivial without MPI)" at 850,187 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front

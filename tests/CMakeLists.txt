@@ -14,6 +14,8 @@ foreach(src ${test_sources})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   if(TARGET qrl_${stage})
     target_link_libraries(${name} PRIVATE qrl_${stage} GTest::gtest_main)
+  elseif(TARGET qrl_tool_${stage})  # tests/tools/<tool>/: the tool's own report code
+    target_link_libraries(${name} PRIVATE qrl_tool_${stage} GTest::gtest_main)
   else()
     target_link_libraries(${name} PRIVATE qrl::qrl GTest::gtest_main)
   endif()

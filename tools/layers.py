@@ -41,7 +41,7 @@ ROLE = {
     "stiffness": "static C with its error estimate, also across ranks; dynamic, nonlinear, finite-strain checks",
     "studies": "realizations in parallel, sweeps, calibration and the tools' studies",
     "io": "the network file of a run, exporters (LAMMPS, XYZ, VTK), study tables",
-    "app": "tools only, not installed: options, main(), output files, tables, JSON, plots",
+    "app": "tools only, not installed: options, main(), output files, memory, JSON, gnuplot",
     "elasticity": "moduli of a C: cubic constants, η, E, ν, bounds, statistics",
 }
 # The layer that implements each public header (include/qrl/<name>.hpp). A new public header must be
@@ -54,6 +54,9 @@ PUBLIC = {
     "export": "io", "elasticity": "elasticity",
 }
 LIBRARY_FORBIDDEN = ("CLI/", "nlohmann/")
+# tools/<tool>/: a tool's own report code (tables, plots, JSON), beside the tool that alone uses it.
+TOOL_FOLDERS = {d for d in os.listdir(os.path.join(ROOT, "tools")) if os.path.isdir(os.path.join(ROOT, "tools", d))
+                and d.startswith("qrl_")}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^">]+)[">]')
 
 
@@ -100,6 +103,10 @@ def check(found):
                     target = PUBLIC[stem]
                 elif head in LEVEL:
                     target = head
+                elif head in TOOL_FOLDERS:
+                    if layer != "tools":
+                        problems.append(f"{rel}:{number}: includes {inc}: a tool's own code is for that tool")
+                    continue
                 else:
                     continue  # a system or third-party header
                 if layer == "tools":
@@ -252,7 +259,7 @@ def picture(found):
     def box(x, y, w, h, name, dashed=False):
         rect(x, y, w, h, "#f2f2f2" if name in ("app", "tools") else "#e8f0fa", dashed)
         label(name if name == "tools" else f"{name}   src/{name}/", x + 10, y + 16, 12, True)
-        role = "shells: parse, call the library, write" if name == "tools" else ROLE[name]
+        role = "shells: parse, call the library, write; their own reports in tools/NAME/" if name == "tools" else ROLE[name]
         chars = int(w / 6.6)
         lines = wrap(role.split(", "), chars) if len(role) > chars else [role]
         lines += wrap(units(name), chars)

@@ -21,9 +21,9 @@
 #include <vector>
 
 #include "app/atomic_file.hpp"
-#include "app/bench_run.hpp"
-#include "app/bench_table.hpp"
-#include "app/bench_targets.hpp"
+#include "qrl_bench/bench_run.hpp"
+#include "qrl_bench/bench_table.hpp"
+#include "qrl_bench/bench_targets.hpp"
 #include "app/process_startup.hpp"
 #include "app/cli_numbers.hpp"
 #include "app/option_groups.hpp"

@@ -17,7 +17,7 @@
 #include "app/atomic_file.hpp"
 #include "app/process_startup.hpp"
 #include "app/cli_numbers.hpp"
-#include "app/extreme_report.hpp"
+#include "qrl_extreme/extreme_report.hpp"
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
 #include "app/tool_main.hpp"

@@ -15,7 +15,7 @@
 #include "app/atomic_file.hpp"
 #include "app/process_startup.hpp"
 #include "app/cli_numbers.hpp"
-#include "app/fracture_report.hpp"
+#include "qrl_fracture/fracture_report.hpp"
 #include "app/option_groups.hpp"
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"

@@ -16,7 +16,7 @@
 #include "app/option_groups.hpp"
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
-#include "app/strength_report.hpp"
+#include "qrl_strength/strength_report.hpp"
 #include "app/tool_main.hpp"
 #include "qrl/error.hpp"
 #include "qrl/fracture.hpp"

@@ -1,4 +1,4 @@
-#include "app/sweep_plot.hpp"
+#include "qrl_sweep/sweep_plot.hpp"
 
 #include <algorithm>
 #include <cmath>

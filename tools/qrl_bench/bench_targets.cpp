@@ -1,4 +1,4 @@
-#include "app/bench_targets.hpp"
+#include "qrl_bench/bench_targets.hpp"
 
 #include <fcntl.h>
 #include <sys/resource.h>

@@ -1,6 +1,6 @@
 // qrl-convergence's CSV (app/convergence_table.hpp) reads back what it wrote: texts with commas
 // and quotes survive, NaN stays NaN, and the reference row is found by its setting.
-#include "app/convergence_table.hpp"
+#include "qrl_convergence/convergence_table.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

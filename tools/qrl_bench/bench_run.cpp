@@ -1,4 +1,4 @@
-#include "app/bench_run.hpp"
+#include "qrl_bench/bench_run.hpp"
 
 #include <sys/resource.h>
 #include <unistd.h>

@@ -1,4 +1,4 @@
-#include "app/fracture_report.hpp"
+#include "qrl_fracture/fracture_report.hpp"
 
 #include <fmt/format.h>
 #include <sys/resource.h>

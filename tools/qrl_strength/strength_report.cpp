@@ -1,4 +1,4 @@
-#include "app/strength_report.hpp"
+#include "qrl_strength/strength_report.hpp"
 
 #include <fmt/format.h>
 

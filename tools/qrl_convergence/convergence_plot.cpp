@@ -1,4 +1,4 @@
-#include "app/convergence_plot.hpp"
+#include "qrl_convergence/convergence_plot.hpp"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include <limits>
 #include <sstream>
 
-#include "app/convergence_table.hpp"
+#include "qrl_convergence/convergence_table.hpp"
 #include "app/gnuplot.hpp"
 
 namespace qrl::internal {

@@ -2,7 +2,7 @@
 // item 14): a missing or null key is "–" in the table and the run goes on; a value of another type
 // fails that row only, naming the file and the key; a command's stderr is shown escaped. The
 // commands here are stand-in scripts in a folder given as the build (as --baseline DIR is).
-#include "app/bench_targets.hpp"
+#include "qrl_bench/bench_targets.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>

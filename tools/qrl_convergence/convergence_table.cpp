@@ -1,4 +1,4 @@
-#include "app/convergence_table.hpp"
+#include "qrl_convergence/convergence_table.hpp"
 
 #include <fmt/format.h>
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "app/bench_run.hpp"
+#include "qrl_bench/bench_run.hpp"
 #include "qrl/lattice.hpp"
 
 namespace qrl::internal {

@@ -1,4 +1,4 @@
-#include "app/bench_table.hpp"
+#include "qrl_bench/bench_table.hpp"
 
 #include <dlfcn.h>
 #include <fmt/format.h>

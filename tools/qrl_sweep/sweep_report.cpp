@@ -1,4 +1,4 @@
-#include "app/sweep_report.hpp"
+#include "qrl_sweep/sweep_report.hpp"
 
 #include <fmt/format.h>
 

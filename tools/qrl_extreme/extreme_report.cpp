@@ -1,4 +1,4 @@
-#include "app/extreme_report.hpp"
+#include "qrl_extreme/extreme_report.hpp"
 
 #include <fmt/format.h>
 
