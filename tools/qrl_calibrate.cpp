@@ -183,11 +183,9 @@ int run(int argc, char** argv) {
   app.set_help_flag("-h,--help", "Print this help and exit");
   add_target_and_lattice_options(app, c);
   add_search_options(app, c);
-  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-calibrate",
-                                                          qrl::internal::kSeeHelpRanges))
+  if (const auto stop = qrl::internal::parse_and_check(app, argc, argv, "qrl-calibrate", qrl::internal::kSeeHelpRanges,
+                                                       {}, {"--json"}, c.numbers))
     return *stop;
-  qrl::internal::check_file_options(app, {}, {"--json"});
-  c.numbers.convert();
   if (app.count("--nu") == 0) throw qrl::InvalidInput("--nu is required: the target Poisson's ratio, -1 < nu < 0.5");
   if (app.count("--E") > 0 && app.count("--cL") > 0)
     throw qrl::InvalidInput("--cL conflicts with --E: with a target E, c_L is calibrated");

@@ -143,11 +143,9 @@ int run(int argc, char** argv) {
                "log-log PNG"};
   app.set_help_flag("-h,--help", "Print this help and exit");
   add_options(app, c);
-  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-convergence",
-                                                          qrl::internal::kSeeHelp))
+  if (const auto stop = qrl::internal::parse_and_check(app, argc, argv, "qrl-convergence", qrl::internal::kSeeHelp,
+                                                       {"--from-csv"}, {"--csv", "--png"}, c.numbers))
     return *stop;
-  qrl::internal::check_file_options(app, {"--from-csv"}, {"--csv", "--png"});
-  c.numbers.convert();
   qrl::internal::settle_default_lmin(c.p, app.count("--lmin") > 0, c.p.a_cut, c.p.c_phi0 != 0);
   if (!c.from_csv.empty()) {
     if (c.png.empty()) throw qrl::InvalidInput("--from-csv needs --png");

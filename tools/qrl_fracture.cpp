@@ -42,10 +42,7 @@ struct Command {
 
 void add_options(CLI::App& app, Command& c) {
   c.lattice.cells = 10;
-  qrl::internal::add_lattice_size_options(app, c.numbers, c.lattice);
-  qrl::internal::add_lattice_scale_options(app, c.numbers, c.lattice);
-  qrl::internal::add_cphi0_option(app, c.numbers, c.lattice);
-  qrl::internal::add_lmin_option(app, c.numbers, c.lattice);
+  qrl::internal::add_lattice_options(app, c.numbers, c.lattice);
   c.numbers.add_uint64(app, "--seed", c.lattice.seed, "random seed; realization r uses (seed, r)", true);
   c.numbers.add_int(app, "--realization", c.realization, "which realization of the seed to break", 0, 1000000, true);
   app.add_option("--network", c.network_file, "read the network from FILE (qrl-network v1) instead of generating one");
@@ -153,11 +150,9 @@ int run(int argc, char** argv) {
                "rank-one updates of it (--route)."};
   app.set_help_flag("-h,--help", "Print this help and exit");
   add_options(app, c);
-  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-fracture",
-                                                          qrl::internal::kSeeHelpRanges))
+  if (const auto stop = qrl::internal::parse_and_check(app, argc, argv, "qrl-fracture", qrl::internal::kSeeHelpRanges,
+                                                       {"--network"}, {"--csv", "--plot", "--vtk", "--json"}, c.numbers))
     return *stop;
-  qrl::internal::check_file_options(app, {"--network"}, {"--csv", "--plot", "--vtk", "--json"});
-  c.numbers.convert();
   if (!c.network_file.empty() && !c.numbers.given_generator_options().empty())
     throw qrl::InvalidInput("--network conflicts with " + c.numbers.given_generator_options() +
                             ": those options generate a lattice");

@@ -37,10 +37,7 @@ int run(int argc, char** argv) {
                "body diagonals <111> and random directions, over realizations, and reports strength "
                "against direction and its spread."};
   app.set_help_flag("-h,--help", "Print this help and exit");
-  qrl::internal::add_lattice_size_options(app, numbers, o.lattice);
-  qrl::internal::add_lattice_scale_options(app, numbers, o.lattice);
-  qrl::internal::add_cphi0_option(app, numbers, o.lattice);
-  qrl::internal::add_lmin_option(app, numbers, o.lattice);
+  qrl::internal::add_lattice_options(app, numbers, o.lattice);
   numbers.add_uint64(app, "--seed", o.lattice.seed, "random seed; realization r uses (seed, r)", true);
   numbers.add_int(app, "--realizations", o.realizations, "number of realizations", 1, 100000, true);
   numbers.add_int(app, "--random-directions", o.random_directions,
@@ -55,11 +52,9 @@ int run(int argc, char** argv) {
   app.add_option("--plot", plot_file, "write strength against direction to FILE (PNG)");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
 
-  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-strength",
-                                                          qrl::internal::kSeeHelpRanges))
+  if (const auto stop = qrl::internal::parse_and_check(app, argc, argv, "qrl-strength", qrl::internal::kSeeHelpRanges,
+                                                       {}, {"--csv", "--json", "--plot"}, numbers))
     return *stop;
-  qrl::internal::check_file_options(app, {}, {"--csv", "--json", "--plot"});
-  numbers.convert();
   qrl::from_string(load, &o.fracture.load);  // names checked by CLI11
   qrl::from_string(stop_at, &o.fracture.stop_rule);
   qrl::internal::settle_default_lmin(o.lattice, app.count("--lmin") > 0,

@@ -48,10 +48,7 @@ void add_sweep_options(CLI::App& app, Command& c) {
                  "START:STOP:STEP, STOP included (STEP < 0 sweeps downwards), e.g. 0:0.9:0.05");
   app.add_option("--values", c.values_text,
                  "comma-separated values, merged with --range (e.g. finer points near a crossing)");
-  qrl::internal::add_lattice_size_options(app, c.numbers, c.lattice);
-  qrl::internal::add_lattice_scale_options(app, c.numbers, c.lattice);
-  qrl::internal::add_cphi0_option(app, c.numbers, c.lattice);
-  qrl::internal::add_lmin_option(app, c.numbers, c.lattice);
+  qrl::internal::add_lattice_options(app, c.numbers, c.lattice);
   c.numbers.add_uint64(app, "--seed", c.lattice.seed, "random seed; realization r uses (seed, r), at every value", true);
   c.numbers.add_int(app, "--realizations", c.realizations, "realizations at each value", 1, 1000000, true);
   qrl::internal::add_threads_option(app, c.numbers, c.threads);
@@ -217,11 +214,9 @@ int run(int argc, char** argv) {
   app.set_help_flag("-h,--help", "Print this help and exit");
   add_sweep_options(app, c);
   add_output_options(app, c);
-  if (const auto stop = qrl::internal::parse_command_line(app, argc, argv, "qrl-sweep",
-                                                          qrl::internal::kSeeHelpRanges))
+  if (const auto stop = qrl::internal::parse_and_check(app, argc, argv, "qrl-sweep", qrl::internal::kSeeHelpRanges,
+                                                       {"--replot"}, {"--csv", "--realizations-csv", "--plot"}, c.numbers))
     return *stop;
-  qrl::internal::check_file_options(app, {"--replot"}, {"--csv", "--realizations-csv", "--plot"});
-  c.numbers.convert();
 
   std::vector<double> hlines, crossings;
   for (const auto& t : c.hlines_text) hlines.push_back(qrl::internal::parse_real("--hline", t, "a finite number"));

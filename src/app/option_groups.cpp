@@ -12,6 +12,13 @@ void add_ranged_option(CLI::App& app, NumberOptions& numbers, const std::string&
                    generator);
 }
 
+void add_lattice_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
+  add_lattice_size_options(app, numbers, lattice);
+  add_lattice_scale_options(app, numbers, lattice);
+  add_cphi0_option(app, numbers, lattice);
+  add_lmin_option(app, numbers, lattice);
+}
+
 void add_lattice_size_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice) {
   numbers.add_int(app, "--cells", lattice.cells, "FCC cells per box side N (box N*sqrt(2)*d)",
                   1, kMaxCells, true, kCellsCondition);

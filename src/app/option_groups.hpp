@@ -16,6 +16,8 @@ namespace qrl::internal {
 // A real option whose range and help text are the library's (qrl::allowed).
 void add_ranged_option(CLI::App& app, NumberOptions& numbers, const std::string& flag, double& target,
                        const std::string& what, const RealRange& range, bool generator = true);
+// Every lattice option: size (--cells, --kdev, --acut), scale (--cL, --d), --cphi0 and --lmin.
+void add_lattice_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice);
 void add_lattice_size_options(CLI::App& app, NumberOptions& numbers, QrlParameters& lattice);
 // --cL and --d, the stiffness and length scales of a generated lattice (generator options), in the
 // range the generator allows (its cell lists square lengths).

@@ -1,5 +1,7 @@
 #include "app/tool_main.hpp"
 
+#include "app/output_paths.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -161,6 +163,15 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, cons
     std::cerr << name << ": " << e.what() << " (" << see << ")\n";
     return 2;
   }
+  return std::nullopt;
+}
+
+std::optional<int> parse_and_check(CLI::App& app, int argc, char** argv, const char* name, const char* see,
+                                   const std::vector<std::string>& inputs, const std::vector<std::string>& outputs,
+                                   const NumberOptions& numbers) {
+  if (const auto stop = parse_command_line(app, argc, argv, name, see)) return stop;
+  check_file_options(app, inputs, outputs);
+  numbers.convert();
   return std::nullopt;
 }
 

@@ -5,6 +5,10 @@
 // failure; each message prefixed with the tool's name.
 #include <CLI/CLI.hpp>
 #include <optional>
+#include <string>
+#include <vector>
+
+#include "app/cli_numbers.hpp"
 
 namespace qrl::internal {
 
@@ -20,5 +24,12 @@ inline constexpr const char* kSeeHelpRanges = "see --help for every option and i
 // the tool must stop, nothing when it goes on.
 std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, const char* name,
                                       const char* see);
+
+// The start of most tools: parse_command_line, then the file options checked (check_file_options:
+// `inputs` readable, `outputs` writable) and the numbers converted and checked
+// (NumberOptions::convert, throwing qrl::InvalidInput).
+std::optional<int> parse_and_check(CLI::App& app, int argc, char** argv, const char* name, const char* see,
+                                   const std::vector<std::string>& inputs, const std::vector<std::string>& outputs,
+                                   const NumberOptions& numbers);
 
 }  // namespace qrl::internal
