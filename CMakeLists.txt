@@ -106,6 +106,8 @@ qrl_stage(network qrl_geometry)
 if(TARGET qrl_network)
   target_link_libraries(qrl_network PRIVATE OpenMP::OpenMP_CXX)
 endif()
+# The exporters (LAMMPS, extended XYZ, VTK) need the network alone.
+qrl_stage(export qrl_network fmt::fmt)
 # linalg (the block Hessian, block CG, preconditioners, CHOLMOD) depends on common alone, so
 # mechanics assembles straight into its block matrix; so does parallel (the MPI ranks of a run).
 qrl_stage(linalg)
@@ -142,14 +144,16 @@ if(QRL_WITH_PETSC AND TARGET qrl_stiffness)
     QRL_PETSC_MODULE="$<TARGET_FILE:qrl_petsc>"
     QRL_PETSC_MODULE_INSTALLED="${CMAKE_INSTALL_FULL_LIBDIR}/qrl/qrl_petsc.so")
 endif()
-qrl_stage(studies qrl_stiffness Threads::Threads)
+qrl_stage(studies qrl_stiffness fmt::fmt Threads::Threads)
 if(TARGET qrl_studies)
   target_link_libraries(qrl_studies PRIVATE qrl_cholmod OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
 endif()
-qrl_stage(io qrl_studies fmt::fmt)
+# io: the network file of a run (read and checked) and the fracture outputs; the study tables
+# live beside their studies.
+qrl_stage(io qrl_stiffness qrl_export fmt::fmt)
 
 add_library(qrl INTERFACE)
-target_link_libraries(qrl INTERFACE qrl_geometry qrl_network qrl_mechanics qrl_linalg qrl_parallel qrl_elasticity qrl_stiffness qrl_studies qrl_io)
+target_link_libraries(qrl INTERFACE qrl_geometry qrl_network qrl_export qrl_mechanics qrl_linalg qrl_parallel qrl_elasticity qrl_stiffness qrl_studies qrl_io)
 add_library(qrl::qrl ALIAS qrl)
 
 # The application layer of the tools (and of the tests and fuzz targets that check it).

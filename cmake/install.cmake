@@ -40,7 +40,7 @@ endif()
 # The stage libraries that exist (a stage without sources is skipped by qrl_stage), in link order.
 # Not qrl_app: the tools' application layer (and CLI11, nlohmann_json with it) stays in the build.
 set(qrl_install_targets "")
-foreach(stage io studies stiffness elasticity mechanics network geometry linalg parallel)
+foreach(stage studies io stiffness elasticity mechanics export network geometry linalg parallel)
   if(TARGET qrl_${stage})
     list(APPEND qrl_install_targets qrl_${stage})
   endif()

@@ -37,6 +37,11 @@ foreach(src ${test_sources})
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# The exporters' test checks the exported coefficients against the energies of mechanics (an
+# oracle above the export layer).
+if(TARGET export_test)
+  target_link_libraries(export_test PRIVATE qrl_mechanics)
+endif()
 # linalg's block CG test sets the OpenMP thread count itself (one and two threads, the same bits).
 if(TARGET block_cg_test)
   target_link_libraries(block_cg_test PRIVATE OpenMP::OpenMP_CXX)

@@ -7,7 +7,7 @@
   tools/layers.py --check --compare docs/layers.gp   also fail when the picture is not the tree's
 
 The order (one direction of flow, conventions of the README's "How it works"):
-  common → geometry → network → mechanics → stiffness → studies → io → app
+  common → geometry → network → export → mechanics → stiffness → io → studies → app
 with three layers beside the chain that depend on common only, so that any layer above common may
 use them: parallel (the MPI ranks of a run, shared by stiffness, studies and the tools), linalg (the
 block Hessian, block CG, preconditioners, CHOLMOD: mechanics assembles into its matrix, stiffness
@@ -25,7 +25,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-CHAIN = ["common", "geometry", "network", "mechanics", "stiffness", "studies", "io", "app"]
+CHAIN = ["common", "geometry", "network", "export", "mechanics", "stiffness", "io", "studies", "app"]
 # The layers beside the chain, each with the row of the picture its box is drawn beside.
 BESIDE = {"parallel": "geometry", "linalg": "mechanics", "elasticity": "studies"}
 LEVEL = {name: i for i, name in enumerate(CHAIN)}
@@ -39,19 +39,20 @@ ROLE = {
     "linalg": "block Hessian, block CG, preconditioners, CHOLMOD",
     "parallel": "the MPI ranks of a run (trivial without MPI)",
     "stiffness": "static C with its error estimate, also across ranks; dynamic, nonlinear, finite-strain checks",
-    "studies": "realizations in parallel, sweeps, calibration and the tools' studies",
-    "io": "the network file of a run, exporters (LAMMPS, XYZ, VTK), study tables",
+    "studies": "realizations in parallel, sweeps, calibration and the tools' studies, with their tables",
+    "io": "the network file of a run (read and checked), the fracture outputs",
+    "export": "exporters of a network: LAMMPS data, extended XYZ, VTK",
     "app": "tools only, not installed: options, main(), output files, memory, JSON, gnuplot",
     "elasticity": "moduli of a C: cubic constants, η, E, ν, bounds, statistics",
 }
 # The layer that implements each public header (include/qrl/<name>.hpp). A new public header must be
 # added here: --check says so.
 PUBLIC = {
-    "error": "common", "version": "common", "qrl": "io",
+    "error": "common", "version": "common", "qrl": "studies",
     "lattice_parameters": "geometry", "lattice": "network", "network": "network", "network_io": "network", "ordering": "linalg",
     "stiffness": "stiffness", "cross_checks": "stiffness", "fracture": "stiffness",
     "ensemble": "studies", "sweep": "studies", "calibration": "studies",
-    "export": "io", "elasticity": "elasticity",
+    "export": "export", "elasticity": "elasticity",
 }
 LIBRARY_FORBIDDEN = ("CLI/", "nlohmann/")
 # tools/<tool>/: a tool's own report code (tables, plots, JSON), beside the tool that alone uses it.

@@ -18,7 +18,7 @@
 #include "app/stiffness_options.hpp"
 #include "app/table.hpp"
 #include "app/tool_main.hpp"
-#include "io/dynamic_history_csv.hpp"
+#include "studies/dynamic_history_csv.hpp"
 #include "io/network_file.hpp"
 #include "qrl/cross_checks.hpp"
 #include "qrl/ensemble.hpp"

@@ -21,7 +21,7 @@
 #include "qrl_sweep/sweep_plot.hpp"
 #include "qrl_sweep/sweep_report.hpp"
 #include "app/tool_main.hpp"
-#include "io/sweep_csv.hpp"
+#include "studies/sweep_csv.hpp"
 #include "qrl/error.hpp"
 #include "qrl/sweep.hpp"
 #include "common/text.hpp"

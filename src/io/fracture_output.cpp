@@ -1,6 +1,6 @@
 #include "io/fracture_output.hpp"
 
-#include "io/export_common.hpp"
+#include "export/export_common.hpp"
 
 namespace qrl::internal {
 

@@ -1,6 +1,6 @@
 #pragma once
 // Where a swept quantity crosses a level. (The sweep CSV tables are the io layer's:
-// io/sweep_csv.hpp.)
+// studies/sweep_csv.hpp.)
 #include <string>
 #include <vector>
 

@@ -52,7 +52,7 @@ def test_sweep_equals_the_tool(tmp_path):
     assert sweep["status"] == [row["status"] for row in rows] == ["stable"] * 3
     for q in ("C11", "C12", "C44", "eta", "nu", "E", "A_U"):
         tool = np.array([float(row[q + "_mean"]) for row in rows])
-        # The CSV has 10 significant digits (io/sweep_csv.cpp): rounding <= 5e-10 relative.
+        # The CSV has 10 significant digits (studies/sweep_csv.cpp): rounding <= 5e-10 relative.
         assert relative_difference(sweep["mean"][q], tool) <= 1e-9
     assert sweep["C_mean"].shape == (3, 6, 6)
     # nu falls with the angular stiffness (the paper's Fig. 4).

@@ -1,6 +1,6 @@
 #pragma once
 // qrl-sweep's human-readable report: the table of the points and the crossings of a level, as
-// text for a terminal (the CSV tables are io/sweep_csv.hpp's).
+// text for a terminal (the CSV tables are studies/sweep_csv.hpp's).
 #include <iosfwd>
 #include <string>
 

@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "io/export_common.hpp"
+#include "export/export_common.hpp"
 
 namespace qrl {
 

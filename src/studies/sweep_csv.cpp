@@ -1,6 +1,6 @@
-// The sweep CSV tables (the format is described in io/sweep_csv.hpp): written by qrl-sweep, read
+// The sweep CSV tables (the format is described in studies/sweep_csv.hpp): written by qrl-sweep, read
 // back by qrl-sweep --replot.
-#include "io/sweep_csv.hpp"
+#include "studies/sweep_csv.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "io/export_lammps.hpp"
+#include "export/export_lammps.hpp"
 #include "qrl/export.hpp"
 #include "mechanics/energy.hpp"
 #include "mechanics/random_network.hpp"

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "io/sweep_csv.hpp"
+#include "studies/sweep_csv.hpp"
 #include "qrl/error.hpp"
 #include "studies/crossings.hpp"
 

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "io/export_common.hpp"
+#include "export/export_common.hpp"
 
 namespace qrl {
 

@@ -1,5 +1,5 @@
 // LAMMPS data file writer; the conventions are in qrl/export.hpp.
-#include "io/export_lammps.hpp"
+#include "export/export_lammps.hpp"
 
 #include <cmath>
 #include <limits>
@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "io/export_common.hpp"
+#include "export/export_common.hpp"
 #include "qrl/error.hpp"
 #include "qrl/export.hpp"
 

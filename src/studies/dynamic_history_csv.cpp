@@ -1,4 +1,4 @@
-#include "io/dynamic_history_csv.hpp"
+#include "studies/dynamic_history_csv.hpp"
 
 #include <fmt/format.h>
 
