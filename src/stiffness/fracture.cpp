@@ -634,9 +634,9 @@ bool Fracture::break_bond(long b, bool update) {
 FractureResult Fracture::run() {
   const auto start_time = Clock::now();
   FractureResult result;
-  const bool update = options_.route != FractureRoute::refactorize;
   Vector6 unit_strain;
   start(result, &unit_strain);
+  const bool update = result.route == FractureRoute::update;  // as start() resolved `automatic`
   result.setup_seconds = seconds_since(start_time);
   const auto events_start = Clock::now();
 

@@ -496,9 +496,9 @@ class NonlinearRun {
   }
 
  private:
-  // The minimum at the deformation F from the affine positions (the formulation's minimiser).
-  internal::Minimum minimise(int J, const Eigen::Matrix3d& F, const Eigen::VectorXd& affine, double initial_force,
-                             double strain) const {
+  // The minimum at the deformation F (box B = F·box) from the affine positions (the formulation's minimiser).
+  internal::Minimum minimise(int J, const Eigen::Matrix3d& F, const Eigen::Matrix3d& B, const Eigen::VectorXd& affine,
+                             double initial_force, double strain) const {
     using namespace internal;
     const double absolute = options_.gradient_tolerance * initial_force;
     Minimum m;
@@ -508,7 +508,6 @@ class NonlinearRun {
       m.x = affine;
       m.termination = "no non-affine force at the affine state";
     } else if (formulation_ == NonlinearFormulation::gradient_lbfgs) {
-      const Eigen::Matrix3d B = F * system_.box.asDiagonal();
       // The solve's error estimate at x (see StopRule): the column from the one-sided stress.
       const auto error_at = [&](const Eigen::VectorXd& x) {
         Eigen::VectorXd gx;
@@ -540,7 +539,7 @@ class NonlinearRun {
     evaluate_energy(system_, B, affine, &g);
     const double initial_force = g.tail(n_).lpNorm<Eigen::Infinity>();
     solve.initial_force = initial_force * force_unit_;
-    const Minimum m = minimise(J, F, affine, initial_force, solve.strain);
+    const Minimum m = minimise(J, F, B, affine, initial_force, solve.strain);
     const EnergyTerms terms = evaluate_energy(system_, B, m.x, &g);
     const double force = g.tail(n_).lpNorm<Eigen::Infinity>();
     solve.relative_force = initial_force > 0 ? force / initial_force : 0.0;

@@ -9,22 +9,11 @@
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
+#include "support/enum_round_trip.hpp"
 
 namespace {
 
-template <class E>
-void expect_round_trip(std::initializer_list<std::pair<E, const char*>> names) {
-  for (const auto& [value, name] : names) {
-    EXPECT_STREQ(qrl::to_string(value), name);
-    E parsed{};
-    ASSERT_TRUE(qrl::from_string(name, &parsed)) << name;
-    EXPECT_EQ(parsed, value) << name;
-  }
-  E untouched = names.begin()->first;
-  EXPECT_FALSE(qrl::from_string("bogus", &untouched));
-  EXPECT_FALSE(qrl::from_string("", &untouched));
-  EXPECT_EQ(untouched, names.begin()->first);
-}
+using qrl::test::expect_round_trip;
 
 // The names are those of the command line (--solver, --components) and of the tools' lists.
 TEST(StaticOptions, EnumNamesRoundTrip) {
@@ -40,19 +29,11 @@ TEST(StaticOptions, EnumNamesRoundTrip) {
 
 // The stability certificates as the JSON spells them; a cross-check, which examines none, writes "".
 TEST(StaticOptions, StabilityNamesRoundTrip) {
-  const std::pair<qrl::Stability, const char*> names[] = {{qrl::Stability::cholesky, "cholesky"},
-                                                          {qrl::Stability::construction, "construction"},
-                                                          {qrl::Stability::cg_curvature, "cg-curvature"},
-                                                          {qrl::Stability::not_examined, ""}};
-  for (const auto& [value, name] : names) {
-    EXPECT_STREQ(qrl::to_string(value), name);
-    qrl::Stability parsed = qrl::Stability::cholesky;
-    ASSERT_TRUE(qrl::from_string(name, &parsed)) << name;
-    EXPECT_EQ(parsed, value) << name;
-  }
-  qrl::Stability untouched = qrl::Stability::cg_curvature;
-  EXPECT_FALSE(qrl::from_string("cg_curvature", &untouched));
-  EXPECT_EQ(untouched, qrl::Stability::cg_curvature);
+  expect_round_trip<qrl::Stability>({{qrl::Stability::cholesky, "cholesky"},
+                                     {qrl::Stability::construction, "construction"},
+                                     {qrl::Stability::cg_curvature, "cg-curvature"},
+                                     {qrl::Stability::not_examined, ""}},
+                                    {"cg_curvature"});
   EXPECT_EQ(qrl::StiffnessDiagnostics().stability, qrl::Stability::not_examined);
 }
 

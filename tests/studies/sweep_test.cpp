@@ -11,6 +11,7 @@
 #include "studies/sweep_csv.hpp"
 #include "qrl/error.hpp"
 #include "studies/crossings.hpp"
+#include "support/enum_round_trip.hpp"
 
 namespace {
 
@@ -222,30 +223,14 @@ TEST(Sweep, RefusesBadValuesBeforeSolving) {
 
 // The names the CSV, the JSON and --param spell, through from_string and back; other text is refused.
 TEST(Sweep, EnumNamesRoundTrip) {
-  const std::pair<qrl::SweepParameter, const char*> parameters[] = {{qrl::SweepParameter::kdev, "kdev"},
-                                                                    {qrl::SweepParameter::cphi0, "cphi0"},
-                                                                    {qrl::SweepParameter::lmin, "lmin"},
-                                                                    {qrl::SweepParameter::acut, "acut"}};
-  for (const auto& [value, name] : parameters) {
-    EXPECT_STREQ(qrl::to_string(value), name);
-    qrl::SweepParameter back = qrl::SweepParameter::kdev;
-    ASSERT_TRUE(qrl::from_string(name, &back)) << name;
-    EXPECT_EQ(back, value);
-  }
-  const std::pair<qrl::PointStatus, const char*> statuses[] = {
-      {qrl::PointStatus::stable, "stable"}, {qrl::PointStatus::unstable, "unstable"}, {qrl::PointStatus::failed, "failed"}};
-  for (const auto& [value, name] : statuses) {
-    EXPECT_STREQ(qrl::to_string(value), name);
-    qrl::PointStatus back = qrl::PointStatus::stable;
-    ASSERT_TRUE(qrl::from_string(name, &back)) << name;
-    EXPECT_EQ(back, value);
-  }
-  qrl::SweepParameter parameter = qrl::SweepParameter::lmin;
-  EXPECT_FALSE(qrl::from_string("cells", &parameter));
-  EXPECT_EQ(parameter, qrl::SweepParameter::lmin);
-  qrl::PointStatus status = qrl::PointStatus::failed;
-  EXPECT_FALSE(qrl::from_string("Stable", &status));
-  EXPECT_EQ(status, qrl::PointStatus::failed);
+  qrl::test::expect_round_trip<qrl::SweepParameter>({{qrl::SweepParameter::kdev, "kdev"},
+                                                     {qrl::SweepParameter::cphi0, "cphi0"},
+                                                     {qrl::SweepParameter::lmin, "lmin"},
+                                                     {qrl::SweepParameter::acut, "acut"}},
+                                                    {"cells"});
+  qrl::test::expect_round_trip<qrl::PointStatus>(
+      {{qrl::PointStatus::stable, "stable"}, {qrl::PointStatus::unstable, "unstable"}, {qrl::PointStatus::failed, "failed"}},
+      {"Stable"});
 }
 
 TEST(SweepCrossings, LinearInterpolationAndPropagatedError) {
