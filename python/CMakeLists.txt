@@ -23,7 +23,7 @@ message(STATUS "qrl Python module: on, for ${Python3_EXECUTABLE} (${Python3_VERS
 set(QRL_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/qrl)
 pybind11_add_module(qrl_python MODULE qrl_module.cpp arrays.cpp network_bindings.cpp
                     stiffness_bindings.cpp cross_check_bindings.cpp study_bindings.cpp
-                    fracture_bindings.cpp)
+                    fracture_bindings.cpp memory_bindings.cpp)
 set_target_properties(qrl_python PROPERTIES
   OUTPUT_NAME _qrl
   LIBRARY_OUTPUT_DIRECTORY ${QRL_PYTHON_PACKAGE_DIR})

@@ -19,6 +19,7 @@ void bind_stiffness(py::module_& m);     // stiffness_bindings.cpp: static_stiff
 void bind_cross_checks(py::module_& m);  // cross_check_bindings.cpp: dynamic, nonlinear
 void bind_studies(py::module_& m);       // study_bindings.cpp: ensemble, sweep, calibrate
 void bind_fracture(py::module_& m);      // fracture_bindings.cpp: fracture
+void bind_memory(py::module_& m);        // memory_bindings.cpp: estimate_memory
 
 // A seed 0 .. 2^64-1 (InvalidInput otherwise, not a TypeError).
 std::uint64_t seed_from(const py::int_& seed);

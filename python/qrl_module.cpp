@@ -42,4 +42,5 @@ PYBIND11_MODULE(_qrl, m) {
   qrl::python::bind_cross_checks(m);
   qrl::python::bind_studies(m);
   qrl::python::bind_fracture(m);
+  qrl::python::bind_memory(m);
 }

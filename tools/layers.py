@@ -50,7 +50,7 @@ ROLE = {
 PUBLIC = {
     "error": "common", "version": "common", "qrl": "studies",
     "lattice_parameters": "geometry", "lattice": "network", "network": "network", "network_io": "network", "ordering": "linalg",
-    "stiffness": "stiffness", "cross_checks": "stiffness", "fracture": "stiffness",
+    "stiffness": "stiffness", "cross_checks": "stiffness", "fracture": "stiffness", "memory": "stiffness",
     "ensemble": "studies", "sweep": "studies", "calibration": "studies",
     "export": "export", "elasticity": "elasticity",
 }

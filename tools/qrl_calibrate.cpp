@@ -108,8 +108,10 @@ void require_memory(const qrl::CalibrationOptions& o) {
   negative.c_phi0 = o.cphi0_for_lmin;
   negative.L_min = std::min(o.lmin_lowest, negative.a_cut);
   for (const auto& p : {most_angles, negative})
-    qrl::internal::require_memory(qrl::internal::lattice_memory_case(p, "static", o.solver, o.realizations, o.threads),
-                                  "N = " + std::to_string(o.lattice.cells));
+    qrl::internal::require_memory(
+      qrl::internal::lattice_memory_case(p, qrl::StiffnessMethod::static_response, o.solver,
+                                           o.realizations, o.threads),
+      "N = " + std::to_string(o.lattice.cells));
 }
 
 void print_result(const Command& c, const qrl::CalibrationResult& r, const std::string& command) {

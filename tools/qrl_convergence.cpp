@@ -120,8 +120,9 @@ qrl::internal::ConvergenceOptions study_options(const Command& c) {
   qrl::validate(c.p);
   qrl::StaticOptions sizing;  // the reference dominates: CHOLMOD, or CG
   sizing.solver = c.reference == "cholmod" ? qrl::LinearSolver::cholmod : qrl::LinearSolver::cg;
-  qrl::internal::require_memory(qrl::internal::lattice_memory_case(c.p, "static", sizing, 1, 0),
-                                "N = " + std::to_string(c.p.cells));
+  qrl::internal::require_memory(
+      qrl::internal::lattice_memory_case(c.p, qrl::StiffnessMethod::static_response, sizing, 1, 0),
+      "N = " + std::to_string(c.p.cells));
   study.dynamic = !c.no_dynamic;
   study.strain = c.strain;
   // Parsed before any work (a bad strain was once refused only after the static runs), and only

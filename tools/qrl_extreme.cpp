@@ -73,7 +73,7 @@ int run(int argc, char** argv) {
     qrl::StaticOptions sizing;
     sizing.solver = qrl::LinearSolver::cholmod;
     qrl::internal::require_memory(
-        qrl::internal::lattice_memory_case(largest, "static", sizing, 1, 1),
+        qrl::internal::lattice_memory_case(largest, qrl::StiffnessMethod::static_response, sizing, 1, 1),
         "N = " + std::to_string(largest.cells));
   }
   study.progress = [quiet](const std::string& line) {

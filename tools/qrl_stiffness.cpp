@@ -51,6 +51,13 @@ qrl::internal::CrossCheck cross_check_of(const qrl::internal::StiffnessCommandLi
   return check;
 }
 
+// --method's names are the library's (IsMember checked them).
+qrl::StiffnessMethod method_of(const qrl::internal::StiffnessCommandLine& cli) {
+  qrl::StiffnessMethod method = qrl::StiffnessMethod::static_response;
+  qrl::from_string(cli.method, &method);
+  return method;
+}
+
 // Solves the network of --network, or the ensemble of the lattice; *first is the network the
 // exports write (read, or realization 0 when an export is asked for), *parameters the JSON's.
 qrl::EnsembleResult solve(const qrl::internal::StiffnessCommandLine& cli, qrl::internal::CrossCheck& check,
@@ -58,7 +65,7 @@ qrl::EnsembleResult solve(const qrl::internal::StiffnessCommandLine& cli, qrl::i
   if (!cli.network_file.empty()) {
     progress("reading " + cli.network_file);
     *first = qrl::internal::read_network_to_solve(cli.network_file);
-    qrl::internal::require_memory(qrl::internal::network_memory_case(*first, cli.method, cli.solver, cli.threads),
+    qrl::internal::require_memory(qrl::internal::network_memory_case(*first, method_of(cli), cli.solver, cli.threads),
                                   "network '" + cli.network_file + "'");
     progress(fmt::format("{} particles, {} bonds, {} angle springs; solving", first->particle_count(),
                          first->bonds().size(), first->angles().size()));
@@ -67,7 +74,7 @@ qrl::EnsembleResult solve(const qrl::internal::StiffnessCommandLine& cli, qrl::i
                                   : qrl::internal::cross_check_network(*first, check);
   }
   qrl::internal::require_memory(
-      qrl::internal::lattice_memory_case(cli.lattice, cli.method, cli.solver, cli.realizations, cli.threads),
+      qrl::internal::lattice_memory_case(cli.lattice, method_of(cli), cli.solver, cli.realizations, cli.threads),
       "N = " + std::to_string(cli.lattice.cells));
   if (!cli.write_network.empty() || !cli.write_lammps.empty() || !cli.write_xyz.empty() || !cli.write_vtk.empty())
     *first = qrl::make_quasi_random_network(cli.lattice, 0);

@@ -62,8 +62,10 @@ int run(int argc, char** argv) {
   qrl::validate(o.lattice);
   qrl::StaticOptions cholmod;
   cholmod.solver = qrl::LinearSolver::cholmod;
-  qrl::internal::require_memory(qrl::internal::lattice_memory_case(o.lattice, "static", cholmod, o.realizations, o.threads),
-                                "N = " + std::to_string(o.lattice.cells));
+  qrl::internal::require_memory(
+      qrl::internal::lattice_memory_case(o.lattice, qrl::StiffnessMethod::static_response, cholmod,
+                                         o.realizations, o.threads),
+      "N = " + std::to_string(o.lattice.cells));
   if (!quiet) o.progress = [](const std::string& line) { std::cerr << "qrl-strength: " << line << std::endl; };
 
   const qrl::internal::StrengthStudy study = qrl::internal::run_strength_study(o);

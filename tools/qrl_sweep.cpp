@@ -147,7 +147,8 @@ qrl::SweepOptions sweep_options(const CLI::App& app, Command& c) {
   options.ensemble.threads = c.threads;
   for (const double v : values)
     qrl::internal::require_memory(
-        qrl::internal::lattice_memory_case(qrl::with_sweep_value(c.lattice, which, v), "static", c.solver,
+        qrl::internal::lattice_memory_case(qrl::with_sweep_value(c.lattice, which, v),
+                                           qrl::StiffnessMethod::static_response, c.solver,
                                            c.realizations, c.threads),
         "N = " + std::to_string(c.lattice.cells) + ", " + c.param + " = " + qrl::internal::shortest_text(v));
   return options;

@@ -6,6 +6,7 @@
 //   network        a periodic spring network as plain data; network_io: the qrl-network v1 format
 //   stiffness      the static stiffness C with its error estimate (ordering: CHOLMOD's ordering)
 //   cross_checks   the dynamic and nonlinear (Ceres) routes to C
+//   memory         what a computation will need in memory, asked before it runs
 //   elasticity     moduli of a 6×6 C (Voigt, Reuss, Hill, cubic constants, anisotropy)
 //   export         the network as a LAMMPS data file, extended XYZ, legacy VTK
 //   ensemble       many realizations in parallel; sweep and calibration: studies over parameters
@@ -19,6 +20,7 @@
 #include "qrl/export.hpp"
 #include "qrl/fracture.hpp"
 #include "qrl/lattice.hpp"
+#include "qrl/memory.hpp"
 #include "qrl/network.hpp"
 #include "qrl/network_io.hpp"
 #include "qrl/stiffness.hpp"

@@ -39,12 +39,14 @@ from ._qrl import (  # noqa: F401
     sweep,
     calibrate,
     fracture,
+    MemoryEstimate,
+    estimate_memory,
 )
 from ._ase import to_ase, from_ase  # noqa: F401
 
 # Named qrl.X rather than qrl._qrl.X in tracebacks and reprs: the extension is an implementation detail.
 for _name in ("Error", "InvalidInput", "UnstableLattice", "SolverFailure", "Network", "StiffnessResult",
-              "StiffnessDiagnostics", "StiffnessTimings", "PaperConstants", "Moduli"):
+              "StiffnessDiagnostics", "StiffnessTimings", "PaperConstants", "Moduli", "MemoryEstimate"):
     globals()[_name].__module__ = __name__
 del _name
 
@@ -53,5 +55,5 @@ __all__ = [
     "StiffnessDiagnostics", "StiffnessTimings", "PaperConstants", "Moduli", "quasi_random_network",
     "read_network", "write_network", "write_lammps_data", "write_vtk", "write_extended_xyz",
     "static_stiffness", "analyze", "dynamic_stiffness", "nonlinear_stiffness", "ensemble", "sweep",
-    "calibrate", "fracture", "to_ase", "from_ase",
+    "calibrate", "fracture", "to_ase", "from_ase", "MemoryEstimate", "estimate_memory",
 ]

@@ -87,7 +87,47 @@ thread_local bool blas_buffer_taken = false;
 // round-off. One analysis at a time keeps the ordering a function of the matrix alone.
 std::mutex analysis_mutex;
 
+void start_common(cholmod_common& c, Ordering ordering) {
+  cholmod_start(&c);
+  c.print = 0;  // qrl reports failures itself
+  c.supernodal = CHOLMOD_SUPERNODAL;
+  c.nmethods = 1;
+  c.method[0].ordering = ordering == Ordering::amd ? CHOLMOD_AMD : CHOLMOD_METIS;
+  c.postorder = 1;
+}
+
+cholmod_factor* analyse(cholmod_sparse& a, cholmod_common& c) {
+  const std::lock_guard<std::mutex> lock(analysis_mutex);
+  return cholmod_analyze(&a, &c);
+}
+
+// What the numeric factor of an analysed L will hold: a supernodal factor xsize values and ssize
+// row indices (known from the analysis), a simplicial one lnz values and row indices.
+double factor_storage_bytes(const cholmod_factor& L, const cholmod_common& c) {
+  return L.is_super ? 8.0 * static_cast<double>(L.xsize) + sizeof(int) * static_cast<double>(L.ssize)
+                    : 12.0 * c.lnz;
+}
+
 }  // namespace
+
+FactorSize analyse_factor_size(const Eigen::SparseMatrix<double>& upper, Ordering ordering) {
+  if (!upper.isCompressed()) throw SolverFailure("internal: CHOLMOD needs a compressed matrix");
+  const OpenMpThreadCap cap;
+  cholmod_common c{};
+  start_common(c, ordering);
+  cholmod_sparse a = view_upper(upper);
+  cholmod_factor* L = analyse(a, c);
+  if (!L || c.status < CHOLMOD_OK) {
+    const int status = c.status;
+    if (L) cholmod_free_factor(&L, &c);
+    cholmod_finish(&c);
+    throw_failure("analysis", status, static_cast<size_t>(upper.rows()));
+  }
+  const FactorSize size{c.lnz, factor_storage_bytes(*L, c)};
+  cholmod_free_factor(&L, &c);
+  cholmod_finish(&c);
+  return size;
+}
 
 // OpenBLAS (0.3.x, x86-64) takes a 128 MiB buffer (BUFFER_SIZE, 32 << 22) for each thread on its
 // first BLAS call, and when that allocation fails it retries forever (blas_memory_alloc), at full
@@ -131,19 +171,11 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, Ordering 
   const OpenMpThreadCap cap;
   const auto n = static_cast<size_t>(upper.rows());
   cholmod_common& c = state_->common;
-  cholmod_start(&c);
-  c.print = 0;  // qrl reports failures itself
-  c.supernodal = CHOLMOD_SUPERNODAL;
-  c.nmethods = 1;
-  c.method[0].ordering = ordering == Ordering::amd ? CHOLMOD_AMD : CHOLMOD_METIS;
-  c.postorder = 1;
+  start_common(c, ordering);
 
   cholmod_sparse a = view_upper(upper);
   auto start = std::chrono::steady_clock::now();
-  {
-    const std::lock_guard<std::mutex> lock(analysis_mutex);
-    state_->factor = cholmod_analyze(&a, &c);
-  }
+  state_->factor = analyse(a, c);
   stats_.analyse_seconds = seconds_since(start);
   if (!state_->factor || c.status < CHOLMOD_OK) {
     const int status = c.status;
@@ -154,12 +186,8 @@ CholmodFactor::CholmodFactor(const Eigen::SparseMatrix<double>& upper, Ordering 
   stats_.ordering = c.method[c.selected].ordering == CHOLMOD_METIS ? "metis" : "amd";
 
   try {
-    // A supernodal factor holds xsize values and ssize row indices (known from the analysis).
-    const cholmod_factor* L = state_->factor;
-    const double factor_bytes = L->is_super ? 8.0 * static_cast<double>(L->xsize) +
-                                                  sizeof(int) * static_cast<double>(L->ssize)
-                                            : 12.0 * c.lnz;
-    require_blas_memory(factor_bytes, "the Cholesky factor of " + std::to_string(n) + " unknowns");
+    require_blas_memory(factor_storage_bytes(*state_->factor, c),
+                        "the Cholesky factor of " + std::to_string(n) + " unknowns");
   } catch (...) {
     cholmod_free_factor(&state_->factor, &c);
     cholmod_finish(&c);

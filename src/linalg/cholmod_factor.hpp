@@ -27,6 +27,15 @@ struct CholmodStatistics {
 // failed allocation of its buffer forever.
 void require_blas_memory(double bytes, const std::string& what);
 
+// The size of the supernodal factor CHOLMOD would compute for `upper` (as CholmodFactor's
+// constructor takes it), from its symbolic analysis alone (ordering and elimination tree; no
+// numbers): what a memory estimate asks before a factorisation is tried.
+struct FactorSize {
+  double entries = 0;  // nonzeros of L (CHOLMOD's lnz)
+  double bytes = 0;    // its storage: xsize values (8 bytes) and ssize row indices (4 bytes)
+};
+FactorSize analyse_factor_size(const Eigen::SparseMatrix<double>& upper, Ordering ordering);
+
 class CholmodFactor {
  public:
   // upper: the upper triangle of a symmetric matrix (compressed, column-major). Throws qrl::UnstableLattice (naming the failing column) if the matrix is not

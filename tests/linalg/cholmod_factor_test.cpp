@@ -44,6 +44,22 @@ TEST(CholmodFactor, SolvesAsTheDenseFactorWithEitherOrdering) {
   }
 }
 
+// The memory estimate asks the analysis alone (qrl/memory.hpp): it must announce the factor that
+// the factorisation then computes — the same entries, and storage for at least each of them.
+TEST(CholmodFactor, TheAnalysisGivesTheFactorsSize) {
+  test::SpringBlocksOptions options;
+  options.particles = 400;
+  options.reach = 4;
+  options.dense = false;
+  const test::SpringBlocks m = test::spring_blocks(options);
+  for (Ordering ordering : {Ordering::metis, Ordering::amd}) {
+    const FactorSize size = analyse_factor_size(m.H.upper(), ordering);
+    const CholmodFactor factor(m.H.upper(), ordering);
+    EXPECT_EQ(size.entries, factor.statistics().factor_nonzeros);
+    EXPECT_GE(size.bytes, 8 * size.entries);
+  }
+}
+
 TEST(CholmodFactor, SolvesUnderStiffnessContrast) {
   test::SpringBlocksOptions options;
   options.stiff_every = 4;

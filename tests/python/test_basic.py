@@ -275,3 +275,31 @@ def test_read_network_takes_paths_and_raises_os_errors(tmp_path, network):
     (tmp_path / "bad.qrl").write_text("box 1 1 1\nparticles x\n")
     with pytest.raises(qrl.InvalidInput, match="bad.qrl:2"):
         qrl.read_network(tmp_path / "bad.qrl")
+
+
+def test_memory_estimate_asks_cholmods_analysis():
+    # N = 4 factorises (CHOLMOD below 3000 unknowns): from the network, the factor's size is the
+    # analysis of its Hessian; from the parameters, the fitted law. data/memory_peaks.csv measured
+    # 19 740 KB for this run; the library promises +-25 % (tests/stiffness/memory_estimate_test.cpp).
+    net = qrl.quasi_random_network(cells=4)
+    analysed = qrl.estimate_memory(net)
+    assert analysed.cholmod and analysed.factor_analysed and analysed.route == "static, CHOLMOD"
+    assert 0 < analysed.factor_bytes < analysed.resident_bytes <= analysed.address_space_bytes
+    assert 0.75 <= analysed.resident_bytes / (19740 * 1024) <= 1.25
+    law = qrl.estimate_memory(cells=4)
+    assert law.cholmod and not law.factor_analysed
+    assert 0.75 <= law.resident_bytes / (19740 * 1024) <= 1.25
+    cg = qrl.estimate_memory(net, solver="cg")
+    assert not cg.cholmod and cg.factor_bytes == 0 and cg.route == "static, CG"
+    # Two realizations on two threads: two of everything but the process itself.
+    two = qrl.estimate_memory(cells=20, solver="cg", realizations=2, threads=2)
+    one = qrl.estimate_memory(cells=20, solver="cg")
+    assert two.resident_bytes > 1.8 * one.resident_bytes - 20e6
+    assert qrl.estimate_memory(cells=8, method="dynamic").route == "dynamic relaxation"
+
+
+@pytest.mark.parametrize("arguments", [dict(method="Static"), dict(solver="petsc2"), dict(threads=-1),
+                                       dict(realizations=0), dict(cells=0), dict(kdev=1)])
+def test_memory_estimate_refuses_bad_arguments(arguments):
+    with pytest.raises(qrl.InvalidInput):
+        qrl.estimate_memory(**arguments)

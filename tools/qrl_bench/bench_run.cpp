@@ -113,7 +113,8 @@ std::vector<BenchRow> run_bench_size(const QrlParameters& lattice,
 MemoryCase bench_memory_case(const QrlParameters& lattice, const std::string& solver) {
   StaticOptions o;
   o.solver = starts_with(solver, "cholmod") ? LinearSolver::cholmod : LinearSolver::cg;
-  return lattice_memory_case(lattice, starts_with(solver, "dynamic-") ? "dynamic" : "static", o, 1, 0);
+  return lattice_memory_case(
+      lattice, starts_with(solver, "dynamic-") ? StiffnessMethod::dynamic : StiffnessMethod::static_response, o, 1, 0);
 }
 
 }  // namespace qrl::internal

@@ -1,5 +1,5 @@
-// The memory estimate of app/resources.hpp against measured peak resident memory, and the
-// up-front refusal it drives.
+// The tools' up-front refusal by the memory estimate (app/resources.hpp), and the estimate of the
+// PETSc route per rank against its measured peaks.
 #include <gtest/gtest.h>
 
 #include "address_sanitizer.hpp"
@@ -25,84 +25,15 @@ using qrl::internal::estimate_memory;
 
 
 constexpr double kMiB = 1048576.0;
-// The estimate is for refusing runs that cannot fit, so it may be high but hardly low: it lies
-// within these factors of every measured peak.
+// The PETSc peaks below are issue 17's measurements, which the PETSc terms were fitted to; the
+// estimate is for refusing runs that cannot fit, so it may be high but hardly low. (The static and
+// dynamic routes are held to ±25 % of fresh peaks: tests/stiffness/memory_estimate_test.cpp.)
 constexpr double kLowest = 0.95, kHighest = 1.6;
-
-MemoryCase case_of(double particles, double bonds, double angles, const std::string& method) {
-  MemoryCase c;
-  c.particles = particles;
-  c.bonds = bonds;
-  c.angles = angles;
-  if (method.rfind("dynamic", 0) == 0) {
-    c.method = "dynamic";
-  } else {
-    c.solver.solver = method.rfind("cholmod", 0) == 0 ? qrl::LinearSolver::cholmod : qrl::LinearSolver::cg;
-    if (method == "cg-block-jacobi") c.solver.cg_preconditioner = qrl::CgPreconditioner::block_jacobi;
-    if (method == "cg-jacobi") c.solver.cg_preconditioner = qrl::CgPreconditioner::jacobi;
-    if (method == "cholmod-amd") c.solver.ordering = qrl::Ordering::amd;
-  }
-  return c;
-}
 
 void expect_calibrated(const MemoryCase& c, double measured_bytes, const std::string& what) {
   const double estimate = estimate_memory(c).resident_bytes;
   EXPECT_GE(estimate, kLowest * measured_bytes) << what << ": estimate " << estimate / measured_bytes << " x measured";
   EXPECT_LE(estimate, kHighest * measured_bytes) << what << ": estimate " << estimate / measured_bytes << " x measured";
-}
-
-// data/bench.csv and data/bench_large.csv: qrl-bench's peak resident memory of each case in its
-// own process (README, Performance). cg-ic (Eigen's incomplete Cholesky) is not a qrl route.
-TEST(MemoryEstimate, MatchesTheBenchmarkPeaks) {
-  int rows = 0;
-  for (const char* name : {"data/bench.csv", "data/bench_large.csv"}) {
-    std::ifstream in(std::string(QRL_SOURCE_DIR) + "/" + name);
-    ASSERT_TRUE(in) << name;
-    std::string line;
-    std::getline(in, line);
-    std::vector<std::string> header;
-    {
-      std::stringstream s(line);
-      for (std::string f; std::getline(s, f, ',');) header.push_back(f);
-    }
-    while (std::getline(in, line)) {
-      std::map<std::string, std::string> row;
-      std::stringstream s(line);
-      for (size_t k = 0; k < header.size(); ++k) std::getline(s, row[header[k]], ',');
-      // Below 20 MB the peak is the process itself, and qrl-bench's children are forks of a
-      // smaller program than qrl-stiffness (whose 10 MB the estimate assumes).
-      if (row["method"] == "cg-ic" || std::stod(row["peak_mb"]) < 20) continue;
-      const MemoryCase c = case_of(std::stod(row["particles"]), std::stod(row["bonds"]),
-                                   std::stod(row["angles"]), row["method"]);
-      expect_calibrated(c, std::stod(row["peak_mb"]) * kMiB, std::string(name) + ": " + line);
-      ++rows;
-    }
-  }
-  EXPECT_GE(rows, 20);
-}
-
-// qrl-stiffness --cells N --realizations 1 --threads 1 -q [...], peak resident memory by
-// /usr/bin/time -f %M (KB), realization 0 of seed 1 (its counts are the generated lattice's).
-TEST(MemoryEstimate, MatchesQrlStiffnessPeaks) {
-  struct Measured {
-    const char* what;
-    double particles, bonds, angles;
-    const char* method;
-    double kb;
-  };
-  const Measured runs[] = {
-      {"N = 4 (CHOLMOD by auto)", 256, 5083, 0, "cholmod", 19152},
-      {"N = 6 (CHOLMOD by auto)", 864, 17174, 0, "cholmod", 53040},
-      {"N = 8 (CG by auto)", 2048, 40483, 0, "cg", 23196},
-      {"N = 4 --solver cg", 256, 5083, 0, "cg", 11772},
-      {"N = 6 --solver cg", 864, 17174, 0, "cg", 15880},
-      {"N = 8 --solver cholmod", 2048, 40483, 0, "cholmod", 123004},
-      {"N = 4 --cphi0 1 --lmin 0", 256, 5083, 87438, "cholmod", 30712},
-      {"N = 6 --cphi0 1 --lmin 0", 864, 17174, 294150, "cholmod", 91852},
-      {"N = 6 --acut 3 --solver cg", 864, 68612, 0, "cg", 27088},
-  };
-  for (const auto& r : runs)
-    expect_calibrated(case_of(r.particles, r.bonds, r.angles, r.method), r.kb * 1024, r.what);
 }
 
 // --solver petsc, one thread per rank, peak resident memory of the largest rank (README, "Beyond
@@ -120,7 +51,7 @@ TEST(MemoryEstimate, MatchesPetscPeaksPerRank) {
     p.cells = r.cells;
     qrl::StaticOptions petsc;
     petsc.solver = qrl::LinearSolver::petsc;
-    MemoryCase c = qrl::internal::lattice_memory_case(p, "static", petsc, 1, 1);
+    MemoryCase c = qrl::internal::lattice_memory_case(p, qrl::StiffnessMethod::static_response, petsc, 1, 1);
     EXPECT_EQ(c.ranks, 1);  // no MPI in this process
     c.ranks = r.ranks;      // the estimate of one of them
     expect_calibrated(c, r.kb * 1024,
@@ -132,23 +63,23 @@ TEST(MemoryEstimate, LatticeCountsFollowTheMeasuredOnes) {
   qrl::QrlParameters p;
   p.cells = 20;
   p.c_phi0 = 1;
-  const MemoryCase c = qrl::internal::lattice_memory_case(p, "static", {}, 10, 2);
+  const MemoryCase c = qrl::internal::lattice_memory_case(p, qrl::StiffnessMethod::static_response, {}, 10, 2);
   EXPECT_EQ(c.particles, 32000);
   EXPECT_NEAR(c.bonds / 635416, 1, 0.05);   // data/bench.csv, N = 20
   EXPECT_NEAR(c.angles / 118722, 1, 0.05);  // L_min = 1.7
   EXPECT_EQ(c.concurrent, 2);               // min(realizations, threads)
   p.cells = 4;
   p.L_min = 0;
-  const MemoryCase all = qrl::internal::lattice_memory_case(p, "static", {}, 1, 1);
+  const MemoryCase all = qrl::internal::lattice_memory_case(p, qrl::StiffnessMethod::static_response, {}, 1, 1);
   EXPECT_NEAR(all.angles / 87438, 1, 0.15);  // every triangle: the continuum overcounts a little
   p.c_phi0 = 0;
-  EXPECT_EQ(qrl::internal::lattice_memory_case(p, "static", {}, 1, 1).angles, 0);
+  EXPECT_EQ(qrl::internal::lattice_memory_case(p, qrl::StiffnessMethod::static_response, {}, 1, 1).angles, 0);
 }
 
 TEST(MemoryEstimate, RefusesWhatNoMachineHas) {
   qrl::QrlParameters p;
   p.cells = qrl::internal::kMaxCells;
-  const MemoryCase c = qrl::internal::lattice_memory_case(p, "static", {}, 64, 64);
+  const MemoryCase c = qrl::internal::lattice_memory_case(p, qrl::StiffnessMethod::static_response, {}, 64, 64);
   try {
     qrl::internal::require_memory(c, "N = 200");
     FAIL() << "not refused";
@@ -161,7 +92,7 @@ TEST(MemoryEstimate, RefusesWhatNoMachineHas) {
   // At the cap the default cutoff's Hessian blocks fit int indices; a larger cutoff does not.
   EXPECT_LT(c.particles + 2 * c.bonds, 2147483647.0);
   p.a_cut = 2.5;
-  const MemoryCase wide = qrl::internal::lattice_memory_case(p, "static", {}, 1, 1);
+  const MemoryCase wide = qrl::internal::lattice_memory_case(p, qrl::StiffnessMethod::static_response, {}, 1, 1);
   EXPECT_THROW(qrl::internal::require_memory(wide, "N = 200"), qrl::InvalidInput);
 }
 
@@ -171,7 +102,7 @@ TEST(MemoryEstimate, RefusesBeyondTheAddressSpaceLimit) {
   if (kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space";
   qrl::QrlParameters p;
   p.cells = 4;
-  const MemoryCase c = qrl::internal::lattice_memory_case(p, "static", {}, 1, 1);
+  const MemoryCase c = qrl::internal::lattice_memory_case(p, qrl::StiffnessMethod::static_response, {}, 1, 1);
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
