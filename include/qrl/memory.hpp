@@ -48,8 +48,8 @@ struct MemoryEstimate {
 // Throws qrl::InvalidInput for invalid parameters or options.
 MemoryEstimate estimate_memory(const QrlParameters& lattice, const MemoryOptions& options = {});
 // A network in hand, one realization (options.realizations is not read). When the route
-// factorises, this assembles the Hessian's pattern and runs CHOLMOD's symbolic analysis (about a
-// tenth of the factorisation's time). Throws qrl::InvalidInput for invalid options.
+// factorises, this assembles the Hessian's pattern and runs CHOLMOD's symbolic analysis (at N = 10
+// 0.11 s, against 1.41 s for the factorisation). Throws qrl::InvalidInput for invalid options.
 MemoryEstimate estimate_memory(const Network& network, const MemoryOptions& options = {});
 
 }  // namespace qrl

@@ -16,6 +16,7 @@
 #include "parallel/ranks.hpp"
 #include "qrl/error.hpp"
 #include "qrl/lattice.hpp"
+#include "stiffness/solver_choice.hpp"
 
 namespace qrl {
 
@@ -125,17 +126,9 @@ int hardware_threads() { return static_cast<int>(std::max(1u, std::thread::hardw
 
 bool factorises_fine_hessian(const MemoryCase& c) {
   if (c.method != StiffnessMethod::static_response) return false;
-  const double unknowns = 3 * c.particles - 3;
-  switch (c.solver.solver) {
-    case LinearSolver::cholmod: return true;
-    case LinearSolver::cg: return false;
-    case LinearSolver::petsc: return false;
-    case LinearSolver::automatic:
-      return unknowns < static_cast<double>(c.solver.cg_min_unknowns) ||
-             (c.negative_stiffness &&
-              unknowns <= static_cast<double>(c.solver.cholmod_max_unknowns_negative));
-  }
-  return false;
+  // static_stiffness's unknowns: 3 per particle, less particle 0's translations.
+  const auto unknowns = static_cast<long>(3 * c.particles - 3);
+  return chosen_solver(c.solver, unknowns, c.negative_stiffness) == LinearSolver::cholmod;
 }
 
 namespace {

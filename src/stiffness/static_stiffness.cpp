@@ -23,6 +23,7 @@
 #include "qrl/stiffness.hpp"
 #include "linalg/block_cg.hpp"
 #include "linalg/cholmod_factor.hpp"
+#include "stiffness/solver_choice.hpp"
 #include "stiffness/static_evidence.hpp"
 
 namespace qrl {
@@ -211,15 +212,6 @@ struct Problem {
 Eigen::VectorXd born_on_strains(const LinearResponse& response) {
   const Eigen::Matrix<double, 6, Eigen::Dynamic> born_columns = response.strain.born * response.S;
   return (response.S.transpose() * born_columns).diagonal();
-}
-
-// `auto`: CHOLMOD for small lattices and to prove a lattice with negative stiffnesses stable
-// while that is affordable, CG otherwise.
-LinearSolver choose_solver(const StaticOptions& options, long unknowns, bool negative) {
-  if (options.solver != LinearSolver::automatic) return options.solver;
-  const bool small = unknowns < options.cg_min_unknowns;
-  const bool prove = negative && unknowns <= options.cholmod_max_unknowns_negative;
-  return (small || prove) ? LinearSolver::cholmod : LinearSolver::cg;
 }
 
 // CG's options from the user's; with sᵀBs as the offset its energy estimate measures the error of V·C.
@@ -460,7 +452,7 @@ void relax(const Network& network, const StaticOptions& options, const SpringSys
   internal::throw_if_interrupted(options.interrupt, "static stiffness");
   diag.hessian_nonzeros = 9 * blocks.blocks();
   const long unknowns = static_cast<long>(blocks.rows());
-  LinearSolver solver = choose_solver(options, unknowns, response.negative);
+  LinearSolver solver = internal::chosen_solver(options, unknowns, response.negative);
   const Problem problem{network, options, system, response, blocks, unknowns, born_on_strains(response)};
   try {
     if (solver == LinearSolver::cg) {
