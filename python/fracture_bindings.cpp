@@ -39,6 +39,7 @@ py::dict fracture_dict(const FractureResult& r) {
   d["total_rattlers"] = r.rattlers, d["max_residual"] = r.max_residual;
   d["setup_seconds"] = r.setup_seconds, d["event_seconds"] = r.event_seconds;
   d["wall_seconds"] = r.wall_seconds;
+  d["brief_report"] = brief_report(r);
   return d;
 }
 
@@ -89,7 +90,8 @@ Returns a dict: per event (arrays) bond, i, j, load (the load factor s or e), st
 stress_m = m.sigma.m (before the break), modulus (along m, before the break), springs_removed,
 rattlers; and strength (max stress_m), peak_event, strain_at_peak, stop_reason, failed (true
 only for stop reasons 'modulus' and 'no bond in tension'), initial_C,
-final_C, initial_modulus, final_modulus, total_rattlers, max_residual, route, timings.
+final_C, initial_modulus, final_modulus, total_rattlers, max_residual, route, timings, and
+brief_report (one line: strength, where and why the run ended, its certificate, route, time).
 )doc");
 }
 

@@ -91,7 +91,9 @@ void bind_result_types(py::module_& m) {
       .def_readonly("complete", &StiffnessResult::complete, "every entry of C measured")
       .def_readonly("paper", &StiffnessResult::paper)
       .def_readonly("diagnostics", &StiffnessResult::diagnostics)
-      .def_readonly("timings", &StiffnessResult::timings);
+      .def_readonly("timings", &StiffnessResult::timings)
+      .def("brief_report", [](const StiffnessResult& r) { return brief_report(r); },
+           "One line: the paper's constants, the error estimate, the solver and stability, the time");
 
 }
 

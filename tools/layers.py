@@ -48,7 +48,7 @@ ROLE = {
 # The layer that implements each public header (include/qrl/<name>.hpp). A new public header must be
 # added here: --check says so.
 PUBLIC = {
-    "error": "common", "version": "common", "qrl": "studies",
+    "error": "common", "version": "common", "names": "common", "qrl": "studies",
     "lattice_parameters": "geometry", "lattice": "network", "network": "network", "network_io": "network", "ordering": "linalg",
     "stiffness": "stiffness", "cross_checks": "stiffness", "fracture": "stiffness", "memory": "stiffness",
     "ensemble": "studies", "sweep": "studies", "calibration": "studies",

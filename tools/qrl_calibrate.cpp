@@ -89,7 +89,7 @@ void add_search_options(CLI::App& app, Command& c) {
   qrl::internal::add_cg_tol_option(app, numbers, o.solver);
   app.add_option("--components", c.components,
                  "all: the full 6x6 C; cubic: only the e11 and e12 columns (faster, more scatter)")
-      ->check(CLI::IsMember({"all", "cubic"}))
+      ->check(CLI::IsMember(qrl::names_of<qrl::Components>()))
       ->capture_default_str();
   app.add_option("--solver", c.solver_name, "linear solver: auto, cholmod, cg (as qrl-stiffness)")
       ->check(CLI::IsMember({"auto", "cholmod", "cg"}))

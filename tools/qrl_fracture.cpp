@@ -53,7 +53,7 @@ void add_options(CLI::App& app, Command& c) {
   app.add_option("--route", c.route,
                  "auto (= update), update (rank-one updates of the response and of CHOLMOD's "
                  "factor) or refactorize (a new factorisation per removed spring: the reference)")
-      ->check(CLI::IsMember({"auto", "update", "refactorize"}))
+      ->check(CLI::IsMember(qrl::names_of<qrl::FractureRoute>()))
       ->capture_default_str();
   app.add_option("--csv", c.csv_file, "write the events to FILE (CSV: event,bond,i,j,load,strain_m,stress_m,modulus,...)");
   app.add_option("--plot", c.plot_file, "write the stress-strain curve of the events to FILE (PNG)");

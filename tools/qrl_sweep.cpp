@@ -43,7 +43,7 @@ struct Command {
 
 void add_sweep_options(CLI::App& app, Command& c) {
   app.add_option("--param", c.param, "the swept parameter: kdev, cphi0, lmin or acut")
-      ->check(CLI::IsMember({"kdev", "cphi0", "lmin", "acut"}));
+      ->check(CLI::IsMember(qrl::names_of<qrl::SweepParameter>()));
   app.add_option("--range", c.range,
                  "START:STOP:STEP, STOP included (STEP < 0 sweeps downwards), e.g. 0:0.9:0.05");
   app.add_option("--values", c.values_text,
@@ -56,7 +56,7 @@ void add_sweep_options(CLI::App& app, Command& c) {
   app.add_option("--components", c.components,
                  "all: the full 6x6 C; cubic: only the e11 and e12 columns (C11, C12, C44; about "
                  "3x faster, enough for eta and nu of a lattice cubic on average)")
-      ->check(CLI::IsMember({"all", "cubic"}))
+      ->check(CLI::IsMember(qrl::names_of<qrl::Components>()))
       ->capture_default_str();
   qrl::internal::add_solver_option(app, c.solver_name);
   app.add_flag("--stop-on-unstable", c.stop_on_unstable,

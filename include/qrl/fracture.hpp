@@ -29,6 +29,7 @@
 
 #include "qrl/elasticity.hpp"
 #include "qrl/error.hpp"
+#include "qrl/names.hpp"
 #include "qrl/network.hpp"
 
 namespace qrl {
@@ -87,6 +88,12 @@ const char* to_string(FractureStop value);
 bool from_string(const std::string& text, FractureLoad* value);
 bool from_string(const std::string& text, FractureRoute* value);
 bool from_string(const std::string& text, FractureStopRule* value);
+template <>
+std::vector<std::string> names_of<FractureLoad>();
+template <>
+std::vector<std::string> names_of<FractureRoute>();
+template <>
+std::vector<std::string> names_of<FractureStopRule>();
 bool from_string(const std::string& text, FractureStop* value);
 
 struct FractureOptions {
@@ -162,6 +169,12 @@ struct FractureResult {
 // qrl::UnstableLattice (the intact network is not stable), qrl::SolverFailure (the relaxed state
 // cannot be kept within residual_tolerance), qrl::Interrupted.
 FractureResult quasi_static_fracture(const Network& network, const FractureOptions& options = {});
+
+// One line: the strength, where the run ended and why, the rattlers, the certificate's largest
+// load error and residual, the route and its refreshes, the wall time, e.g. "strength 0.00501475 at
+// strain 0.000802033 after 6 breaks; failed after 442 breaks (modulus), 0 rattlers; largest load
+// error 1.1e-13, residual 2.7e-15; route update, 0 refreshes; 0.069 s".
+std::string brief_report(const FractureResult& result);
 
 // Whether a run that stopped for `stop_reason` ended because the specimen failed: modulus (no
 // stiffness left along m) and no_bond_in_tension (nothing left to break: the load is carried

@@ -6,8 +6,10 @@
 // exists, from a law fitted to such analyses. Calibrated against fresh peaks of qrl-stiffness
 // (data/memory_peaks.csv, tests/stiffness/memory_estimate_test.cpp): within ±25 % at N = 4 … 60.
 #include <string>
+#include <vector>
 
 #include "qrl/lattice_parameters.hpp"
+#include "qrl/names.hpp"
 #include "qrl/network.hpp"
 #include "qrl/stiffness.hpp"
 
@@ -21,6 +23,8 @@ enum class StiffnessMethod {
 };
 const char* to_string(StiffnessMethod value);
 bool from_string(const std::string& text, StiffnessMethod* value);
+template <>
+std::vector<std::string> names_of<StiffnessMethod>();
 
 struct MemoryOptions {
   StiffnessMethod method = StiffnessMethod::static_response;

@@ -8,9 +8,11 @@
 // for k in N/m and lengths in m; c_L/d for a quasi-random lattice in its default units). It is
 // the stiffness at the reference state, for small strains of the periodic box (linear response).
 #include <string>
+#include <vector>
 
 #include "qrl/elasticity.hpp"
 #include "qrl/error.hpp"
+#include "qrl/names.hpp"
 #include "qrl/network.hpp"
 #include "qrl/ordering.hpp"
 
@@ -64,6 +66,15 @@ bool from_string(const std::string& text, LinearSolver* value);
 bool from_string(const std::string& text, CgPreconditioner* value);
 bool from_string(const std::string& text, Ordering* value);
 bool from_string(const std::string& text, Stability* value);
+// The names of each choice, in order (qrl/names.hpp): the tools' lists of allowed values.
+template <>
+std::vector<std::string> names_of<Components>();
+template <>
+std::vector<std::string> names_of<LinearSolver>();
+template <>
+std::vector<std::string> names_of<CgPreconditioner>();
+template <>
+std::vector<std::string> names_of<Ordering>();
 
 struct StaticOptions {
   Components components = Components::all;
@@ -143,6 +154,12 @@ struct StiffnessResult {
 // differs from its current value by more than 1e-9 relative), qrl::UnstableLattice if H is not
 // positive definite (floppy or unstable) or C is not, qrl::SolverFailure if CG does not converge.
 StiffnessResult static_stiffness(const Network& network, const StaticOptions& options = {});
+
+// One line: the paper's constants, how much of C was measured, the error estimate, the solver and
+// how stability was shown, the CG iterations and the wall time, e.g.
+// "C11 7.77257 C12 2.66344 C44 2.55361 (full C); error estimate 6.4e-14 (cholmod, stability
+// cholesky); 1.65 s".
+std::string brief_report(const StiffnessResult& result);
 
 // The moduli of a result: analyze(C) (cubic averages, Voigt/Reuss/Hill, A^U) when C is complete,
 // else analyze_paper(paper) (the paper's constants; the averages NaN).

@@ -12,6 +12,7 @@
 
 #include "qrl/elasticity.hpp"
 #include "qrl/ensemble.hpp"
+#include "qrl/names.hpp"
 
 namespace qrl {
 
@@ -21,6 +22,8 @@ enum class SweepParameter { kdev, cphi0, lmin, acut };
 // from_string returns false (and leaves *value alone) for any other text.
 const char* to_string(SweepParameter value);
 bool from_string(const std::string& text, SweepParameter* value);
+template <>
+std::vector<std::string> names_of<SweepParameter>();
 // from_string for input: throws qrl::InvalidInput naming the text and the allowed names.
 SweepParameter parse_sweep_parameter(const std::string& name);
 

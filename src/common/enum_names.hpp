@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace qrl::internal {
 
@@ -23,6 +24,14 @@ bool value_of(const std::pair<E, const char*> (&table)[N], const std::string& te
       return true;
     }
   return false;
+}
+
+// Every name of the table, in its order (qrl::names_of).
+template <class E, std::size_t N>
+std::vector<std::string> names_in(const std::pair<E, const char*> (&table)[N]) {
+  std::vector<std::string> names;
+  for (const auto& entry : table) names.emplace_back(entry.second);
+  return names;
 }
 
 }  // namespace qrl::internal

@@ -697,6 +697,12 @@ bool from_string(const std::string& text, FractureLoad* value) { return value_of
 bool from_string(const std::string& text, FractureRoute* value) { return value_of(kRoutes, text, value); }
 const char* to_string(FractureStopRule value) { return name_of(kStopRules, value); }
 bool from_string(const std::string& text, FractureStopRule* value) { return value_of(kStopRules, text, value); }
+template <>
+std::vector<std::string> names_of<FractureLoad>() { return internal::names_in(kLoads); }
+template <>
+std::vector<std::string> names_of<FractureRoute>() { return internal::names_in(kRoutes); }
+template <>
+std::vector<std::string> names_of<FractureStopRule>() { return internal::names_in(kStopRules); }
 
 const char* to_string(FractureStop value) { return name_of(kStops, value); }
 bool from_string(const std::string& text, FractureStop* value) { return value_of(kStops, text, value); }

@@ -32,6 +32,8 @@ const char* to_string(StiffnessMethod value) { return internal::name_of(kMethodN
 bool from_string(const std::string& text, StiffnessMethod* value) {
   return internal::value_of(kMethodNames, text, value);
 }
+template <>
+std::vector<std::string> names_of<StiffnessMethod>() { return internal::names_in(kMethodNames); }
 
 bool MemoryOptions::is_valid(std::string* why) const {
   std::string message;

@@ -546,6 +546,14 @@ bool from_string(const std::string& text, CgPreconditioner* value) {
 }
 bool from_string(const std::string& text, Ordering* value) { return value_of(kOrderings, text, value); }
 bool from_string(const std::string& text, Stability* value) { return value_of(kStabilities, text, value); }
+template <>
+std::vector<std::string> names_of<Components>() { return internal::names_in(kComponents); }
+template <>
+std::vector<std::string> names_of<LinearSolver>() { return internal::names_in(kSolvers); }
+template <>
+std::vector<std::string> names_of<CgPreconditioner>() { return internal::names_in(kPreconditioners); }
+template <>
+std::vector<std::string> names_of<Ordering>() { return internal::names_in(kOrderings); }
 
 bool StaticOptions::is_valid(std::string* why) const {
   auto refuse = [&](const std::string& message) {

@@ -76,6 +76,8 @@ std::string point_label(SweepParameter p, double v) {
 
 const char* to_string(SweepParameter value) { return internal::name_of(kParameters, value); }
 bool from_string(const std::string& text, SweepParameter* value) { return internal::value_of(kParameters, text, value); }
+template <>
+std::vector<std::string> names_of<SweepParameter>() { return internal::names_in(kParameters); }
 
 SweepParameter parse_sweep_parameter(const std::string& name) {
   SweepParameter p = SweepParameter::kdev;

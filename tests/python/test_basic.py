@@ -48,6 +48,8 @@ def test_C_equals_the_tool(tmp_path, network, solver):
     for name in ("C11", "C12", "C44", "K_H", "G_H", "A_U"):
         assert moduli[name] == pytest.approx(tool[name], rel=1e-12, abs=1e-12)
     assert qrl.analyze(result).C11 == pytest.approx(tool["C11"], rel=1e-12)
+    assert result.brief_report().startswith(f"C11 {result.paper.C11:.6g} ")
+    assert "(cholmod, stability cholesky)" in result.brief_report()
 
 
 def test_cg_within_its_promise(network):

@@ -173,6 +173,8 @@ def test_fracture_equals_the_tool(tmp_path):
     failure = qrl.fracture(net, direction=[1, 1, 0])
     peak = qrl.fracture(net, direction=[1, 1, 0], stop_at="peak")
     assert failure["failed"] is True and peak["stop_reason"] == "past peak" and peak["failed"] is False
+    assert f"failed after {len(failure['bond'])} breaks (modulus)" in failure["brief_report"]
+    assert "stopped after 50 breaks, not failed (max breaks)" in r["brief_report"]
     assert peak["strength"] == failure["strength"] and peak["peak_event"] == failure["peak_event"]
     assert len(peak["bond"]) < len(failure["bond"])
     with pytest.raises(qrl.InvalidInput, match="stop_at"):

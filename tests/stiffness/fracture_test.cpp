@@ -15,6 +15,7 @@
 #include "qrl/fracture.hpp"
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
+#include "support/enum_round_trip.hpp"
 #include "support/lattices.hpp"
 
 namespace {
@@ -229,14 +230,8 @@ TEST(Fracture, StopReasonsSayWhetherTheSpecimenFailed) {
   qrl::FractureStop untouched = qrl::FractureStop::past_peak;
   EXPECT_FALSE(qrl::from_string("max_breaks", &untouched));
   EXPECT_EQ(untouched, qrl::FractureStop::past_peak);
-  qrl::FractureStopRule rule;
-  ASSERT_TRUE(qrl::from_string("peak", &rule));
-  EXPECT_EQ(rule, qrl::FractureStopRule::peak);
-  ASSERT_TRUE(qrl::from_string("failure", &rule));
-  EXPECT_EQ(rule, qrl::FractureStopRule::failure);
-  EXPECT_STREQ(qrl::to_string(qrl::FractureStopRule::peak), "peak");
-  EXPECT_STREQ(qrl::to_string(qrl::FractureStopRule::failure), "failure");
-  EXPECT_FALSE(qrl::from_string("peaks", &rule));
+  qrl::test::expect_names<qrl::FractureStopRule>(
+      {{qrl::FractureStopRule::failure, "failure"}, {qrl::FractureStopRule::peak, "peak"}}, {"peaks", ""});
   EXPECT_EQ(qrl::FractureOptions().stop_rule, qrl::FractureStopRule::failure);
 }
 
@@ -348,11 +343,12 @@ TEST(Fracture, RefusesBadOptions) {
   refused([](qrl::FractureOptions& o) { o.peak_stress_fraction = 1; }, "peak_stress_fraction");
   refused([](qrl::FractureOptions& o) { o.peak_window = 0; }, "peak_window = 0 is out of range: allowed is >= 1");
   refused([](qrl::FractureOptions& o) { o.stop_rule = static_cast<qrl::FractureStopRule>(7); }, "stop_rule");
-  qrl::FractureLoad load;
-  EXPECT_FALSE(qrl::from_string("shear", &load));
-  qrl::FractureRoute route;
-  ASSERT_TRUE(qrl::from_string("refactorize", &route));
-  EXPECT_STREQ(qrl::to_string(route), "refactorize");
+  // --load and --route take these names (qrl-fracture's lists are names_of).
+  qrl::test::expect_names<qrl::FractureLoad>({{qrl::FractureLoad::stress, "stress"}, {qrl::FractureLoad::strain, "strain"}},
+                                             {"shear", ""});
+  qrl::test::expect_names<qrl::FractureRoute>({{qrl::FractureRoute::automatic, "auto"},
+                                               {qrl::FractureRoute::update, "update"},
+                                               {qrl::FractureRoute::refactorize, "refactorize"}});
 }
 
 }  // namespace

@@ -141,10 +141,10 @@ TEST(MemoryEstimate, RoutesFollowTheSolver) {
 }
 
 TEST(MemoryEstimate, MethodNamesRoundTrip) {
-  qrl::test::expect_round_trip<qrl::StiffnessMethod>({{qrl::StiffnessMethod::static_response, "static"},
-                                                      {qrl::StiffnessMethod::dynamic, "dynamic"},
-                                                      {qrl::StiffnessMethod::nonlinear, "nonlinear"}},
-                                                     {"Static", "static_response", ""});
+  qrl::test::expect_names<qrl::StiffnessMethod>({{qrl::StiffnessMethod::static_response, "static"},
+                                                 {qrl::StiffnessMethod::dynamic, "dynamic"},
+                                                 {qrl::StiffnessMethod::nonlinear, "nonlinear"}},
+                                                {"Static", "static_response", ""});
 }
 
 TEST(MemoryEstimate, RefusesInvalidOptions) {

@@ -13,18 +13,20 @@
 
 namespace {
 
+using qrl::test::expect_names;
 using qrl::test::expect_round_trip;
 
 // The names are those of the command line (--solver, --components) and of the tools' lists.
 TEST(StaticOptions, EnumNamesRoundTrip) {
-  expect_round_trip<qrl::Components>({{qrl::Components::all, "all"}, {qrl::Components::cubic, "cubic"}});
-  expect_round_trip<qrl::LinearSolver>({{qrl::LinearSolver::automatic, "auto"},
-                                        {qrl::LinearSolver::cholmod, "cholmod"},
-                                        {qrl::LinearSolver::cg, "cg"}});
-  expect_round_trip<qrl::CgPreconditioner>({{qrl::CgPreconditioner::two_level, "two-level"},
-                                            {qrl::CgPreconditioner::block_jacobi, "block-jacobi"},
-                                            {qrl::CgPreconditioner::jacobi, "jacobi"}});
-  expect_round_trip<qrl::Ordering>({{qrl::Ordering::metis, "metis"}, {qrl::Ordering::amd, "amd"}});
+  expect_names<qrl::Components>({{qrl::Components::all, "all"}, {qrl::Components::cubic, "cubic"}});
+  expect_names<qrl::LinearSolver>({{qrl::LinearSolver::automatic, "auto"},
+                                   {qrl::LinearSolver::cholmod, "cholmod"},
+                                   {qrl::LinearSolver::cg, "cg"},
+                                   {qrl::LinearSolver::petsc, "petsc"}});
+  expect_names<qrl::CgPreconditioner>({{qrl::CgPreconditioner::two_level, "two-level"},
+                                       {qrl::CgPreconditioner::block_jacobi, "block-jacobi"},
+                                       {qrl::CgPreconditioner::jacobi, "jacobi"}});
+  expect_names<qrl::Ordering>({{qrl::Ordering::metis, "metis"}, {qrl::Ordering::amd, "amd"}});
 }
 
 // The stability certificates as the JSON spells them; a cross-check, which examines none, writes "".

@@ -223,11 +223,11 @@ TEST(Sweep, RefusesBadValuesBeforeSolving) {
 
 // The names the CSV, the JSON and --param spell, through from_string and back; other text is refused.
 TEST(Sweep, EnumNamesRoundTrip) {
-  qrl::test::expect_round_trip<qrl::SweepParameter>({{qrl::SweepParameter::kdev, "kdev"},
-                                                     {qrl::SweepParameter::cphi0, "cphi0"},
-                                                     {qrl::SweepParameter::lmin, "lmin"},
-                                                     {qrl::SweepParameter::acut, "acut"}},
-                                                    {"cells"});
+  qrl::test::expect_names<qrl::SweepParameter>({{qrl::SweepParameter::kdev, "kdev"},
+                                                {qrl::SweepParameter::cphi0, "cphi0"},
+                                                {qrl::SweepParameter::lmin, "lmin"},
+                                                {qrl::SweepParameter::acut, "acut"}},
+                                               {"cells"});
   qrl::test::expect_round_trip<qrl::PointStatus>(
       {{qrl::PointStatus::stable, "stable"}, {qrl::PointStatus::unstable, "unstable"}, {qrl::PointStatus::failed, "failed"}},
       {"Stable"});

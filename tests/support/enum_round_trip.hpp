@@ -1,11 +1,15 @@
 #pragma once
 // One check for every enum's names (common/enum_names.hpp's tables behind to_string/from_string):
 // each value's name is to_string's and reads back as the value, and each of `refused` is refused by
-// from_string, which leaves the value it was given untouched.
+// from_string, which leaves the value it was given untouched; expect_names also checks names_of.
 #include <gtest/gtest.h>
 
 #include <initializer_list>
+#include <string>
 #include <utility>
+#include <vector>
+
+#include "qrl/names.hpp"
 
 namespace qrl::test {
 
@@ -23,6 +27,16 @@ void expect_round_trip(std::initializer_list<std::pair<E, const char*>> names,
     EXPECT_FALSE(from_string(text, &untouched)) << text;
     EXPECT_EQ(untouched, names.begin()->first) << text;
   }
+}
+
+// The same, for an enum with qrl::names_of (qrl/names.hpp): its names are these, in this order.
+template <class E>
+void expect_names(std::initializer_list<std::pair<E, const char*>> names,
+                  std::initializer_list<const char*> refused = {"bogus", ""}) {
+  expect_round_trip<E>(names, refused);
+  std::vector<std::string> listed;
+  for (const auto& entry : names) listed.emplace_back(entry.second);
+  EXPECT_EQ(qrl::names_of<E>(), listed);
 }
 
 }  // namespace qrl::test
