@@ -22,6 +22,14 @@ using namespace qrl_cli_test;
 using Clock = std::chrono::steady_clock;
 
 
+// A run under an address-space limit ends within seconds: judged by its CPU time, not its wall
+// time. The bug these tests catch spins in an allocator (OpenBLAS retried a failed buffer forever
+// at full CPU), which CPU time shows; the other tests of the suite sharing the two cores (ctest
+// -j2) only stretch the wall time (the every-method test below, 4 s alone, once took 23 s in the
+// fast suite and failed the 10 s wall-time bound it had then). A run that blocks without spinning
+// is caught by the 20 s timeout.
+constexpr double kMostCpuSeconds = 10.0;
+
 bool mentions_memory(const std::string& text) {
   return text.find("memory") != std::string::npos || text.find("address space") != std::string::npos;
 }
@@ -56,13 +64,11 @@ TEST(Resources, UnderAnAddressSpaceLimitEveryRunEndsWithAMessage) {
   for (rlim_t mb = 80; mb <= 464; mb += 32) {
     Environment env;
     env.address_space_limit = mb << 20;
-    const auto start = Clock::now();
     const Outcome o = run_tool({"--cells", "4", "--realizations", "2", "-q"}, "", env,
                                std::chrono::seconds(20));
-    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     SCOPED_TRACE("ulimit -v " + std::to_string(mb << 10));
     EXPECT_FALSE(o.timed_out) << o.describe();
-    EXPECT_LT(wall, 10.0);
+    EXPECT_LT(o.cpu_seconds, kMostCpuSeconds) << o.describe();
     ASSERT_TRUE(o.exited) << o.describe();
     if (o.exit_code == 0) {
       ++done;
@@ -97,14 +103,12 @@ TEST(Resources, UnderAnAddressSpaceLimitEveryMethodEndsWithAMessage) {
     for (rlim_t mb = 80; mb <= 528; mb += 64) {
       Environment env;
       env.address_space_limit = mb << 20;
-      const auto start = Clock::now();
       const Outcome o = run_tool(args, "", env, std::chrono::seconds(20), program);
-      const double wall = std::chrono::duration<double>(Clock::now() - start).count();
       std::string command = program;
       for (const std::string& a : args) command += " " + a;
       SCOPED_TRACE(command + ", ulimit -v " + std::to_string(mb << 10));
       EXPECT_FALSE(o.timed_out) << o.describe();
-      EXPECT_LT(wall, 10.0);
+      EXPECT_LT(o.cpu_seconds, kMostCpuSeconds) << o.describe();
       ASSERT_TRUE(o.exited) << o.describe();
       if (o.exit_code == 0) {
         ++done;
