@@ -55,7 +55,7 @@ constexpr double kMiB = 1048576.0;
 
 // Fitted to fresh peaks (data/memory_peaks.csv, tools/memory_peaks.py: qrl-stiffness --threads 1
 // at N = 4 … 60, both solvers, angle springs, a_cut = 3, two realizations at once, the dynamic
-// route): every row within ±16 %, tested at ±25 % (tests/stiffness/memory_estimate_test.cpp).
+// route): every row within −15 % … +16 %, tested at ±25 % (tests/stiffness/memory_estimate_test.cpp).
 // The process before any lattice: code, libraries, CLI and I/O (13–14 MiB measured at N = 4).
 constexpr double kBaseResident = 13 * kMiB;
 // Static solve by block CG (two-level), per particle, bond and angle spring: positions, the
@@ -79,9 +79,8 @@ constexpr double kDynamicPerParticle = 890, kDynamicPerBond = 40, kDynamicPerAng
 // --solver petsc, per rank (issue 17): PETSc's AIJ matrix (9 entries and their column indices per
 // block, against CG's 3 doubles per bond block), its multigrid hierarchy and the transient block
 // copy of H make one rank 1.13 times the CG estimate of then (2150 B per particle, 230 per bond,
-// 140 per angle spring: 6066 MiB at N = 60 against 5356); on P ≥ 2
-// ranks each holds 1/P of that, times the halo (1 + 2·a_cut·P/L), times 1.23 for the entries it
-// sends to other ranks (fitted to P = 2 at N = 40 and 60 and P = 3 at N = 40: within 5 %), plus
+// 140 per angle spring: 6066 MiB at N = 60 against 5356); on P ≥ 2 ranks each holds 1/P of that,
+// times the halo (1 + 2·a_cut·P/L), times 1.23 for the entries it sends to other ranks (fitted to P = 2 at N = 40 and 60 and P = 3 at N = 40: within 5 %), plus
 // 32 bytes per site of the whole lattice (the replayed sites, their owner and block row), plus
 // 40 MiB per rank for PETSc's ~100 shared libraries and its start (fitted to N = 20, where they
 // are a seventh of the peak).
