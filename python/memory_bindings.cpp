@@ -19,7 +19,9 @@ namespace {
 MemoryOptions memory_options_from(const std::string& method, const std::string& solver, int realizations,
                                   int threads) {
   MemoryOptions o;
-  o.method = option_from<StiffnessMethod>(method, "method", "'static', 'dynamic', 'nonlinear'");
+  o.fracture = method == "fracture";
+  if (!o.fracture)
+    o.method = option_from<StiffnessMethod>(method, "method", "'static', 'dynamic', 'nonlinear', 'fracture'");
   o.solver.solver = option_from<LinearSolver>(solver, "solver", "'auto', 'cholmod', 'cg'");
   o.realizations = realizations;
   o.threads = threads;
@@ -27,12 +29,13 @@ MemoryOptions memory_options_from(const std::string& method, const std::string& 
 }
 
 const char* const kMemoryDoc = R"doc(
-method        'static' (default), 'dynamic' or 'nonlinear', as qrl-stiffness --method
+method        'static' (default), 'dynamic' or 'nonlinear', as qrl-stiffness --method, or
+              'fracture' (qrl.fracture: its factor, kept and modified, and each spring's response)
 solver        the static route's solver: 'auto' (default), 'cholmod' or 'cg'
 threads       threads in all (0: all cores); default 1
 
-Returns a MemoryEstimate (bytes). Fitted to fresh peaks of qrl-stiffness within +-16 %
-(data/memory_peaks.csv), promised within +-25 % at N = 4 ... 60. Raises qrl.InvalidInput for
+Returns a MemoryEstimate (bytes). Fitted to fresh peaks of qrl-stiffness and qrl-fracture, every
+one within -16 % ... +18 % (data/memory_peaks.csv), promised within +-25 % at N = 4 ... 80. Raises qrl.InvalidInput for
 invalid arguments.
 )doc";
 

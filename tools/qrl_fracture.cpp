@@ -77,10 +77,8 @@ void settle_options(Command& c) {
 }
 
 // The network to break (read or generated) and the parameters the JSON records; its
-// factorisation's memory is checked first.
+// memory is checked first (before generating, and then from CHOLMOD's analysis of the network).
 qrl::Network network_of(const CLI::App& app, Command& c, nlohmann::json* parameters) {
-  qrl::StaticOptions cholmod;  // the memory model of a factorisation of the same network
-  cholmod.solver = qrl::LinearSolver::cholmod;
   qrl::Network network;
   auto& lattice = c.lattice;
   if (!c.network_file.empty()) {
@@ -89,16 +87,15 @@ qrl::Network network_of(const CLI::App& app, Command& c, nlohmann::json* paramet
   } else {
     qrl::internal::settle_default_lmin(lattice, app.count("--lmin") > 0, lattice.a_cut, lattice.c_phi0 != 0);
     qrl::validate(lattice);
-    qrl::internal::require_memory(
-      qrl::internal::lattice_memory_case(lattice, qrl::StiffnessMethod::static_response, cholmod, 1, 1),
-      "N = " + std::to_string(lattice.cells));
+    qrl::internal::require_memory(qrl::internal::fracture_memory_case(lattice, 1, 1),
+                                  "N = " + std::to_string(lattice.cells));
     network = qrl::make_quasi_random_network(lattice, c.realization);
     *parameters = {{"cells", lattice.cells}, {"kdev", lattice.kdev},   {"acut", lattice.a_cut},
                    {"cL", lattice.c_L},      {"d", lattice.d},         {"cphi0", lattice.c_phi0},
                    {"lmin", lattice.L_min},  {"seed", lattice.seed},   {"realization", c.realization}};
   }
   qrl::internal::require_memory(
-      qrl::internal::network_memory_case(network, qrl::StiffnessMethod::static_response, cholmod, 1), "the network");
+      qrl::internal::network_memory_case(network, qrl::StiffnessMethod::static_response, {}, 1, true), "the network");
   return network;
 }
 

@@ -60,12 +60,8 @@ int run(int argc, char** argv) {
   qrl::internal::settle_default_lmin(o.lattice, app.count("--lmin") > 0,
                                      o.lattice.a_cut, o.lattice.c_phi0 != 0);
   qrl::validate(o.lattice);
-  qrl::StaticOptions cholmod;
-  cholmod.solver = qrl::LinearSolver::cholmod;
-  qrl::internal::require_memory(
-      qrl::internal::lattice_memory_case(o.lattice, qrl::StiffnessMethod::static_response, cholmod,
-                                         o.realizations, o.threads),
-      "N = " + std::to_string(o.lattice.cells));
+  qrl::internal::require_memory(qrl::internal::fracture_memory_case(o.lattice, o.realizations, o.threads),
+                                "N = " + std::to_string(o.lattice.cells));
   if (!quiet) o.progress = [](const std::string& line) { std::cerr << "qrl-strength: " << line << std::endl; };
 
   const qrl::internal::StrengthStudy study = qrl::internal::run_strength_study(o);

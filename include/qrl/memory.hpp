@@ -3,8 +3,9 @@
 // run that cannot fit with it, and a caller (Python included) can size its own runs. For a
 // network in hand, when the route factorises the Hessian, the factor's size comes from CHOLMOD's
 // symbolic analysis of that network's Hessian (exact); for lattice parameters, before any lattice
-// exists, from a law fitted to such analyses. Calibrated against fresh peaks of qrl-stiffness
-// (data/memory_peaks.csv, tests/stiffness/memory_estimate_test.cpp): within ±25 % at N = 4 … 60.
+// exists, from a law fitted to such analyses. Calibrated against fresh peaks of qrl-stiffness and
+// qrl-fracture (data/memory_peaks.csv, tests/stiffness/memory_estimate_test.cpp): every one within
+// −16 % … +18 % at N = 4 … 80, promised within ±25 %.
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct MemoryOptions {
   StaticOptions solver;   // the static route's linear solver, as it will be configured
   int realizations = 1;   // lattices: realizations computed (static: min(realizations, threads) at once)
   int threads = 1;        // threads in all, as run_ensemble's (0: all cores)
+  // quasi_static_fracture instead of a stiffness (method and solver are then not read): its
+  // CHOLMOD factor, kept and modified by rank-one updates, and each spring's response.
+  bool fracture = false;
   // False, with the field, its value and the allowed range in *why (when given), for
   // realizations < 1 or threads < 0.
   bool is_valid(std::string* why = nullptr) const;

@@ -54,8 +54,9 @@ namespace {
 constexpr double kMiB = 1048576.0;
 
 // Fitted to fresh peaks (data/memory_peaks.csv, tools/memory_peaks.py: qrl-stiffness --threads 1
-// at N = 4 … 60, both solvers, angle springs, a_cut = 3, two realizations at once, the dynamic
-// route): every row within −15 % … +16 %, tested at ±25 % (tests/stiffness/memory_estimate_test.cpp).
+// at N = 4 … 80, both solvers, angle springs, a_cut = 3, two realizations at once, the dynamic and
+// nonlinear routes, and qrl-fracture at N = 4 … 14): every row within −16 % … +18 %, tested at
+// ±25 % (tests/stiffness/memory_estimate_test.cpp).
 // The process before any lattice: code, libraries, CLI and I/O (13–14 MiB measured at N = 4).
 constexpr double kBaseResident = 13 * kMiB;
 // Static solve by block CG (two-level), per particle, bond and angle spring: positions, the
@@ -72,8 +73,16 @@ constexpr double kStaticPerParticle = 905, kStaticPerBond = 150, kStaticPerAngle
 // 3D graph the separators grow as a_cut², i.e. as (bonds per particle)^(2/3)) of 11.9 bytes of
 // storage each (analysed, N = 10 … 14), i.e. 15.5 bytes with the factor 1.3.
 constexpr double kFactorOverStorage = 1.3, kCholmodFixed = 4 * kMiB;
-constexpr double kFactorEntriesPerP15 = 70, kBytesPerFactorEntry = kFactorOverStorage * 11.9;
+constexpr double kFactorEntriesPerP15 = 70, kStoragePerFactorEntry = 11.9;
 constexpr double kReferenceBondsPerParticle = 20.3;
+// quasi_static_fracture, on top of the static CHOLMOD route: each spring's gradients, response
+// and bookkeeping (433 B per bond) and the simplicial copy that its first rank-one update converts
+// the factor into (0.09 of the supernodal storage, fitted to qrl-fracture at N = 8 and 14).
+constexpr double kFractureOverStorage = 0.09, kFracturePerBond = 433;
+// The nonlinear check (Ceres), on top of the static CG route's share: Ceres's residual blocks
+// (~440 B per spring, LBFGS at N = 8) and, with Levenberg–Marquardt's sparse Cholesky, its normal
+// matrix and factor (1.5 times the static factor's storage, N = 3 … 6).
+constexpr double kCeresPerSpring = 440, kCeresFactorOverStorage = 1.5;
 // Dynamic relaxation: positions, velocities, forces and the springs (1.7 KB per particle, N = 4 … 12).
 constexpr double kDynamicPerParticle = 890, kDynamicPerBond = 40, kDynamicPerAngle = 110;
 // --solver petsc, per rank (issue 17): PETSc's AIJ matrix (9 entries and their column indices per
@@ -126,6 +135,7 @@ int hardware_threads() { return static_cast<int>(std::max(1u, std::thread::hardw
 }  // namespace
 
 bool factorises_fine_hessian(const MemoryCase& c) {
+  if (c.fracture) return true;
   if (c.method != StiffnessMethod::static_response) return false;
   // static_stiffness's unknowns: 3 per particle, less particle 0's translations.
   const auto unknowns = static_cast<long>(3 * c.particles - 3);
@@ -170,9 +180,18 @@ MemoryCase lattice_memory_case(const QrlParameters& lattice, StiffnessMethod met
   return c;
 }
 
+MemoryCase fracture_memory_case(const QrlParameters& lattice, int runs, int threads) {
+  StaticOptions cholmod;
+  cholmod.solver = LinearSolver::cholmod;
+  MemoryCase c = lattice_memory_case(lattice, StiffnessMethod::static_response, cholmod, runs, threads);
+  c.fracture = true;
+  return c;
+}
+
 MemoryCase network_memory_case(const Network& network, StiffnessMethod method, const StaticOptions& solver,
-                               int threads) {
+                               int threads, bool fracture) {
   MemoryCase c;
+  c.fracture = fracture;
   c.particles = network.particle_count();
   c.bonds = static_cast<double>(network.bonds().size());
   c.angles = static_cast<double>(network.angles().size());
@@ -197,15 +216,43 @@ double static_bytes(const MemoryCase& c) {
   return kStaticPerParticle * c.particles + kStaticPerBond * c.bonds + kStaticPerAngle * c.angles;
 }
 
-// The fine Hessian's factor with CHOLMOD's workspace: from the analysis when there was one, else
-// from the fitted law.
-double factor_bytes(const MemoryCase& c) {
-  if (c.analysed_factor_bytes >= 0) return kFactorOverStorage * c.analysed_factor_bytes + kCholmodFixed;
+// The storage of the fine Hessian's supernodal factor: the analysis's when there was one, else the
+// fitted law's.
+double factor_storage(const MemoryCase& c) {
+  if (c.analysed_factor_bytes >= 0) return c.analysed_factor_bytes;
   const double per_particle = c.particles > 0 ? c.bonds / c.particles : 0;
   const double entries = kFactorEntriesPerP15 * std::pow(c.particles, 1.5) *
                          std::pow(per_particle / kReferenceBondsPerParticle, 2.0 / 3.0);
   // AMD's ordering fills more than METIS's (the default): 1.44x at N = 10 (data/bench.csv).
-  return kBytesPerFactorEntry * entries * (c.solver.ordering == Ordering::amd ? 1.5 : 1.0) + kCholmodFixed;
+  return kStoragePerFactorEntry * entries * (c.solver.ordering == Ordering::amd ? 1.5 : 1.0);
+}
+
+// The factor with CHOLMOD's workspace, as the static route holds it.
+double factor_bytes(const MemoryCase& c) { return kFactorOverStorage * factor_storage(c) + kCholmodFixed; }
+
+// One realization besides the process, and the factor's part of it, for the static route, the
+// nonlinear check and the fracture.
+double static_route_bytes(const MemoryCase& c, MemoryEstimate& e) {
+  double one = static_bytes(c);
+  e.cholmod = factorises_fine_hessian(c);
+  if (e.cholmod) {
+    e.factor_bytes = factor_bytes(c);
+    e.factor_analysed = c.analysed_factor_bytes >= 0;
+    one += e.factor_bytes;
+  }
+  if (c.fracture) {
+    one += kFractureOverStorage * factor_storage(c) + kFracturePerBond * c.bonds;
+    e.route = "quasi-static fracture, CHOLMOD";
+  } else if (c.method == StiffnessMethod::nonlinear) {
+    one += kCeresPerSpring * (c.bonds + c.angles);
+    // Levenberg–Marquardt's sparse Cholesky (all k >= 0; LBFGS otherwise) below its size limit.
+    if (!c.negative_stiffness && !least_squares_uses_cgnr(static_cast<long>(c.particles)))
+      one += kCeresFactorOverStorage * factor_storage(c) + kCholmodFixed;
+    e.route = "nonlinear minimisation";
+  } else {
+    e.route = e.cholmod ? "static, CHOLMOD" : "static, CG";
+  }
+  return one;
 }
 
 }  // namespace
@@ -229,16 +276,7 @@ MemoryEstimate estimate_memory(const MemoryCase& c) {
     e.route = "static, PETSc, " + std::to_string(c.ranks_here) + " of " + std::to_string(c.ranks) +
               " rank(s) on this machine";
   } else {
-    one = static_bytes(c);
-    e.cholmod = factorises_fine_hessian(c);
-    if (e.cholmod) {
-      e.factor_bytes = factor_bytes(c);
-      e.factor_analysed = c.analysed_factor_bytes >= 0;
-      one += e.factor_bytes;
-    }
-    e.route = c.method == StiffnessMethod::nonlinear ? "nonlinear minimisation"
-              : e.cholmod                            ? "static, CHOLMOD"
-                                                     : "static, CG";
+    one = static_route_bytes(c, e);
   }
   const int workers = std::max(1, c.concurrent);
   e.resident_bytes = kBaseResident + workers * one;
@@ -274,14 +312,17 @@ void require_valid(const MemoryOptions& options) {
 MemoryEstimate estimate_memory(const QrlParameters& lattice, const MemoryOptions& options) {
   validate(lattice);
   require_valid(options);
-  return internal::estimate_memory(internal::lattice_memory_case(lattice, options.method, options.solver,
-                                                                 options.realizations, options.threads));
+  internal::MemoryCase c = internal::lattice_memory_case(lattice, options.method, options.solver,
+                                                         options.realizations, options.threads);
+  c.fracture = options.fracture;
+  return internal::estimate_memory(c);
 }
 
 MemoryEstimate estimate_memory(const Network& network, const MemoryOptions& options) {
   require_valid(options);
-  return internal::estimate_memory(
-      internal::network_memory_case(network, options.method, options.solver, options.threads));
+  internal::MemoryCase c = internal::network_memory_case(network, options.method, options.solver, options.threads,
+                                                         options.fracture);
+  return internal::estimate_memory(c);
 }
 
 }  // namespace qrl

@@ -12,6 +12,7 @@ namespace qrl::internal {
 struct MemoryCase {
   double particles = 0, bonds = 0, angles = 0;  // of one realization
   StiffnessMethod method = StiffnessMethod::static_response;
+  bool fracture = false;                        // quasi_static_fracture (method, solver not read)
   StaticOptions solver;                         // static: which linear solver, as configured
   bool negative_stiffness = false;              // static automatic: CHOLMOD up to a larger size
   int concurrent = 1;                           // realizations held (and solved) at once
@@ -32,10 +33,14 @@ struct MemoryCase {
 // `realizations` solved in parallel for the static method, one after the other for the others.
 MemoryCase lattice_memory_case(const QrlParameters& lattice, StiffnessMethod method, const StaticOptions& solver,
                                int realizations, int threads);
-// A network already in memory (e.g. read from a file), solved on `threads` threads (0: all). When
-// the route factorises the fine Hessian, its factor's size is CHOLMOD's analysis of this network.
+// A network already in memory (e.g. read from a file), solved on `threads` threads (0: all), or
+// broken by quasi_static_fracture (`fracture`). When the route factorises the fine Hessian, its
+// factor's size is CHOLMOD's analysis of this network.
 MemoryCase network_memory_case(const Network& network, StiffnessMethod method, const StaticOptions& solver,
-                               int threads);
+                               int threads, bool fracture = false);
+
+// quasi_static_fracture of a generated lattice, `runs` of them at once over `threads` (0: all).
+MemoryCase fracture_memory_case(const QrlParameters& lattice, int runs, int threads);
 
 // CHOLMOD on the fine Hessian, as static_stiffness decides it (before any fallback from CG).
 bool factorises_fine_hessian(const MemoryCase& c);

@@ -2,6 +2,7 @@
 // particle positions (particle 0 fixed: removes the translations) with Ceres, read the
 // energy-conjugate stress P = virial·F⁻ᵀ and take central differences at ε and 2ε, extrapolated.
 #include "stiffness/finite_strain.hpp"
+#include "stiffness/solver_choice.hpp"
 
 #include <ceres/ceres.h>
 
@@ -366,8 +367,7 @@ Minimum minimise_lbfgs(const SpringSystem& system, const Eigen::Matrix3d& F,
   return m;
 }
 
-constexpr long kCgnrUnknowns = 3000;
-bool uses_cgnr(const SpringSystem& system) { return 3L * system.particles > kCgnrUnknowns; }
+bool uses_cgnr(const SpringSystem& system) { return internal::least_squares_uses_cgnr(system.particles); }
 
 Minimum minimise_least_squares(const SpringSystem& system, const Eigen::Matrix3d& F,
                                const Eigen::VectorXd& affine, double absolute_tolerance,

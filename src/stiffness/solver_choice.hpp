@@ -11,4 +11,10 @@ namespace qrl::internal {
 // its promise, is decided later, by the solve.)
 LinearSolver chosen_solver(const StaticOptions& options, long unknowns, bool negative_stiffness);
 
+// The nonlinear check's least-squares route (Levenberg–Marquardt) solves its steps by CGNR above
+// this many unknowns (3 per particle), by sparse Cholesky (Ceres, CHOLMOD) up to it: asked by
+// nonlinear_stiffness and by the memory estimate.
+constexpr long kLeastSquaresCholeskyMaxUnknowns = 3000;
+inline bool least_squares_uses_cgnr(long particles) { return 3 * particles > kLeastSquaresCholeskyMaxUnknowns; }
+
 }  // namespace qrl::internal

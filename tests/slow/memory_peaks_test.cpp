@@ -55,7 +55,7 @@ TEST(MemoryPeaks, EstimatesAreWithinAQuarterOfPeaksMeasuredNow) {
   if (kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine are not the tools'";
   const Case cases[] = {{4, "static", "cholmod", 0}, {10, "static", "cholmod", 0}, {8, "static", "auto", -0.11},
                         {20, "static", "cg", 0},     {40, "static", "cg", 0},      {60, "static", "cg", 0},
-                        {20, "static", "cg", 1},     {8, "dynamic", "auto", 0}};
+                        {20, "static", "cg", 1},     {8, "dynamic", "auto", 0},    {4, "nonlinear", "auto", 0}};
   for (const auto& c : cases) {
     qrl::QrlParameters p;
     p.cells = c.cells;

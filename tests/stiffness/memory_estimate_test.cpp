@@ -60,7 +60,10 @@ qrl::QrlParameters lattice_of(const PeakRow& row) {
 
 qrl::MemoryOptions options_of(const PeakRow& row) {
   qrl::MemoryOptions o;
-  EXPECT_TRUE(qrl::from_string(row["method"], &o.method)) << row.line;
+  o.fracture = row["method"] == "fracture";  // qrl-fracture (tools/memory_peaks.py)
+  if (!o.fracture) {
+    EXPECT_TRUE(qrl::from_string(row["method"], &o.method)) << row.line;
+  }
   const std::string solver = row["solver"];
   o.solver.solver = solver == "auto"      ? qrl::LinearSolver::automatic
                     : solver == "cholmod" ? qrl::LinearSolver::cholmod
@@ -87,15 +90,15 @@ void expect_within(const qrl::MemoryEstimate& e, const PeakRow& row, const std::
 TEST(MemoryEstimate, IsWithinAQuarterOfEveryFreshPeak) {
   const auto rows = read_peaks();
   ASSERT_GE(rows.size(), 30u) << "data/memory_peaks.csv";
-  bool n60 = false;
+  bool n80 = false;
   RatioRange range;
   for (const auto& row : rows) {
     const qrl::MemoryEstimate e = qrl::estimate_memory(lattice_of(row), options_of(row));
     EXPECT_FALSE(e.factor_analysed);
     expect_within(e, row, "from the parameters: ", range);
-    n60 = n60 || row["cells"] == "60";
+    n80 = n80 || row["cells"] == "80";
   }
-  EXPECT_TRUE(n60) << "the fit must reach N = 60";
+  EXPECT_TRUE(n80) << "the fit must reach N = 80";
 }
 
 // Realization 0 of seed 1 is what qrl-stiffness --realizations 1 solved: its factor's size is
@@ -104,7 +107,9 @@ TEST(MemoryEstimate, FromTheNetworkAsksCholmodsAnalysis) {
   int analysed = 0;
   RatioRange range;
   for (const auto& row : read_peaks()) {
-    if (row["method"] != "static" || std::stoi(row["cells"]) > 10 || row["realizations"] != "1") continue;
+    if ((row["method"] != "static" && row["method"] != "fracture") || std::stoi(row["cells"]) > 10 ||
+        row["realizations"] != "1")
+      continue;
     const qrl::Network network = qrl::make_quasi_random_network(lattice_of(row), 0);
     const qrl::MemoryEstimate e = qrl::estimate_memory(network, options_of(row));
     EXPECT_EQ(e.factor_analysed, e.cholmod) << row.line;
