@@ -26,8 +26,9 @@ using qrl::internal::estimate_memory;
 
 constexpr double kMiB = 1048576.0;
 // The PETSc peaks below are issue 17's measurements, which the PETSc terms were fitted to; the
-// estimate is for refusing runs that cannot fit, so it may be high but hardly low. (The static and
-// dynamic routes are held to ±25 % of fresh peaks: tests/stiffness/memory_estimate_test.cpp.)
+// estimate is for refusing runs that cannot fit, so it may be high but hardly low. (The static,
+// dynamic, nonlinear and fracture routes are held to ±25 % of fresh peaks:
+// tests/stiffness/memory_estimate_test.cpp; PETSc's peaks were not measured afresh.)
 constexpr double kLowest = 0.95, kHighest = 1.6;
 
 void expect_calibrated(const MemoryCase& c, double measured_bytes, const std::string& what) {
