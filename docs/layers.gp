@@ -37,8 +37,8 @@ set object 6 rect from 170,610 to 810,702 fc rgb "#e8f0fa" fs solid 1.0 border l
 set label "stiffness   src/stiffness/" at 180,626 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front
 set label "static C with its error estimate, also across ranks; dynamic, nonlinear, finite-strain checks" at 180,643 left font "DejaVu Sans,9" tc rgb "#333333" noenhanced front
 set label "brief_report, distributed_stiffness, dynamic_relaxation, finite_strain, fracture," at 180,655 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "lattice_partition, memory_estimate, nonlinear_stiffness, petsc_stiffness, solver_choice," at 180,667 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
-set label "static_evidence, static_stiffness, stiffness_bytes" at 180,679 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "lattice_partition, load_cases, memory_estimate, nonlinear_stiffness, petsc_stiffness," at 180,667 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
+set label "solver_choice, static_evidence, static_stiffness, stiffness_bytes" at 180,679 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set label "public: qrl/cross_checks.hpp, qrl/fracture.hpp, qrl/memory.hpp, qrl/stiffness.hpp" at 180,691 left font "DejaVu Sans,9" tc rgb "#555555" noenhanced front
 set object 7 rect from 170,724 to 810,816 fc rgb "#e8f0fa" fs solid 1.0 border lc rgb "#2b5d8a" lw 1.5 back
 set label "io   src/io/" at 180,740 left font "DejaVu Sans Bold,12" tc rgb "#333333" noenhanced front

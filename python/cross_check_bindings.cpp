@@ -19,7 +19,7 @@ namespace qrl::python {
 namespace {
 
 LoadCases load_cases_from(const std::string& text) {
-  return choice_from<LoadCases>(text, "load_cases", {{"paper", LoadCases::paper}, {"all", LoadCases::all}});
+  return option_from<LoadCases>(text, "load_cases", "'paper', 'all'");
 }
 
 // "C": the full symmetrized C (all) or the measured columns, NaN elsewhere (paper); "paper":

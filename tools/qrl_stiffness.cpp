@@ -36,7 +36,8 @@ using Progress = std::function<void(const std::string&)>;
 qrl::internal::CrossCheck cross_check_of(const qrl::internal::StiffnessCommandLine& cli, const Progress& progress) {
   qrl::internal::CrossCheck check;
   check.method = cli.method;
-  const auto cases = cli.load_cases == "all" ? qrl::LoadCases::all : qrl::LoadCases::paper;
+  qrl::LoadCases cases = qrl::LoadCases::paper;
+  qrl::from_string(cli.load_cases, &cases);  // --load-cases's names are the library's (IsMember checked them)
   check.dynamic.strain = check.nonlinear.strain = cli.strain;
   check.dynamic.load_cases = check.nonlinear.load_cases = cases;
   check.dynamic.tolerance = cli.tol;

@@ -18,6 +18,7 @@
 
 #include "qrl/elasticity.hpp"
 #include "qrl/error.hpp"
+#include "qrl/names.hpp"
 #include "qrl/network.hpp"
 
 namespace qrl {
@@ -29,6 +30,11 @@ enum class LoadCases {
           // for comparisons only: it is not measured, and qrl-stiffness reports `columns`
   all,    // all six strains: the full 6×6 C, symmetrized (asymmetry reported)
 };
+// "paper", "all" (qrl-stiffness --load-cases, the JSON's load_cases).
+const char* to_string(LoadCases value);
+bool from_string(const std::string& text, LoadCases* value);
+template <>
+std::vector<std::string> names_of<LoadCases>();
 
 // ---------------------------------------------------------------------------------------------
 // Dynamic relaxation.

@@ -5,7 +5,8 @@
 // symbolic analysis of that network's Hessian (exact); for lattice parameters, before any lattice
 // exists, from a law fitted to such analyses. Calibrated against fresh peaks of qrl-stiffness and
 // qrl-fracture (data/memory_peaks.csv, tests/stiffness/memory_estimate_test.cpp): every one within
-// −16 % … +18 % at N = 4 … 80, promised within ±25 %.
+// −16 % … +18 % at N = 4 … 80, promised within ±25 % (--solver petsc per rank, N = 20 … 60 on 1 … 3
+// ranks: +1 … +15 %, tests/app/memory_refusal_test.cpp).
 #include <string>
 #include <vector>
 

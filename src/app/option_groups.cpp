@@ -45,7 +45,7 @@ void add_lmin_option(CLI::App& app, NumberOptions& numbers, QrlParameters& latti
 void add_fracture_criterion_options(CLI::App& app, NumberOptions& numbers, FractureOptions& fracture,
                                     std::string& load) {
   app.add_option("--load", load, "stress: uniaxial stress s*m(x)m; strain: uniaxial strain e*m(x)m")
-      ->check(CLI::IsMember(qrl::names_of<qrl::FractureLoad>()))
+      ->check(CLI::IsMember({"stress", "strain"}))
       ->capture_default_str();
   numbers.add_real(app, "--break-strain", fracture.break_strain, "critical elongation strain eps_c of a bond",
                    "0 < eps_c < 1", [](double v) { return v > 0 && v < 1; }, false);
@@ -60,7 +60,7 @@ void add_stop_at_option(CLI::App& app, std::string& stop_at) {
                  "one; peak: also stop once the peak stress is behind (the modulus along m below "
                  "0.5 of the peak event's and the last 100 events' stresses below 0.95 of the "
                  "peak): the same strength, in a fraction of the breaks")
-      ->check(CLI::IsMember(qrl::names_of<qrl::FractureStopRule>()))
+      ->check(CLI::IsMember({"failure", "peak"}))
       ->capture_default_str();
 }
 
@@ -80,7 +80,7 @@ void add_solver_option(CLI::App& app, std::string& solver_name) {
                  "linear solver: auto (CG; CHOLMOD below 3000 unknowns, and up to 60000 "
                  "unknowns when some stiffness is negative, to prove stability), cholmod, cg, petsc "
                  "(one lattice across MPI ranks: mpirun -n P; not with --network)")
-      ->check(CLI::IsMember(qrl::names_of<qrl::LinearSolver>()))
+      ->check(CLI::IsMember({"auto", "cholmod", "cg", "petsc"}))
       ->capture_default_str();
 }
 

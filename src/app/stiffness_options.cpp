@@ -7,7 +7,6 @@
 #include "app/output_paths.hpp"
 #include "app/resources.hpp"
 #include "qrl/error.hpp"
-#include "qrl/memory.hpp"
 
 namespace qrl::internal {
 
@@ -41,13 +40,13 @@ StiffnessCommandLine::StiffnessCommandLine() {
                  "all: the full 6x6 C, C11 C12 C44 its cubic averages; cubic: only the paper's "
                  "C11 = C_11, C12 = (C_21 + C_31)/2, C44 = C_66 (strains e11, e22+e33, e12), every "
                  "other entry of C and the Voigt/Reuss/Hill moduli and A_U null")
-      ->check(CLI::IsMember(qrl::names_of<qrl::Components>()))
+      ->check(CLI::IsMember({"all", "cubic"}))
       ->capture_default_str();
   add_solver_option(app, solver_name);
   app.add_option("--method", method,
                  "static: exact linear response; dynamic: the paper's leapfrog relaxation with "
                  "friction; nonlinear: Ceres minimisation at +-strain and +-2 strain, extrapolated central differences")
-      ->check(CLI::IsMember(qrl::names_of<qrl::StiffnessMethod>()))
+      ->check(CLI::IsMember({"static", "dynamic", "nonlinear"}))
       ->capture_default_str();
   numbers.add_real(app, "--strain", strain, "dynamic, nonlinear: applied strain eps",
                    "0 < strain <= 0.1", [](double v) { return v > 0 && v <= 0.1; }, false);

@@ -31,6 +31,7 @@
 #include "qrl/lattice.hpp"
 #include "qrl/stiffness.hpp"
 #include "support/lattices.hpp"
+#include "support/enum_round_trip.hpp"
 
 namespace {
 
@@ -247,6 +248,12 @@ TEST(Dynamic, RefusesInvalidOptions) {
   for (const auto& x : net.positions()) moved.add_particle(x);
   for (const auto& b : net.bonds()) moved.add_bond(b.i, b.j, 1.01 * b.rest_length, b.stiffness);
   EXPECT_THROW(qrl::dynamic_stiffness(moved), qrl::InvalidInput);
+}
+
+// --load-cases and the JSON's load_cases spell them so (qrl-stiffness's list is names_of).
+TEST(Dynamic, LoadCaseNamesRoundTrip) {
+  qrl::test::expect_names<qrl::LoadCases>({{qrl::LoadCases::paper, "paper"}, {qrl::LoadCases::all, "all"}},
+                                          {"Paper", "six", ""});
 }
 
 }  // namespace
