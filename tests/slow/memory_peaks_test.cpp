@@ -62,9 +62,7 @@ TEST(MemoryPeaks, EstimatesAreWithinAQuarterOfPeaksMeasuredNow) {
     p.c_phi0 = c.cphi0;
     qrl::MemoryOptions o;
     ASSERT_TRUE(qrl::from_string(c.method, &o.method));
-    o.solver.solver = std::string(c.solver) == "cholmod" ? qrl::LinearSolver::cholmod
-                      : std::string(c.solver) == "cg"    ? qrl::LinearSolver::cg
-                                                         : qrl::LinearSolver::automatic;
+    ASSERT_TRUE(qrl::from_string(c.solver, &o.solver.solver)) << c.solver;  // the names --solver takes
     const double estimate = qrl::estimate_memory(p, o).resident_bytes;
     const double peak = measured_peak(c);
     char what_text[96];

@@ -64,10 +64,7 @@ qrl::MemoryOptions options_of(const PeakRow& row) {
   if (!o.fracture) {
     EXPECT_TRUE(qrl::from_string(row["method"], &o.method)) << row.line;
   }
-  const std::string solver = row["solver"];
-  o.solver.solver = solver == "auto"      ? qrl::LinearSolver::automatic
-                    : solver == "cholmod" ? qrl::LinearSolver::cholmod
-                                          : qrl::LinearSolver::cg;
+  EXPECT_TRUE(qrl::from_string(row["solver"], &o.solver.solver)) << row.line;  // the names --solver takes
   o.realizations = std::stoi(row["realizations"]);
   o.threads = std::stoi(row["threads"]);
   return o;
